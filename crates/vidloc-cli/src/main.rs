@@ -1,0 +1,38 @@
+//! `vidloc`: learned 6-DoF camera relocalization from video.
+//!
+//! The binary is thin: it parses arguments, calls into the library crates and prints an error
+//! once. Each subcommand lives in its own module under `commands/`.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod commands;
+
+/// Learned 6-DoF camera relocalization from video: VidLoc, PoseNet and their baselines.
+#[derive(Parser)]
+#[command(name = "vidloc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+}
+
+fn run() -> anyhow::Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
