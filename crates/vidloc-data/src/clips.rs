@@ -1,0 +1,114 @@
+//! Video clips: windows of frame indices inside one sequence.
+//!
+//! A clip never crosses a sequence boundary: every function here works on the length of one
+//! sequence and returns indices into it. Training windows start every `stride` frames and take
+//! every `skip`-th frame; evaluation windows ([`covering_windows`]) are contiguous and together
+//! cover every frame exactly once, except that the last window is aligned to the end of the
+//! sequence and so may overlap the one before it.
+
+use crate::{DataError, Frame, Sequence};
+
+/// How training clips are cut from a sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ClipSpec {
+    /// Frames per clip (`T`).
+    pub length: usize,
+    /// Frames between the starts of consecutive clips.
+    pub stride: usize,
+    /// Step between consecutive frames of a clip (1 = consecutive frames).
+    pub skip: usize,
+}
+
+impl ClipSpec {
+    /// Frames of the sequence one clip spans: `(length − 1)·skip + 1`.
+    pub fn span(&self) -> usize {
+        (self.length.saturating_sub(1)) * self.skip + 1
+    }
+}
+
+fn clip_error(reason: String) -> DataError {
+    DataError::Clip {
+        what: "clip".to_string(),
+        reason,
+    }
+}
+
+/// The training windows of a sequence of `seq_len` frames: starts `0, stride, 2·stride, …` while
+/// the window fits, frames `start, start + skip, …`.
+pub fn training_windows(seq_len: usize, spec: &ClipSpec) -> Result<Vec<Vec<usize>>, DataError> {
+    if spec.length == 0 || spec.stride == 0 || spec.skip == 0 {
+        return Err(clip_error(format!(
+            "clip length, stride and skip must be at least 1 (got length {}, stride {}, skip {})",
+            spec.length, spec.stride, spec.skip
+        )));
+    }
+    let span = spec.span();
+    if span > seq_len {
+        return Err(clip_error(format!(
+            "clip of {} frames with skip {} spans {span} frames, longer than the sequence ({seq_len} frames)",
+            spec.length, spec.skip
+        )));
+    }
+    Ok((0..=seq_len - span)
+        .step_by(spec.stride)
+        .map(|start| (0..spec.length).map(|k| start + k * spec.skip).collect())
+        .collect())
+}
+
+/// Contiguous windows of `length` frames covering all `seq_len` frames: starts
+/// `0, length, 2·length, …`, the last one moved back to end at the last frame.
+pub fn covering_windows(seq_len: usize, length: usize) -> Result<Vec<Vec<usize>>, DataError> {
+    if length == 0 {
+        return Err(clip_error("clip length must be at least 1".to_string()));
+    }
+    if length > seq_len {
+        return Err(clip_error(format!(
+            "clip length {length} is longer than the sequence ({seq_len} frames)"
+        )));
+    }
+    let mut starts: Vec<usize> = (0..seq_len).step_by(length).collect();
+    if let Some(last) = starts.last_mut() {
+        *last = (*last).min(seq_len - length);
+    }
+    starts.dedup();
+    Ok(starts.into_iter().map(|s| (s..s + length).collect()).collect())
+}
+
+/// For evaluation windows from [`covering_windows`], which window provides the prediction of each
+/// frame: `(window, position in window)` per frame, the earliest window owning a frame winning,
+/// so each frame is reported exactly once.
+pub fn covering_owners(windows: &[Vec<usize>], seq_len: usize) -> Vec<Option<(usize, usize)>> {
+    let mut owner = vec![None; seq_len];
+    for (w, win) in windows.iter().enumerate() {
+        for (k, &i) in win.iter().enumerate() {
+            if i < seq_len && owner[i].is_none() {
+                owner[i] = Some((w, k));
+            }
+        }
+    }
+    owner
+}
+
+/// Training clips of a sequence as frame references; errors name the sequence.
+pub fn sequence_clips<'a>(seq: &'a Sequence, spec: &ClipSpec) -> Result<Vec<Vec<&'a Frame>>, DataError> {
+    let windows = training_windows(seq.frames.len(), spec).map_err(|e| name_sequence(e, seq))?;
+    Ok(windows
+        .into_iter()
+        .map(|w| w.into_iter().map(|i| &seq.frames[i]).collect())
+        .collect())
+}
+
+fn name_sequence(e: DataError, seq: &Sequence) -> DataError {
+    match e {
+        DataError::Clip { reason, .. } => DataError::Clip {
+            what: format!("sequence {} ({})", seq.name, seq.split),
+            reason,
+        },
+        other => other,
+    }
+}
+
+/// Evaluation windows of a sequence (see [`covering_windows`]); errors name the sequence.
+pub fn sequence_covering_windows(seq: &Sequence, length: usize) -> Result<Vec<Vec<usize>>, DataError> {
+    covering_windows(seq.frames.len(), length).map_err(|e| name_sequence(e, seq))
+}

@@ -1,0 +1,158 @@
+//! A dataset root opened in whichever layout it is in.
+
+use std::path::{Path, PathBuf};
+
+use crate::scan::Scan;
+use crate::{DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, sevenscenes, tum};
+
+/// All sequences of one scene, with their frames and ground truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// The directory it was opened from.
+    pub root: PathBuf,
+    /// Scene name: the root directory's name (e.g. `stairs`).
+    pub name: String,
+    pub layout: Layout,
+    /// Training sequences first, then test sequences, each group in name order.
+    pub sequences: Vec<Sequence>,
+    /// Intrinsics of the depth camera at the depth images' size, where known.
+    pub depth_intrinsics: Option<Intrinsics>,
+}
+
+/// Options of [`Dataset::open_with`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OpenOptions {
+    /// TUM RGB-D association tolerance, seconds.
+    pub tum_tolerance_s: f64,
+}
+
+impl Default for OpenOptions {
+    fn default() -> Self {
+        OpenOptions {
+            tum_tolerance_s: tum::DEFAULT_TOLERANCE_S,
+        }
+    }
+}
+
+/// A dataset read leniently, with everything found wrong on the way.
+#[derive(Debug)]
+pub struct DatasetScan {
+    /// The sequences and frames that could be read.
+    pub dataset: Dataset,
+    /// Every problem met, each naming its file (and line); frames with problems are left out.
+    pub problems: Vec<DataError>,
+    /// Frames left out by design rather than error (TUM frames with no association).
+    pub notes: Vec<DataError>,
+}
+
+/// Which layout `root` is in, from the files it holds.
+pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
+    if !root.is_dir() {
+        return Err(DataError::Layout {
+            path: root.to_path_buf(),
+            reason: "not a directory".into(),
+        });
+    }
+    let has = |name: &str| root.join(name).is_file();
+    if has(cambridge::TRAIN_LIST) || has(cambridge::TEST_LIST) {
+        return Ok(Layout::Cambridge);
+    }
+    if tum::is_sequence_dir(root) || !tum::sequence_subdirs(root).is_empty() {
+        return Ok(Layout::Tum);
+    }
+    let has_seq_dirs = std::fs::read_dir(root)
+        .map_err(|e| DataError::io(root, e))?
+        .flatten()
+        .any(|e| e.file_name().to_string_lossy().starts_with("seq-") && e.path().is_dir());
+    if has(sevenscenes::TRAIN_SPLIT) || has(sevenscenes::TEST_SPLIT) || has_seq_dirs {
+        return Ok(Layout::SevenScenes);
+    }
+    Err(DataError::Layout {
+        path: root.to_path_buf(),
+        reason: "no known dataset layout (expected 7-Scenes TrainSplit.txt/seq-NN, Cambridge \
+                 dataset_train.txt, or TUM rgb.txt + groundtruth.txt)"
+            .into(),
+    })
+}
+
+impl Dataset {
+    /// Opens a dataset root, detecting its layout; the first problem found is the error.
+    pub fn open(root: &Path) -> Result<Dataset, DataError> {
+        Dataset::open_with(root, &OpenOptions::default())
+    }
+
+    /// [`Dataset::open`] with options.
+    pub fn open_with(root: &Path, options: &OpenOptions) -> Result<Dataset, DataError> {
+        let scan = Dataset::scan(root, options)?;
+        match scan.problems.into_iter().next() {
+            Some(first) => Err(first),
+            None => Ok(scan.dataset),
+        }
+    }
+
+    /// Reads a dataset leniently: structural problems (unknown layout, missing split files) are
+    /// errors, problems with single files are collected and those frames left out.
+    pub fn scan(root: &Path, options: &OpenOptions) -> Result<DatasetScan, DataError> {
+        let layout = detect_layout(root)?;
+        let Scan {
+            sequences,
+            depth_intrinsics,
+            mut problems,
+            notes,
+        } = match layout {
+            Layout::SevenScenes => sevenscenes::scan(root)?,
+            Layout::Cambridge => cambridge::scan(root)?,
+            Layout::Tum => tum::scan(root, options.tum_tolerance_s)?,
+        };
+        if sequences.is_empty() && problems.is_empty() {
+            problems.push(DataError::Layout {
+                path: root.to_path_buf(),
+                reason: "dataset has no sequences".into(),
+            });
+        }
+        let dataset = Dataset {
+            root: root.to_path_buf(),
+            name: scene_name(root),
+            layout,
+            sequences,
+            depth_intrinsics,
+        };
+        Ok(DatasetScan {
+            dataset,
+            problems,
+            notes,
+        })
+    }
+
+    /// The sequences of one split.
+    pub fn sequences(&self, split: Split) -> impl Iterator<Item = &Sequence> {
+        self.sequences.iter().filter(move |s| s.split == split)
+    }
+
+    /// The frames of one split, sequence by sequence, each in time order.
+    pub fn frames(&self, split: Split) -> impl Iterator<Item = &Frame> {
+        self.sequences(split).flat_map(|s| s.frames.iter())
+    }
+
+    /// Number of frames in a split.
+    pub fn frame_count(&self, split: Split) -> usize {
+        self.sequences(split).map(|s| s.frames.len()).sum()
+    }
+
+    /// Depth PNG units per metre: 1000 (millimetres) for 7-Scenes and synthetic scenes, 5000 for
+    /// TUM RGB-D.
+    pub fn depth_units_per_metre(&self) -> f64 {
+        match self.layout {
+            Layout::Tum => tum::DEPTH_UNITS_PER_METRE,
+            Layout::SevenScenes | Layout::Cambridge => 1000.0,
+        }
+    }
+}
+
+fn scene_name(root: &Path) -> String {
+    let canonical = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
+    canonical
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| root.display().to_string())
+}

@@ -1,0 +1,81 @@
+//! The one error type of the crate. Every variant names the file it is about (and the line,
+//! where the problem is on a line), so that a user can open the file and fix it.
+
+use std::path::{Path, PathBuf};
+
+/// Why a dataset, an image or a cache could not be read or written.
+///
+/// Display is one line, `<path>:<line>: <reason>` or `<path>: <reason>`.
+#[derive(Debug, thiserror::Error)]
+pub enum DataError {
+    /// The operating system refused to read or write the file.
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: std::io::Error },
+    /// A text file has a bad line.
+    #[error("{}:{line}: {reason}", path.display())]
+    Line {
+        path: PathBuf,
+        line: usize,
+        reason: String,
+    },
+    /// A file (or directory) is missing, malformed or inconsistent as a whole.
+    #[error("{}: {reason}", path.display())]
+    File { path: PathBuf, reason: String },
+    /// An image cannot be decoded, or has the wrong pixel format.
+    #[error("{}: {reason}", path.display())]
+    Image { path: PathBuf, reason: String },
+    /// A clip specification does not fit the sequence it is applied to.
+    #[error("{what}: {reason}")]
+    Clip { what: String, reason: String },
+    /// No known dataset layout was recognised in a directory.
+    #[error("{}: {reason}", path.display())]
+    Layout { path: PathBuf, reason: String },
+}
+
+impl DataError {
+    pub(crate) fn io(path: &Path, error: std::io::Error) -> DataError {
+        DataError::Io {
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+    pub(crate) fn line(path: &Path, line: usize, reason: impl Into<String>) -> DataError {
+        DataError::Line {
+            path: path.to_path_buf(),
+            line,
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn file(path: &Path, reason: impl Into<String>) -> DataError {
+        DataError::File {
+            path: path.to_path_buf(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn image(path: &Path, reason: impl Into<String>) -> DataError {
+        DataError::Image {
+            path: path.to_path_buf(),
+            reason: reason.into(),
+        }
+    }
+
+    /// The file the error is about, if it is about one.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            DataError::Io { path, .. }
+            | DataError::Line { path, .. }
+            | DataError::File { path, .. }
+            | DataError::Image { path, .. }
+            | DataError::Layout { path, .. } => Some(path),
+            DataError::Clip { .. } => None,
+        }
+    }
+
+    /// The 1-based line the error is about, if it is about one.
+    pub fn line_number(&self) -> Option<usize> {
+        match self {
+            DataError::Line { line, .. } => Some(*line),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! Decoding and preprocessing of colour and depth images into network input.
+//!
+//! * [`decode`](load_rgb): PNG/JPEG colour into 8-bit RGB, 16-bit depth PNG into metres
+//!   (invalid → 0), with the file named in every error (an 8-bit PNG where 16-bit depth is
+//!   expected is an error, not a silent rescale).
+//! * [`resize_shorter_side`], [`crop_origin`] and the crops: geometry of the input.
+//! * [`Normalization`], [`ColorJitter`], [`to_chw`]: the float tensor a network reads, `C×H×W`,
+//!   channels `r g b` (+ `d`) in [`InputMode`] order.
+//! * [`Preprocess`]: the whole chain for one frame, used where frames are not cached.
+
+mod decode;
+mod geometry;
+mod jitter;
+mod preprocess;
+mod tensor;
+
+pub use decode::{
+    DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m, load_depth_scaled, load_rgb,
+};
+pub use geometry::{
+    CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb, resize_shorter_side,
+};
+pub use jitter::ColorJitter;
+pub use preprocess::{Preprocess, StoreSpec, StoredFrame, View, frame_rng, load_frames_chw};
+pub use tensor::{InputMode, Normalization, to_chw};

@@ -1,0 +1,188 @@
+//! The preprocessing chain of one frame, in two stages so that the expensive first stage can be
+//! cached (see [`crate::cache`]):
+//!
+//! 1. [`StoreSpec`]: decode, resize (aspect preserved) to cover the stored size, centre crop to
+//!    exactly that size → [`StoredFrame`] (8-bit colour, depth in metres).
+//! 2. [`View`]: crop (centre or random) to the network's input size, optional colour jitter,
+//!    per-channel normalisation → `C×H×W` `Vec<f32>`.
+
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::geometry::{CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb};
+use super::tensor::{InputMode, Normalization, to_chw};
+use super::{ColorJitter, DepthImage, RgbImage, load_depth_scaled, load_rgb};
+use crate::{DataError, Frame};
+
+/// The size and channels frames are decoded to (and cached at).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub struct StoreSpec {
+    pub width: u32,
+    pub height: u32,
+    pub mode: InputMode,
+}
+
+/// A frame's pixels at the stored size; the images the mode uses are present.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredFrame {
+    pub rgb: Option<RgbImage>,
+    pub depth: Option<DepthImage>,
+}
+
+impl StoreSpec {
+    /// The stored size whose shorter side is `shorter` for frames of `width × height`
+    /// (PoseNet-style "resize to 256").
+    pub fn shorter_side(width: u32, height: u32, shorter: u32, mode: InputMode) -> StoreSpec {
+        let (w, h) = super::resize_shorter_side(width, height, shorter);
+        StoreSpec {
+            width: w,
+            height: h,
+            mode,
+        }
+    }
+
+    /// Decodes a frame and brings it to the stored size. `depth_units_per_metre` is the depth
+    /// PNG scale of the dataset ([`crate::Dataset::depth_units_per_metre`]).
+    pub fn decode_frame(&self, frame: &Frame, depth_units_per_metre: f64) -> Result<StoredFrame, DataError> {
+        let rgb = if self.mode.uses_color() {
+            let img = load_rgb(&frame.color)?;
+            let (w, h) = cover_size(img.width, img.height, self.width, self.height);
+            let img = resize_rgb(&img, w, h);
+            let origin = crop_origin(w, h, self.width, self.height, CropMode::Centre, &mut NoRng);
+            Some(img.crop(origin, self.width, self.height))
+        } else {
+            None
+        };
+        let depth = if self.mode.uses_depth() {
+            let path = frame.depth.as_ref().ok_or_else(|| {
+                DataError::file(
+                    &frame.color,
+                    format!("frame has no depth image but input mode {} needs one", self.mode),
+                )
+            })?;
+            let img = load_depth_scaled(path, depth_units_per_metre)?;
+            let (w, h) = cover_size(img.width, img.height, self.width, self.height);
+            let img = resize_depth_nearest(&img, w, h);
+            let origin = crop_origin(w, h, self.width, self.height, CropMode::Centre, &mut NoRng);
+            Some(img.crop(origin, self.width, self.height))
+        } else {
+            None
+        };
+        Ok(StoredFrame { rgb, depth })
+    }
+}
+
+/// How a stored frame becomes a tensor.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct View {
+    /// Tensor width (≤ stored width).
+    pub width: u32,
+    /// Tensor height (≤ stored height).
+    pub height: u32,
+    pub crop: CropMode,
+    /// Colour augmentation, training only.
+    pub jitter: Option<ColorJitter>,
+    pub norm: Normalization,
+}
+
+impl View {
+    /// Evaluation view: centre crop, no augmentation, ImageNet normalisation.
+    pub fn eval(width: u32, height: u32) -> View {
+        View {
+            width,
+            height,
+            crop: CropMode::Centre,
+            jitter: None,
+            norm: Normalization::IMAGENET,
+        }
+    }
+
+    /// Training view: random crop and default colour jitter, ImageNet normalisation.
+    pub fn train(width: u32, height: u32) -> View {
+        View {
+            width,
+            height,
+            crop: CropMode::Random,
+            jitter: Some(ColorJitter::default()),
+            norm: Normalization::IMAGENET,
+        }
+    }
+
+    /// The `C×H×W` tensor of a stored frame (`C` = `mode.channels()`); the same random crop is
+    /// applied to colour and depth.
+    pub fn tensor(&self, stored: &StoredFrame, mode: InputMode, rng: &mut dyn RngCore) -> Vec<f32> {
+        let (sw, sh) = match (&stored.rgb, &stored.depth) {
+            (Some(c), _) => (c.width, c.height),
+            (None, Some(d)) => (d.width, d.height),
+            (None, None) => (0, 0),
+        };
+        let (w, h) = (self.width.min(sw), self.height.min(sh));
+        let origin = crop_origin(sw, sh, w, h, self.crop, &mut &mut *rng);
+        let rgb = stored.rgb.as_ref().map(|c| c.crop(origin, w, h));
+        let depth = stored.depth.as_ref().map(|d| d.crop(origin, w, h));
+        let jitter = self.jitter.as_ref().map(|j| (j, rng));
+        to_chw(rgb.as_ref(), depth.as_ref(), mode, &self.norm, jitter)
+    }
+}
+
+/// The whole chain without a cache.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Preprocess {
+    pub store: StoreSpec,
+    pub view: View,
+}
+
+impl Preprocess {
+    /// One frame's `C×H×W` tensor.
+    pub fn frame_chw(
+        &self,
+        frame: &Frame,
+        depth_units_per_metre: f64,
+        rng: &mut dyn RngCore,
+    ) -> Result<Vec<f32>, DataError> {
+        let stored = self.store.decode_frame(frame, depth_units_per_metre)?;
+        Ok(self.view.tensor(&stored, self.store.mode, rng))
+    }
+}
+
+/// Decodes and preprocesses frames in parallel (rayon). Frame `i` draws its augmentation from
+/// stream `i` of a `ChaCha8Rng` seeded with `seed`, so the result does not depend on the thread
+/// count.
+pub fn load_frames_chw(
+    pre: &Preprocess,
+    frames: &[&Frame],
+    depth_units_per_metre: f64,
+    seed: u64,
+) -> Result<Vec<Vec<f32>>, DataError> {
+    frames
+        .par_iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let mut rng = frame_rng(seed, i as u64);
+            pre.frame_chw(f, depth_units_per_metre, &mut rng)
+        })
+        .collect()
+}
+
+/// The random stream of item `i` under `seed`.
+pub fn frame_rng(seed: u64, i: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(i);
+    rng
+}
+
+/// A random source for code paths that never draw (centre crops).
+struct NoRng;
+
+impl RngCore for NoRng {
+    fn next_u32(&mut self) -> u32 {
+        0
+    }
+    fn next_u64(&mut self) -> u64 {
+        0
+    }
+    fn fill_bytes(&mut self, dst: &mut [u8]) {
+        dst.fill(0)
+    }
+}

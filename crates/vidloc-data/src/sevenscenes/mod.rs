@@ -1,0 +1,23 @@
+//! Microsoft 7-Scenes layout, which vidloc's synthetic scenes copy:
+//!
+//! ```text
+//! <scene>/TrainSplit.txt, TestSplit.txt   lines "sequenceN" (CRLF and blank lines tolerated)
+//! <scene>/seq-NN/frame-NNNNNN.color.png   (or .color.jpg)
+//! <scene>/seq-NN/frame-NNNNNN.depth.png   16-bit, millimetres, 65535 (or 0) = no reading
+//! <scene>/seq-NN/frame-NNNNNN.pose.txt    4×4 camera-to-world matrix, whitespace separated
+//! <scene>/scene.json                      optional (synthetic scenes): {"intrinsics": {...}}
+//! ```
+//!
+//! Reading lives in [`read`](self) functions, writing (used by the synthetic generator) in the
+//! writers below; both share the file naming in `names`.
+
+mod names;
+mod pose_txt;
+mod reader;
+mod writer;
+
+pub use names::{color_file_name, depth_file_name, pose_file_name, sequence_dir_name};
+pub use pose_txt::{POSE_TXT_TOLERANCE, read_pose_txt};
+pub(crate) use reader::scan;
+pub use reader::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, read_intrinsics_json, read_split_file};
+pub use writer::{write_color_png, write_depth_png_mm, write_pose_txt, write_split_file};

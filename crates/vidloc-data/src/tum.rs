@@ -1,0 +1,318 @@
+//! TUM RGB-D benchmark layout. A sequence directory holds
+//!
+//! ```text
+//! rgb.txt, depth.txt    "timestamp path" per line, '#' comments
+//! groundtruth.txt       "timestamp tx ty tz qx qy qz qw" (camera-to-world), '#' comments
+//! rgb/, depth/          the images (depth: 16-bit PNG, 5000 units per metre)
+//! ```
+//!
+//! **Association.** Each colour frame takes the depth frame nearest in time if it is within the
+//! tolerance (default 0.02 s), and a pose interpolated (linear + SLERP) between the two
+//! ground-truth samples bracketing its timestamp, provided both lie within the tolerance (a sample
+//! at exactly the same time is used as is). Colour frames that cannot be associated are left out
+//! (as the benchmark's own `associate.py` does) and reported as notes; a sequence in which no
+//! frame can be associated is an error naming the first colour frame's line.
+//!
+//! **Splits.** A root that is itself a sequence directory is one sequence in the test split. A
+//! root whose subdirectories are sequence directories is a dataset of several sequences: if it
+//! has `TrainSplit.txt` / `TestSplit.txt` listing subdirectory names one per line, those decide;
+//! without split files every sequence is in the test split (TUM defines no training split).
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use vidloc_geometry::{CamToWorld, Pose, Quat};
+
+use crate::scan::{Scan, depth_intrinsics};
+use crate::sevenscenes::{TEST_SPLIT, TRAIN_SPLIT};
+use crate::text::{content_lines, parse_all_finite, parse_finite, read_to_string};
+use crate::{DataError, Frame, Intrinsics, Sequence, Split};
+
+/// Default association tolerance, seconds.
+pub const DEFAULT_TOLERANCE_S: f64 = 0.02;
+/// Depth PNG units per metre.
+pub const DEPTH_UNITS_PER_METRE: f64 = 5000.0;
+
+/// Whether `dir` looks like one TUM sequence.
+pub fn is_sequence_dir(dir: &Path) -> bool {
+    dir.join("rgb.txt").is_file() && dir.join("groundtruth.txt").is_file()
+}
+
+/// The subdirectories of `root` that are TUM sequences, sorted by name.
+pub(crate) fn sequence_subdirs(root: &Path) -> Vec<PathBuf> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_dir() && is_sequence_dir(p))
+        .collect();
+    dirs.sort();
+    dirs
+}
+
+/// A `timestamp path` list entry.
+struct Stamped {
+    line: usize,
+    t: f64,
+    path: PathBuf,
+}
+
+fn read_file_list(dir: &Path, name: &str) -> Result<Vec<Stamped>, DataError> {
+    let list = dir.join(name);
+    let text = read_to_string(&list)?;
+    let mut out = Vec::new();
+    for (line, content) in content_lines(&text, true) {
+        let fields: Vec<&str> = content.split_whitespace().collect();
+        if fields.len() != 2 {
+            return Err(DataError::line(
+                &list,
+                line,
+                format!("expected 2 fields (timestamp path), found {}", fields.len()),
+            ));
+        }
+        let t = parse_finite(&list, line, fields[0], "timestamp")?;
+        out.push(Stamped {
+            line,
+            t,
+            path: dir.join(fields[1]),
+        });
+    }
+    sort_by_time(&mut out, |s| s.t);
+    Ok(out)
+}
+
+struct GroundTruth {
+    t: f64,
+    pose: Pose,
+}
+
+fn read_groundtruth(dir: &Path) -> Result<Vec<GroundTruth>, DataError> {
+    let path = dir.join("groundtruth.txt");
+    let text = read_to_string(&path)?;
+    let mut out = Vec::new();
+    for (line, content) in content_lines(&text, true) {
+        let fields: Vec<&str> = content.split_whitespace().collect();
+        if fields.len() != 8 {
+            return Err(DataError::line(
+                &path,
+                line,
+                format!(
+                    "expected 8 fields (timestamp tx ty tz qx qy qz qw), found {}",
+                    fields.len()
+                ),
+            ));
+        }
+        let v = parse_all_finite(&path, line, &fields, "ground-truth value")?;
+        let q = Quat::from_xyzw(v[4], v[5], v[6], v[7])
+            .map_err(|e| DataError::line(&path, line, format!("bad quaternion: {e}")))?;
+        out.push(GroundTruth {
+            t: v[0],
+            pose: Pose::new(q, [v[1], v[2], v[3]]),
+        });
+    }
+    if out.is_empty() {
+        return Err(DataError::file(&path, "no ground-truth poses"));
+    }
+    sort_by_time(&mut out, |g| g.t);
+    Ok(out)
+}
+
+fn sort_by_time<T>(v: &mut [T], t: impl Fn(&T) -> f64) {
+    v.sort_by(|a, b| t(a).total_cmp(&t(b)));
+}
+
+/// Index of the first element with time ≥ `t`.
+fn lower_bound<T>(v: &[T], t: f64, time: impl Fn(&T) -> f64) -> usize {
+    v.partition_point(|x| time(x) < t)
+}
+
+/// The nearest depth frame within the tolerance, or the distance to the nearest one.
+fn nearest_depth(depth: &[Stamped], t: f64, tol: f64) -> Result<&Stamped, f64> {
+    let i = lower_bound(depth, t, |d| d.t);
+    let best = [i.checked_sub(1), Some(i)]
+        .into_iter()
+        .flatten()
+        .filter_map(|j| depth.get(j))
+        .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+    match best {
+        Some(d) if (d.t - t).abs() <= tol => Ok(d),
+        Some(d) => Err((d.t - t).abs()),
+        None => Err(f64::INFINITY),
+    }
+}
+
+/// The interpolated ground-truth pose at `t`, or why there is none.
+fn pose_at(gt: &[GroundTruth], t: f64, tol: f64) -> Result<Pose, String> {
+    let i = lower_bound(gt, t, |g| g.t);
+    if let Some(g) = gt.get(i).filter(|g| g.t == t) {
+        return Ok(g.pose);
+    }
+    let (Some(lo), Some(hi)) = (i.checked_sub(1).and_then(|j| gt.get(j)), gt.get(i)) else {
+        return Err(format!("no ground truth on both sides of t = {t:.6} s"));
+    };
+    if t - lo.t > tol || hi.t - t > tol {
+        return Err(format!(
+            "ground truth around t = {t:.6} s is {:.3} s before and {:.3} s after, more than the {tol} s tolerance",
+            t - lo.t,
+            hi.t - t
+        ));
+    }
+    let s = (t - lo.t) / (hi.t - lo.t);
+    Ok(lo.pose.interpolate(&hi.pose, s))
+}
+
+/// Reads one sequence directory: frames that could be associated, and notes on those that could
+/// not. Errors if nothing at all can be associated.
+pub fn read_sequence(
+    dir: &Path,
+    name: &str,
+    split: Split,
+    tolerance_s: f64,
+) -> Result<(Sequence, Vec<DataError>), DataError> {
+    let rgb = read_file_list(dir, "rgb.txt")?;
+    let depth = if dir.join("depth.txt").is_file() {
+        Some(read_file_list(dir, "depth.txt")?)
+    } else {
+        None
+    };
+    let gt = read_groundtruth(dir)?;
+    let rgb_list = dir.join("rgb.txt");
+    let mut frames = Vec::new();
+    let mut notes = Vec::new();
+    for c in &rgb {
+        let depth_path = match &depth {
+            None => None,
+            Some(d) => match nearest_depth(d, c.t, tolerance_s) {
+                Ok(d) => Some(d.path.clone()),
+                Err(gap) => {
+                    notes.push(DataError::line(
+                        &rgb_list,
+                        c.line,
+                        format!(
+                            "no depth frame within {tolerance_s} s of t = {:.6} s (nearest {gap:.3} s away)",
+                            c.t
+                        ),
+                    ));
+                    continue;
+                }
+            },
+        };
+        match pose_at(&gt, c.t, tolerance_s) {
+            Ok(pose) => frames.push(Frame {
+                color: c.path.clone(),
+                depth: depth_path,
+                pose: CamToWorld(pose.canonical()),
+                index: frames.len(),
+                timestamp: c.t,
+                sequence: name.to_string(),
+                split,
+            }),
+            Err(reason) => notes.push(DataError::line(&rgb_list, c.line, reason)),
+        }
+    }
+    if frames.is_empty() {
+        return Err(match notes.into_iter().next() {
+            Some(DataError::Line { path, line, reason }) => DataError::Line {
+                path,
+                line,
+                reason: format!("no colour frame of the sequence can be associated: {reason}"),
+            },
+            _ => DataError::file(&rgb_list, "sequence has no frames"),
+        });
+    }
+    Ok((
+        Sequence {
+            name: name.to_string(),
+            split,
+            frames,
+        },
+        notes,
+    ))
+}
+
+fn dir_name(dir: &Path) -> String {
+    dir.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| dir.display().to_string())
+}
+
+/// Which sequences are in which split, for a root of several sequence directories.
+fn assign_splits(root: &Path, dirs: &[PathBuf], problems: &mut Vec<DataError>) -> Vec<(PathBuf, Split)> {
+    let train = root.join(TRAIN_SPLIT);
+    let test = root.join(TEST_SPLIT);
+    if !train.is_file() && !test.is_file() {
+        return dirs.iter().map(|d| (d.clone(), Split::Test)).collect();
+    }
+    let mut out: Vec<(PathBuf, Split)> = Vec::new();
+    for (path, split) in [(train, Split::Train), (test, Split::Test)] {
+        if !path.is_file() {
+            continue;
+        }
+        let text = match read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) => {
+                problems.push(e);
+                continue;
+            }
+        };
+        for (line, entry) in content_lines(&text, true) {
+            let dir = root.join(entry);
+            if !dirs.contains(&dir) {
+                problems.push(DataError::line(
+                    &path,
+                    line,
+                    format!(
+                        "split names '{entry}' but {} is not a TUM sequence directory",
+                        dir.display()
+                    ),
+                ));
+            } else if out.iter().any(|(d, _)| *d == dir) {
+                problems.push(DataError::line(&path, line, format!("'{entry}' is listed twice")));
+            } else {
+                out.push((dir, split));
+            }
+        }
+    }
+    out.sort_by(|a, b| (a.1, &a.0).cmp(&(b.1, &b.0)));
+    out
+}
+
+/// Reads a TUM root (one sequence directory, or a directory of them).
+pub(crate) fn scan(root: &Path, tolerance_s: f64) -> Result<Scan, DataError> {
+    let mut problems = Vec::new();
+    let assigned = if is_sequence_dir(root) {
+        vec![(root.to_path_buf(), Split::Test)]
+    } else {
+        let dirs = sequence_subdirs(root);
+        assign_splits(root, &dirs, &mut problems)
+    };
+    let read: Vec<_> = assigned
+        .par_iter()
+        .map(|(dir, split)| read_sequence(dir, &dir_name(dir), *split, tolerance_s))
+        .collect();
+    let mut sequences = Vec::new();
+    let mut notes = Vec::new();
+    for r in read {
+        match r {
+            Ok((seq, mut n)) => {
+                sequences.push(seq);
+                notes.append(&mut n);
+            }
+            Err(e) => problems.push(e),
+        }
+    }
+    let depth_intrinsics = match depth_intrinsics(root, &sequences, Intrinsics::TUM_DEPTH) {
+        Ok(k) => k,
+        Err(e) => {
+            problems.push(e);
+            None
+        }
+    };
+    Ok(Scan {
+        sequences,
+        depth_intrinsics,
+        problems,
+        notes,
+    })
+}
