@@ -1,0 +1,41 @@
+//! Evaluation for vidloc: the outputs every method shares and the paper's experiments.
+//!
+//! * Writers, all atomic (temporary file + rename): TUM pose logs ([`tum`]), the per-frame error
+//!   CSV ([`write_errors_csv`]), `metrics.json` ([`MetricsFile`]) and a Markdown table laid out
+//!   like the paper's Table 1 ([`markdown_table`]).
+//! * Baselines: the spline smoothing of Kroeger & Van Gool ([`smoothing`], on the Reinsch-form
+//!   [`SmoothingSpline`] that matches scipy's `make_smoothing_spline`) and the aggregation of
+//!   MC-dropout samples for Bayesian PoseNet ([`bayesian`]).
+//! * Experiments: the window-length study ([`window`]) and the calibration of the mixture-density
+//!   output ([`uncertainty`]).
+//! * Figures ([`plots`]): top views, error CDF/histogram, six pose coordinates against time,
+//!   the density heat map, the window-length curve.
+//!
+//! Methods hand their results over as [`MethodResult`]s: per test frame its ground truth and an
+//! optional estimate. Nothing here knows how an estimate was made.
+
+mod atomic;
+pub mod bayesian;
+mod error;
+mod errors_csv;
+pub mod euler;
+mod metrics;
+mod outputs;
+pub mod plots;
+pub mod smoothing;
+mod spline;
+mod table;
+mod track;
+pub mod tum;
+pub mod uncertainty;
+pub mod window;
+
+pub use atomic::{write_atomic, write_string_atomic};
+pub use error::EvalError;
+pub use errors_csv::{ERRORS_CSV_HEADER, write_errors_csv};
+pub use metrics::{MethodMetrics, MetricsFile};
+pub use outputs::{SceneOutputs, write_scene_outputs};
+pub use spline::SmoothingSpline;
+pub use table::{SceneInfo, format_cell, format_extent, markdown_table, spatial_extent};
+pub use track::{FrameResult, MethodResult, SequenceResult, slug};
+pub use window::WindowRow;

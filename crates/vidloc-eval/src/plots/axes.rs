@@ -1,0 +1,118 @@
+//! The six pose coordinates against time — x, y, z (m) and roll, pitch, yaw (°) — ground truth
+//! against each method, for one sequence (the layout of the paper's RobotCar figure).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{
+    PlotStyle, chart_builder, draw_legend, draw_mesh, legend_line, method_color, padded_range, render,
+};
+use crate::euler::{roll_pitch_yaw_deg, unwrap_deg};
+use crate::{EvalError, MethodResult, SequenceResult};
+
+/// Per-frame `[x, y, z, roll, pitch, yaw]` series (angles unwrapped) of the estimates or the truth.
+fn coordinates(s: &SequenceResult, truth: bool) -> Vec<(f64, [f64; 6])> {
+    let poses: Vec<(f64, vidloc_geometry::CamToWorld)> = s
+        .frames
+        .iter()
+        .filter_map(|f| {
+            if truth {
+                Some((f.timestamp, f.truth))
+            } else {
+                f.estimate.map(|e| (f.timestamp, e))
+            }
+        })
+        .collect();
+    let rpy: Vec<[f64; 3]> = poses
+        .iter()
+        .map(|(_, p)| roll_pitch_yaw_deg(p.orientation()))
+        .collect();
+    let unwrapped: Vec<Vec<f64>> = (0..3)
+        .map(|a| unwrap_deg(&rpy.iter().map(|v| v[a]).collect::<Vec<_>>()))
+        .collect();
+    poses
+        .iter()
+        .enumerate()
+        .map(|(i, (t, p))| {
+            let x = p.position();
+            (
+                *t,
+                [
+                    x[0],
+                    x[1],
+                    x[2],
+                    unwrapped[0][i],
+                    unwrapped[1][i],
+                    unwrapped[2][i],
+                ],
+            )
+        })
+        .collect()
+}
+
+/// Plot the six coordinates of `sequence` for every method, one panel each.
+pub fn plot_pose_axes(
+    path: &Path,
+    sequence: &str,
+    methods: &[MethodResult],
+    style: &PlotStyle,
+) -> Result<(), EvalError> {
+    let seqs: Vec<_> = methods
+        .iter()
+        .filter_map(|m| {
+            m.sequences
+                .iter()
+                .find(|s| s.sequence == sequence)
+                .map(|s| (m, s))
+        })
+        .collect();
+    let Some((_, first)) = seqs.first() else {
+        return Err(EvalError::Invalid(format!(
+            "pose axes: no method has sequence {sequence}"
+        )));
+    };
+    let gt = coordinates(first, true);
+    let est: Vec<_> = seqs
+        .iter()
+        .map(|(m, s)| (m.method.as_str(), coordinates(s, false)))
+        .collect();
+    let tr = padded_range(gt.iter().map(|(t, _)| *t));
+    let names = ["x (m)", "y (m)", "z (m)", "roll (°)", "pitch (°)", "yaw (°)"];
+    render(path, (1200, 1000), |root| {
+        let panels = root.split_evenly((3, 2));
+        // Column-major: left column positions, right column angles.
+        for (i, area) in panels.iter().enumerate() {
+            let c = (i % 2) * 3 + i / 2;
+            let yr = padded_range(
+                gt.iter()
+                    .map(|(_, v)| v[c])
+                    .chain(est.iter().flat_map(|(_, e)| e.iter().map(move |(_, v)| v[c]))),
+            );
+            let mut chart = chart_builder(area, style, &format!("{sequence}: {}", names[c]))
+                .build_cartesian_2d(tr.clone(), yr)?;
+            draw_mesh(&mut chart, style, "time (s)", names[c])?;
+            for (k, (name, e)) in est.iter().enumerate() {
+                let color = method_color(k);
+                chart
+                    .draw_series(LineSeries::new(
+                        e.iter().map(|(t, v)| (*t, v[c])),
+                        color.stroke_width(1),
+                    ))?
+                    .label(*name)
+                    .legend(legend_line(color));
+            }
+            chart
+                .draw_series(LineSeries::new(
+                    gt.iter().map(|(t, v)| (*t, v[c])),
+                    BLACK.stroke_width(2),
+                ))?
+                .label("ground truth")
+                .legend(legend_line(BLACK));
+            if i == 0 {
+                draw_legend(&mut chart, style)?;
+            }
+        }
+        Ok(())
+    })
+}

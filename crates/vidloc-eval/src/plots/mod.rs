@@ -1,0 +1,187 @@
+//! PNG figures (plotters, bitmap backend). Text needs a TrueType font, which is read at run time
+//! from the usual system locations (or `$VIDLOC_FONT`); when none is found every figure is still
+//! drawn, without captions, tick labels or legends — never a panic, never a missing file.
+//! Each PNG is rendered to a temporary file beside its destination and renamed into place.
+
+mod axes;
+mod density;
+mod errors;
+mod trajectory;
+mod window;
+
+pub use axes::plot_pose_axes;
+pub use density::plot_density;
+pub use errors::{plot_error_cdf, plot_error_histogram};
+pub use trajectory::plot_top_view;
+pub use window::plot_window_study;
+
+use std::error::Error;
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::prelude::*;
+
+use crate::EvalError;
+use crate::atomic::{finish_temp, temp_path_keep_ext};
+
+/// Whether figures carry text (captions, tick labels, legends).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlotStyle {
+    /// Draw text. Only set this when a font is registered ([`PlotStyle::detect`] does that).
+    pub labels: bool,
+}
+
+/// Font files tried in order after `$VIDLOC_FONT` (Debian/Ubuntu `fonts-dejavu-core`, Fedora,
+/// Arch, macOS).
+const FONT_CANDIDATES: &[&str] = &[
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+];
+
+impl PlotStyle {
+    /// Register a system font for plotters (once per process) and label figures if that worked.
+    pub fn detect() -> PlotStyle {
+        static FOUND: OnceLock<bool> = OnceLock::new();
+        let labels = *FOUND.get_or_init(|| {
+            let env = std::env::var("VIDLOC_FONT").ok();
+            env.iter()
+                .map(String::as_str)
+                .chain(FONT_CANDIDATES.iter().copied())
+                .any(|p| {
+                    let Ok(bytes) = std::fs::read(p) else { return false };
+                    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+                })
+        });
+        PlotStyle { labels }
+    }
+}
+
+type DrawResult = Result<(), Box<dyn Error>>;
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+/// Render a PNG of `size` pixels with `draw`, atomically.
+pub(crate) fn render<F>(path: &Path, size: (u32, u32), draw: F) -> Result<(), EvalError>
+where
+    F: FnOnce(&Area<'_>) -> DrawResult,
+{
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| EvalError::io(dir, e))?;
+    }
+    let tmp = temp_path_keep_ext(path);
+    let result = (|| -> DrawResult {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root)?;
+        root.present()?;
+        Ok(())
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(EvalError::Plot {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        });
+    }
+    finish_temp(&tmp, path)
+}
+
+/// A chart on `area` with a caption and label areas when `style.labels`.
+pub(crate) fn chart_builder<'a, 'b>(
+    area: &'a Area<'b>,
+    style: &PlotStyle,
+    caption: &str,
+) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.margin(8);
+    if style.labels {
+        b.caption(caption, ("sans-serif", 18))
+            .x_label_area_size(36)
+            .y_label_area_size(56);
+    } else {
+        b.x_label_area_size(4).y_label_area_size(4);
+    }
+    b
+}
+
+/// Draw the grid, and tick labels and axis names when `style.labels`.
+pub(crate) fn draw_mesh<X, Y>(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
+    style: &PlotStyle,
+    x_desc: &str,
+    y_desc: &str,
+) -> DrawResult
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let mut mesh = chart.configure_mesh();
+    if style.labels {
+        mesh.x_desc(x_desc).y_desc(y_desc).x_labels(8).y_labels(8);
+    } else {
+        mesh.x_labels(0).y_labels(0);
+    }
+    mesh.draw()?;
+    Ok(())
+}
+
+/// Draw the series legend when `style.labels`.
+pub(crate) fn draw_legend<'a, 'b: 'a, X, Y>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
+    style: &PlotStyle,
+) -> DrawResult
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    if style.labels {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// The colour of the `k`-th method (ground truth is black).
+pub(crate) fn method_color(k: usize) -> RGBColor {
+    const PALETTE: [RGBColor; 8] = [
+        RGBColor(214, 39, 40),
+        RGBColor(31, 119, 180),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(23, 190, 207),
+    ];
+    PALETTE[k % PALETTE.len()]
+}
+
+/// A legend entry: a short line in `color`.
+pub(crate) fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+}
+
+/// A padded `[lo, hi]` range of `values` (never empty).
+pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.into_iter().filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return 0.0..1.0;
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-3);
+    (lo - pad)..(hi + pad)
+}

@@ -1,0 +1,65 @@
+//! Metrics against hand-derived answers.
+
+mod common;
+use common::*;
+use vidloc_eval::{MethodMetrics, MetricsFile};
+use vidloc_geometry::Quat;
+
+#[test]
+fn a_90_degree_rotation_and_a_3_4_5_offset() {
+    let truth = pose(Quat::IDENTITY, [1.0, 1.0, 1.0]);
+    let est = pose(yaw(90.0), [4.0, 5.0, 1.0]);
+    let m = MethodMetrics::of(&method("m", vec![sequence("s", &[(truth, Some(est))])]));
+    assert!((m.median_translation_m.unwrap() - 5.0).abs() < 1e-12);
+    assert!((m.median_rotation_deg.unwrap() - 90.0).abs() < 1e-9);
+    assert_eq!(m.pct_5cm_5deg, 0.0);
+}
+
+#[test]
+fn q_and_minus_q_are_the_same_orientation() {
+    let q = Quat::from_wxyz(0.3, -0.5, 0.7, 0.2).unwrap();
+    let truth = pose(q, [0.0; 3]);
+    let est = pose(q.negated(), [0.01, 0.0, 0.0]);
+    let m = MethodMetrics::of(&method("m", vec![sequence("s", &[(truth, Some(est))])]));
+    assert!(m.median_rotation_deg.unwrap() < 1e-6);
+    assert_eq!(m.pct_2cm_2deg, 100.0);
+}
+
+#[test]
+fn frames_without_estimate_count_as_misses_but_not_in_the_medians() {
+    let t = pose(Quat::IDENTITY, [0.0; 3]);
+    let far = pose(Quat::IDENTITY, [0.0, 0.0, 1.0]);
+    // Errors 0, 0, 1 m and one frame without estimate.
+    let frames = [(t, Some(t)), (t, Some(t)), (t, Some(far)), (t, None)];
+    let m = MethodMetrics::of(&method("m", vec![sequence("s", &frames)]));
+    assert_eq!(m.frames, 4);
+    assert_eq!(m.frames_without_estimate, 1);
+    assert_eq!(m.median_translation_m, Some(0.0));
+    assert!((m.mean_translation_m.unwrap() - 1.0 / 3.0).abs() < 1e-12);
+    assert_eq!(m.pct_5cm_5deg, 50.0);
+    let none = MethodMetrics::of(&method("m", vec![sequence("s", &[(t, None)])]));
+    assert_eq!(none.median_translation_m, None);
+    assert_eq!(none.pct_5cm_5deg, 0.0);
+}
+
+#[test]
+fn metrics_json_round_trips_and_is_grouped_by_scene_then_method() {
+    let t = pose(Quat::IDENTITY, [0.0; 3]);
+    let mut file = MetricsFile::default();
+    file.add_scene(
+        "room",
+        &[method("PoseNet", vec![sequence("s", &[(t, Some(t)), (t, None)])])],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("metrics.json");
+    file.write(&path).unwrap();
+    let back = MetricsFile::read(&path).unwrap();
+    assert_eq!(back, file);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(json["scenes"]["room"]["PoseNet"]["frames_without_estimate"], 1);
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temporary file left behind"
+    );
+}
