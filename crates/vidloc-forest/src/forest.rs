@@ -1,0 +1,332 @@
+//! The forest: training trees on random pixel subsets of training frames, and localizing a frame
+//! with their predictions and preemptive RANSAC.
+//!
+//! Each tree sees its own random subset of frames (`frames_per_tree`) and of pixels with depth
+//! in each (`pixels_per_frame`), labelled with their scene coordinate: the world position of the
+//! pixel, `pose ∘ backproject(u, v, depth)`. Trees are trained one after another, each in
+//! parallel inside, so at most one tree's frames are in memory.
+
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rand::seq::index::sample;
+use rayon::prelude::*;
+use vidloc_geometry::CamToWorld;
+
+use crate::ForestError;
+use crate::image::{DepthCamera, RgbdImage};
+use crate::ransac::{NoPose, Observations, RansacConfig, RansacPose, preemptive_ransac};
+use crate::seed::{derived_rng, derived_seed};
+use crate::train::{Sample, TreeConfig, grow_tree};
+use crate::tree::Tree;
+
+/// How a forest is trained.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ForestConfig {
+    /// Number of trees.
+    pub trees: usize,
+    /// Frames drawn (without replacement) for each tree; all frames when there are fewer.
+    pub frames_per_tree: usize,
+    /// Pixels with depth drawn from each of those frames; all when there are fewer.
+    pub pixels_per_frame: usize,
+    /// How each tree grows.
+    pub tree: TreeConfig,
+    /// Seed of every random choice.
+    pub seed: u64,
+}
+
+impl Default for ForestConfig {
+    /// The relocforests defaults: 5 trees of depth 16, 500 frames per tree, 5000 pixels per frame.
+    fn default() -> Self {
+        ForestConfig {
+            trees: 5,
+            frames_per_tree: 500,
+            pixels_per_frame: 5000,
+            tree: TreeConfig::default(),
+            seed: 0,
+        }
+    }
+}
+
+impl ForestConfig {
+    fn validate(&self) -> Result<(), ForestError> {
+        let bad = |m: &str| Err(ForestError::InvalidConfig(m.to_string()));
+        if self.trees == 0 {
+            return bad("trees must be at least 1");
+        }
+        if self.trees > u32::MAX as usize {
+            return bad("too many trees");
+        }
+        if self.frames_per_tree == 0 || self.pixels_per_frame == 0 {
+            return bad("frames per tree and pixels per frame must be at least 1");
+        }
+        if self.tree.features_per_node == 0 {
+            return bad("features per node must be at least 1");
+        }
+        if !(self.tree.max_offset_m.is_finite() && self.tree.max_offset_m > 0.0) {
+            return bad("max offset must be a positive number of metres");
+        }
+        if !(self.tree.mean_shift.bandwidth_m.is_finite() && self.tree.mean_shift.bandwidth_m > 0.0) {
+            return bad("mean-shift bandwidth must be a positive number of metres");
+        }
+        if self.tree.mean_shift.max_modes == 0 || self.tree.mean_shift.max_modes > u8::MAX as usize {
+            return bad("modes per leaf must be in 1..=255");
+        }
+        Ok(())
+    }
+}
+
+/// A training frame: decoded image and camera-to-world ground truth.
+#[derive(Debug, Clone)]
+pub struct TrainingFrame {
+    /// Depth and colour.
+    pub image: RgbdImage,
+    /// Camera-to-world pose.
+    pub pose: CamToWorld,
+}
+
+/// Where training frames come from: in memory, or decoded from disk on demand.
+pub trait FrameSource: Sync {
+    /// Number of frames.
+    fn len(&self) -> usize;
+    /// Whether there are none.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Decode frame `i`.
+    fn load(&self, i: usize) -> Result<TrainingFrame, ForestError>;
+}
+
+impl FrameSource for [TrainingFrame] {
+    fn len(&self) -> usize {
+        <[TrainingFrame]>::len(self)
+    }
+    fn load(&self, i: usize) -> Result<TrainingFrame, ForestError> {
+        Ok(self[i].clone())
+    }
+}
+
+/// What is known about how a forest was made.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrainingInfo {
+    /// Depth camera of the training frames.
+    pub camera: DepthCamera,
+    /// Maximum tree depth it was grown with.
+    pub max_depth: u32,
+    /// Frames per tree.
+    pub frames_per_tree: u32,
+    /// Pixels per frame.
+    pub pixels_per_frame: u32,
+    /// Candidate features per node.
+    pub features_per_node: u32,
+    /// Seed.
+    pub seed: u64,
+    /// Wall-clock training time, seconds (loading frames included).
+    pub train_seconds: f64,
+}
+
+/// How a frame is localized.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LocalizeConfig {
+    /// Pixels with depth drawn from the frame and pushed through the forest.
+    pub pixels: usize,
+    /// Pose search.
+    pub ransac: RansacConfig,
+}
+
+impl Default for LocalizeConfig {
+    fn default() -> Self {
+        LocalizeConfig {
+            pixels: 5000,
+            ransac: RansacConfig::default(),
+        }
+    }
+}
+
+/// A trained SCoRe forest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Forest {
+    /// The trees.
+    pub trees: Vec<Tree>,
+    /// Provenance.
+    pub info: TrainingInfo,
+}
+
+const TREE: u64 = 10;
+const FRAME: u64 = 11;
+const LOCALIZE: u64 = 12;
+
+impl Forest {
+    /// Train on `frames` seen by `camera` (see the module docs). Progress bars are drawn on
+    /// stderr when it is a terminal.
+    pub fn train<S: FrameSource + ?Sized>(
+        frames: &S,
+        camera: DepthCamera,
+        config: &ForestConfig,
+    ) -> Result<Forest, ForestError> {
+        config.validate()?;
+        if frames.is_empty() {
+            return Err(ForestError::NoTrainingFrames);
+        }
+        let start = Instant::now();
+        let mut trees = Vec::with_capacity(config.trees);
+        for t in 0..config.trees {
+            trees.push(train_one_tree(frames, camera, config, t)?);
+        }
+        let info = TrainingInfo {
+            camera,
+            max_depth: config.tree.max_depth as u32,
+            frames_per_tree: config.frames_per_tree.min(frames.len()) as u32,
+            pixels_per_frame: config.pixels_per_frame as u32,
+            features_per_node: config.tree.features_per_node as u32,
+            seed: config.seed,
+            train_seconds: start.elapsed().as_secs_f64(),
+        };
+        Ok(Forest { trees, info })
+    }
+
+    /// Push pixels `(u, v)` (each with depth) through every tree: the camera point of each and
+    /// the modes of all leaves it reaches.
+    pub fn observations(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        pixels: &[(u16, u16)],
+    ) -> Observations {
+        let focal = camera.focal();
+        let per_pixel: Vec<_> = pixels
+            .par_iter()
+            .map(|&(u, v)| {
+                let d = image.depth(u as usize, v as usize);
+                let cam = camera.backproject(u as f64, v as f64, d as f64);
+                let modes: Vec<([f64; 3], f32)> = self
+                    .trees
+                    .iter()
+                    .flat_map(|t| t.predict(image, focal, u, v, d))
+                    .map(|m| (m.position.map(|x| x as f64), m.weight))
+                    .collect();
+                (cam, modes)
+            })
+            .collect();
+        let mut obs = Observations::new();
+        for (cam, modes) in per_pixel {
+            obs.push(cam, modes);
+        }
+        obs
+    }
+
+    /// Camera-to-world pose of a frame, or why there is none. `seed` fixes the pixel sample and
+    /// RANSAC draws (use e.g. the frame number for reproducible evaluation).
+    pub fn localize(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        seed: u64,
+    ) -> Result<RansacPose, NoPose> {
+        let mut rng = derived_rng(seed, &[LOCALIZE]);
+        let valid = image.valid_pixels();
+        let pixels: Vec<(u16, u16)> = if valid.len() <= config.pixels {
+            valid
+        } else {
+            let mut idx = sample(&mut rng, valid.len(), config.pixels).into_vec();
+            idx.sort_unstable();
+            idx.into_iter().map(|i| valid[i]).collect()
+        };
+        let obs = self.observations(image, camera, &pixels);
+        preemptive_ransac(&obs, &config.ransac, &mut rng)
+    }
+}
+
+fn train_one_tree<S: FrameSource + ?Sized>(
+    frames: &S,
+    camera: DepthCamera,
+    config: &ForestConfig,
+    t: usize,
+) -> Result<Tree, ForestError> {
+    let mut rng = derived_rng(config.seed, &[TREE, t as u64]);
+    let n = config.frames_per_tree.min(frames.len());
+    let mut chosen = sample(&mut rng, frames.len(), n).into_vec();
+    chosen.sort_unstable();
+    let loading = bar(
+        chosen.len() as u64,
+        &format!("tree {}/{}: frames", t + 1, config.trees),
+    );
+    let loaded: Vec<(RgbdImage, Vec<Sample>)> = chosen
+        .par_iter()
+        .enumerate()
+        .map(|(local, &i)| {
+            let frame = frames.load(i)?;
+            let samples = label_pixels(&frame, &camera, local as u32, config, t, i);
+            loading.inc(1);
+            Ok((frame.image, samples))
+        })
+        .collect::<Result<_, ForestError>>()?;
+    loading.finish_and_clear();
+    let mut images = Vec::with_capacity(loaded.len());
+    let mut samples = Vec::new();
+    for (img, s) in loaded {
+        images.push(img);
+        samples.extend(s);
+    }
+    let growing = bar(
+        samples.len() as u64,
+        &format!("tree {}/{}: pixels in leaves", t + 1, config.trees),
+    );
+    let seed = derived_seed(config.seed, &[TREE, t as u64, 1]);
+    let tree = grow_tree(
+        &images,
+        camera.focal(),
+        &mut samples,
+        &config.tree,
+        seed,
+        &growing,
+    );
+    growing.finish_and_clear();
+    Ok(tree)
+}
+
+/// Up to `pixels_per_frame` random pixels with depth of a frame, with their scene coordinates.
+fn label_pixels(
+    frame: &TrainingFrame,
+    camera: &DepthCamera,
+    image_index: u32,
+    config: &ForestConfig,
+    tree: usize,
+    frame_index: usize,
+) -> Vec<Sample> {
+    let mut rng = derived_rng(config.seed, &[FRAME, tree as u64, frame_index as u64]);
+    let valid = frame.image.valid_pixels();
+    let picked: Vec<usize> = if valid.len() <= config.pixels_per_frame {
+        (0..valid.len()).collect()
+    } else {
+        sample(&mut rng, valid.len(), config.pixels_per_frame).into_vec()
+    };
+    picked
+        .into_iter()
+        .map(|k| {
+            let (u, v) = valid[k];
+            let depth = frame.image.depth(u as usize, v as usize);
+            let w = frame
+                .pose
+                .0
+                .transform_point(camera.backproject(u as f64, v as f64, depth as f64));
+            Sample {
+                image: image_index,
+                u,
+                v,
+                depth,
+                world: w.map(|x| x as f32),
+            }
+        })
+        .collect()
+}
+
+fn bar(len: u64, message: &str) -> ProgressBar {
+    let style = ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
+        .expect("valid template")
+        .progress_chars("=> ");
+    ProgressBar::new(len)
+        .with_style(style)
+        .with_message(message.to_string())
+}

@@ -1,0 +1,38 @@
+//! SCoRe Forest baseline (Shotton, Glocker, Zach, Izadi, Criminisi, Fitzgibbon: "Scene Coordinate
+//! Regression Forests for Camera Relocalization in RGB-D Images", CVPR 2013).
+//!
+//! The VidLoc paper compares against it as the most accurate method of its Table 1 (a few
+//! centimetres on 7-Scenes, from RGB-D input), whose weakness is that RANSAC sometimes finds no
+//! pose. This crate reproduces it:
+//!
+//! * [`forest`]: trees trained on random pixel subsets of training frames, with the
+//!   depth-adaptive depth and RGB split features of [`feature`], splits chosen by the reduction
+//!   in spatial variance of the pixels' scene coordinates ([`train`]), leaves holding mean-shift
+//!   modes ([`meanshift`]);
+//! * [`ransac`]: preemptive RANSAC over the leaf modes, with hypotheses from three
+//!   correspondences solved by [`kabsch`], and an explicit "no estimate" outcome;
+//! * [`model_io`]: the compact versioned model file.
+//!
+//! It has no dependency on the neural-network stack.
+
+pub mod error;
+pub mod feature;
+pub mod forest;
+pub mod image;
+pub mod kabsch;
+pub mod meanshift;
+pub mod model_io;
+pub mod ransac;
+mod seed;
+pub mod train;
+pub mod tree;
+
+pub use error::ForestError;
+pub use feature::{FeatureKind, FeatureSet, SplitFeature};
+pub use forest::{Forest, ForestConfig, FrameSource, LocalizeConfig, TrainingFrame, TrainingInfo};
+pub use image::{DepthCamera, RgbdImage};
+pub use kabsch::kabsch;
+pub use meanshift::{MeanShiftConfig, Mode};
+pub use ransac::{NoPose, Observations, RansacConfig, RansacPose, preemptive_ransac};
+pub use train::TreeConfig;
+pub use tree::{Node, Tree};

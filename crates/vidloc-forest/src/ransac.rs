@@ -1,0 +1,416 @@
+//! Preemptive RANSAC over scene-coordinate predictions (Shotton et al. 2013, §3.2; Nistér 2005).
+//!
+//! Each observed pixel gives a camera-space point (from its depth) and a few candidate world
+//! points (the leaf modes of every tree). A hypothesis is the Kabsch fit of three such pairs;
+//! all hypotheses are scored on a fresh batch of pixels each round (a pixel is an inlier when
+//! some candidate lies within the inlier threshold of the transformed camera point), the worse
+//! half is dropped and the survivors are refitted on the inliers they collected. The last one is
+//! refined on the inliers among all pixels until its inlier set stops changing. A frame whose
+//! best pose has too few inliers, or whose samples never give a usable hypothesis, has no
+//! estimate: SCoRe forests fail this way, and the failure is reported rather than hidden.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use vidloc_geometry::{CamToWorld, Pose, Vec3};
+
+use crate::kabsch::kabsch;
+
+/// Parameters of preemptive RANSAC.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RansacConfig {
+    /// Number of initial hypotheses.
+    pub hypotheses: usize,
+    /// Pixels scored per round.
+    pub batch_size: usize,
+    /// A pixel is an inlier of a pose when a candidate lies within this distance (metres) of its
+    /// transformed camera point.
+    pub inlier_threshold_m: f64,
+    /// A final pose with fewer inliers than this is rejected (no estimate for the frame).
+    pub min_inliers: usize,
+    /// Maximum refinement iterations of the surviving hypothesis.
+    pub refine_iterations: usize,
+    /// Tries at drawing a non-degenerate triple before a hypothesis slot is given up.
+    pub max_sample_attempts: usize,
+    /// The three camera points of a hypothesis must be at least this far apart (metres).
+    pub min_sample_separation_m: f64,
+    /// Pairwise distances of the three camera points and of their world points must agree
+    /// within this tolerance (metres): a rigid motion preserves distances.
+    pub rigidity_tolerance_m: f64,
+}
+
+impl Default for RansacConfig {
+    fn default() -> Self {
+        RansacConfig {
+            hypotheses: 1024,
+            batch_size: 500,
+            inlier_threshold_m: 0.1,
+            min_inliers: 30,
+            refine_iterations: 10,
+            max_sample_attempts: 20,
+            min_sample_separation_m: 0.05,
+            rigidity_tolerance_m: 0.1,
+        }
+    }
+}
+
+/// Pixels with their camera-space point and candidate world points, stored flat.
+#[derive(Debug, Clone, Default)]
+pub struct Observations {
+    cam: Vec<Vec3>,
+    /// `offsets[i]..offsets[i + 1]` indexes the candidates of pixel `i`.
+    offsets: Vec<u32>,
+    world: Vec<Vec3>,
+    weights: Vec<f32>,
+}
+
+impl Observations {
+    /// No observations.
+    pub fn new() -> Observations {
+        Observations {
+            offsets: vec![0],
+            ..Default::default()
+        }
+    }
+
+    /// Add a pixel: its camera-space point and its `(world point, weight)` candidates. A pixel
+    /// without candidates or with only non-positive weights is still scored (it can never be an
+    /// inlier) but is never drawn for a hypothesis.
+    pub fn push(&mut self, cam: Vec3, candidates: impl IntoIterator<Item = (Vec3, f32)>) {
+        for (w, weight) in candidates {
+            self.world.push(w);
+            self.weights.push(weight);
+        }
+        self.cam.push(cam);
+        self.offsets.push(self.world.len() as u32);
+    }
+
+    /// Number of pixels.
+    pub fn len(&self) -> usize {
+        self.cam.len()
+    }
+
+    /// Whether there are no pixels.
+    pub fn is_empty(&self) -> bool {
+        self.cam.is_empty()
+    }
+
+    fn candidates(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i] as usize..self.offsets[i + 1] as usize
+    }
+
+    /// The candidate of pixel `i` closest to `p`, when within `threshold²`.
+    fn best_match(&self, i: usize, p: Vec3, threshold_sq: f64) -> Option<usize> {
+        let mut best = None;
+        let mut best_d = threshold_sq;
+        for c in self.candidates(i) {
+            let w = self.world[c];
+            let d = (w[0] - p[0]).powi(2) + (w[1] - p[1]).powi(2) + (w[2] - p[2]).powi(2);
+            if d < best_d {
+                best_d = d;
+                best = Some(c);
+            }
+        }
+        best
+    }
+
+    /// A candidate of pixel `i` drawn with probability proportional to its weight.
+    fn draw_candidate(&self, i: usize, rng: &mut ChaCha8Rng) -> Option<usize> {
+        let range = self.candidates(i);
+        let total: f32 = self.weights[range.clone()].iter().filter(|w| **w > 0.0).sum();
+        if total <= 0.0 {
+            return None;
+        }
+        let mut x = rng.random::<f32>() * total;
+        for c in range.clone() {
+            let w = self.weights[c].max(0.0);
+            if x < w {
+                return Some(c);
+            }
+            x -= w;
+        }
+        range.rev().find(|&c| self.weights[c] > 0.0)
+    }
+}
+
+/// Why a frame got no pose.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NoPose {
+    /// Too few pixels with depth and a prediction to fit and verify a pose.
+    #[error("only {have} usable pixels, need at least {need}")]
+    TooFewObservations { have: usize, need: usize },
+    /// Every sampled triple was degenerate or violated rigidity.
+    #[error("no non-degenerate hypothesis in {attempts} sampling attempts")]
+    NoHypothesis { attempts: usize },
+    /// The best pose explains too few pixels.
+    #[error("best pose has {found} inliers, need at least {need}")]
+    TooFewInliers { found: usize, need: usize },
+}
+
+/// The accepted pose of a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RansacPose {
+    /// Camera-to-world pose.
+    pub pose: CamToWorld,
+    /// Inliers among all observations under `pose`.
+    pub inliers: usize,
+    /// Number of observations.
+    pub observations: usize,
+}
+
+struct Hypothesis {
+    pose: Pose,
+    outliers: usize,
+    /// `(pixel, candidate)` inlier pairs collected while scoring.
+    inliers: Vec<(u32, u32)>,
+}
+
+/// Estimate the camera-to-world pose from the observations (see the module docs).
+pub fn preemptive_ransac(
+    obs: &Observations,
+    config: &RansacConfig,
+    rng: &mut ChaCha8Rng,
+) -> Result<RansacPose, NoPose> {
+    let need = config.min_inliers.max(3);
+    if obs.len() < need {
+        return Err(NoPose::TooFewObservations {
+            have: obs.len(),
+            need,
+        });
+    }
+    let mut hyps = sample_hypotheses(obs, config, rng);
+    if hyps.is_empty() {
+        return Err(NoPose::NoHypothesis {
+            attempts: config.hypotheses * config.max_sample_attempts,
+        });
+    }
+    let threshold_sq = config.inlier_threshold_m * config.inlier_threshold_m;
+    let batch_size = config.batch_size.clamp(1, obs.len());
+    while hyps.len() > 1 {
+        let batch: Vec<usize> = (0..batch_size).map(|_| rng.random_range(0..obs.len())).collect();
+        hyps.par_iter_mut().for_each(|h| {
+            for &i in &batch {
+                match obs.best_match(i, h.pose.transform_point(obs.cam[i]), threshold_sq) {
+                    Some(c) => h.inliers.push((i as u32, c as u32)),
+                    None => h.outliers += 1,
+                }
+            }
+        });
+        // Stable sort: ties keep sampling order, so the outcome depends only on the seed.
+        hyps.sort_by_key(|h| h.outliers);
+        hyps.truncate(hyps.len().div_ceil(2));
+        hyps.par_iter_mut().for_each(|h| {
+            if let Some(p) = fit_pairs(obs, h.inliers.iter().map(|&(i, c)| (i as usize, c as usize))) {
+                h.pose = p;
+            }
+        });
+    }
+    let mut pose = hyps[0].pose;
+    let mut inliers = all_inliers(obs, &pose, threshold_sq);
+    for _ in 0..config.refine_iterations {
+        let Some(refined) = fit_pairs(obs, inliers.iter().copied()) else {
+            break;
+        };
+        let next = all_inliers(obs, &refined, threshold_sq);
+        if next.len() < inliers.len() {
+            break;
+        }
+        let converged = next == inliers;
+        pose = refined;
+        inliers = next;
+        if converged {
+            break;
+        }
+    }
+    if inliers.len() < need {
+        return Err(NoPose::TooFewInliers {
+            found: inliers.len(),
+            need,
+        });
+    }
+    Ok(RansacPose {
+        pose: CamToWorld(pose.canonical()),
+        inliers: inliers.len(),
+        observations: obs.len(),
+    })
+}
+
+fn sample_hypotheses(obs: &Observations, config: &RansacConfig, rng: &mut ChaCha8Rng) -> Vec<Hypothesis> {
+    let mut hyps = Vec::with_capacity(config.hypotheses);
+    for _ in 0..config.hypotheses {
+        for _ in 0..config.max_sample_attempts {
+            if let Some(pose) = sample_one(obs, config, rng) {
+                hyps.push(Hypothesis {
+                    pose,
+                    outliers: 0,
+                    inliers: Vec::new(),
+                });
+                break;
+            }
+        }
+    }
+    hyps
+}
+
+/// One hypothesis from three random pixels, or `None` when the draw is degenerate.
+fn sample_one(obs: &Observations, config: &RansacConfig, rng: &mut ChaCha8Rng) -> Option<Pose> {
+    let n = obs.len();
+    let idx = [
+        rng.random_range(0..n),
+        rng.random_range(0..n),
+        rng.random_range(0..n),
+    ];
+    if idx[0] == idx[1] || idx[0] == idx[2] || idx[1] == idx[2] {
+        return None;
+    }
+    let mut cam = [[0.0; 3]; 3];
+    let mut world = [[0.0; 3]; 3];
+    for k in 0..3 {
+        cam[k] = obs.cam[idx[k]];
+        world[k] = obs.world[obs.draw_candidate(idx[k], rng)?];
+    }
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        let dc = dist(cam[a], cam[b]);
+        let dw = dist(world[a], world[b]);
+        if dc < config.min_sample_separation_m || (dc - dw).abs() > config.rigidity_tolerance_m {
+            return None;
+        }
+    }
+    kabsch(&cam, &world)
+}
+
+fn fit_pairs(obs: &Observations, pairs: impl Iterator<Item = (usize, usize)>) -> Option<Pose> {
+    let (cam, world): (Vec<Vec3>, Vec<Vec3>) = pairs.map(|(i, c)| (obs.cam[i], obs.world[c])).unzip();
+    kabsch(&cam, &world)
+}
+
+fn all_inliers(obs: &Observations, pose: &Pose, threshold_sq: f64) -> Vec<(usize, usize)> {
+    (0..obs.len())
+        .filter_map(|i| {
+            obs.best_match(i, pose.transform_point(obs.cam[i]), threshold_sq)
+                .map(|c| (i, c))
+        })
+        .collect()
+}
+
+fn dist(a: Vec3, b: Vec3) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use vidloc_geometry::{Quat, frame_error};
+
+    fn truth() -> Pose {
+        Pose::new(
+            Quat::from_axis_angle([0.2, 1.0, -0.3], 0.8).unwrap(),
+            [0.7, -1.2, 2.0],
+        )
+    }
+
+    fn cam_point(rng: &mut ChaCha8Rng) -> Vec3 {
+        let z = rng.random_range(0.8..4.0);
+        [
+            rng.random_range(-0.6..0.6) * z,
+            rng.random_range(-0.45..0.45) * z,
+            z,
+        ]
+    }
+
+    /// `n` pixels; a fraction `outlier_frac` of them have only wrong candidates, the others one
+    /// correct candidate (with 1 cm noise) among `extra` wrong ones.
+    fn scene(n: usize, outlier_frac: f64, extra: usize, seed: u64) -> Observations {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let t = truth();
+        let mut obs = Observations::new();
+        for i in 0..n {
+            let c = cam_point(&mut rng);
+            let mut cands: Vec<(Vec3, f32)> = (0..extra)
+                .map(|_| {
+                    let w = [
+                        rng.random_range(-3.0..3.0),
+                        rng.random_range(-3.0..3.0),
+                        rng.random_range(-1.0..4.0),
+                    ];
+                    (w, rng.random_range(0.1..1.0))
+                })
+                .collect();
+            if (i as f64) >= outlier_frac * n as f64 {
+                let w = t.transform_point(c);
+                let noisy = std::array::from_fn(|k| w[k] + rng.random_range(-0.01..0.01));
+                cands.push((noisy, rng.random_range(0.1..1.0)));
+            } else if extra == 0 {
+                let w = [
+                    rng.random_range(-3.0..3.0),
+                    rng.random_range(-3.0..3.0),
+                    rng.random_range(-1.0..4.0),
+                ];
+                cands.push((w, 1.0));
+            }
+            obs.push(c, cands);
+        }
+        obs
+    }
+
+    #[test]
+    fn recovers_pose_with_half_the_pixels_outliers() {
+        let obs = scene(1000, 0.5, 0, 3);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let out = preemptive_ransac(&obs, &RansacConfig::default(), &mut rng).expect("pose");
+        let err = frame_error(&out.pose, &CamToWorld(truth()));
+        assert!(err.translation_m < 0.01 && err.rotation_deg < 0.5, "{err:?}");
+        assert!((450..=550).contains(&out.inliers), "inliers {}", out.inliers);
+    }
+
+    #[test]
+    fn recovers_pose_with_wrong_modes_mixed_in() {
+        // Every pixel has two wrong candidates besides the right one, and 40 % have no right one.
+        let obs = scene(1500, 0.4, 2, 8);
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let out = preemptive_ransac(&obs, &RansacConfig::default(), &mut rng).expect("pose");
+        let err = frame_error(&out.pose, &CamToWorld(truth()));
+        assert!(err.translation_m < 0.01 && err.rotation_deg < 0.5, "{err:?}");
+    }
+
+    #[test]
+    fn same_seed_same_pose() {
+        let obs = scene(600, 0.5, 1, 4);
+        let cfg = RansacConfig {
+            hypotheses: 128,
+            ..RansacConfig::default()
+        };
+        let a = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+        let b = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn pure_noise_gives_no_estimate() {
+        let obs = scene(800, 1.0, 0, 6);
+        let cfg = RansacConfig {
+            min_inliers: 50,
+            ..RansacConfig::default()
+        };
+        let err = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(2)).unwrap_err();
+        assert!(
+            matches!(err, NoPose::TooFewInliers { .. } | NoPose::NoHypothesis { .. }),
+            "{err:?}"
+        );
+    }
+
+    #[test]
+    fn too_few_pixels_and_degenerate_pixels_give_no_estimate() {
+        let obs = scene(10, 0.0, 0, 1);
+        let err = preemptive_ransac(&obs, &RansacConfig::default(), &mut ChaCha8Rng::seed_from_u64(2));
+        assert_eq!(err, Err(NoPose::TooFewObservations { have: 10, need: 30 }));
+        // All camera points on one spot: every triple is degenerate.
+        let mut same = Observations::new();
+        for _ in 0..100 {
+            same.push([0.0, 0.0, 1.0], [([1.0, 1.0, 1.0], 1.0)]);
+        }
+        let err = preemptive_ransac(&same, &RansacConfig::default(), &mut ChaCha8Rng::seed_from_u64(2));
+        assert!(matches!(err, Err(NoPose::NoHypothesis { .. })), "{err:?}");
+    }
+}
