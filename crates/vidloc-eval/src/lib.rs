@@ -16,6 +16,7 @@
 
 mod atomic;
 pub mod bayesian;
+mod dataset;
 mod error;
 mod errors_csv;
 pub mod euler;
@@ -31,11 +32,12 @@ pub mod uncertainty;
 pub mod window;
 
 pub use atomic::{write_atomic, write_string_atomic};
+pub use dataset::{method_result, scene_info, sequence_result};
 pub use error::EvalError;
 pub use errors_csv::{ERRORS_CSV_HEADER, write_errors_csv};
 pub use metrics::{MethodMetrics, MetricsFile};
 pub use outputs::{SceneOutputs, write_scene_outputs};
 pub use spline::SmoothingSpline;
-pub use table::{SceneInfo, format_cell, format_extent, markdown_table, spatial_extent};
+pub use table::{SceneInfo, format_cell, format_extent, markdown_table};
 pub use track::{FrameResult, MethodResult, SequenceResult, slug};
 pub use window::WindowRow;

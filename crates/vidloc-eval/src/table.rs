@@ -19,24 +19,6 @@ pub struct SceneInfo {
     pub extent_m: Vec3,
 }
 
-/// Side lengths of the bounding box of `positions` (zeros when empty).
-pub fn spatial_extent(positions: impl IntoIterator<Item = Vec3>) -> Vec3 {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    let mut any = false;
-    for p in positions {
-        any = true;
-        for i in 0..3 {
-            lo[i] = lo[i].min(p[i]);
-            hi[i] = hi[i].max(p[i]);
-        }
-    }
-    if !any {
-        return [0.0; 3];
-    }
-    std::array::from_fn(|i| hi[i] - lo[i])
-}
-
 /// `2.5x2x1.5m`: each side with at most one decimal, trailing zeros dropped.
 pub fn format_extent(e: Vec3) -> String {
     let side = |v: f64| {

@@ -3,9 +3,7 @@
 mod common;
 use common::*;
 use vidloc_eval::tum::{read_tum, write_estimates_tum};
-use vidloc_eval::{
-    MetricsFile, SceneInfo, format_cell, format_extent, markdown_table, spatial_extent, write_errors_csv,
-};
+use vidloc_eval::{MetricsFile, SceneInfo, format_cell, format_extent, markdown_table, write_errors_csv};
 use vidloc_geometry::Quat;
 
 #[test]
@@ -61,10 +59,6 @@ fn table_cells_and_extent_look_like_the_papers() {
     assert_eq!(format_cell(Some(0.2512), Some(5.34)), "0.25m, 5.3°");
     assert_eq!(format_cell(None, None), "–");
     assert_eq!(format_extent([2.5, 2.0, 1.5]), "2.5x2x1.5m");
-    assert_eq!(
-        spatial_extent([[0.0, 1.0, 2.0], [2.5, -1.0, 2.5]]),
-        [2.5, 2.0, 0.5]
-    );
     let t = pose(Quat::IDENTITY, [0.0; 3]);
     let off = pose(yaw(10.0), [0.3, 0.0, 0.0]);
     let mut metrics = MetricsFile::default();
@@ -102,4 +96,26 @@ fn a_write_that_cannot_happen_names_the_file_and_leaves_nothing() {
     let e = write_errors_csv(&target, &[]).unwrap_err().to_string();
     assert!(e.contains("plain-file"), "{e}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn scene_info_of_the_real_stairs_sample() {
+    let root = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/fixtures/7scenes-stairs-sample"
+    ));
+    let ds = vidloc_data::Dataset::open(root).unwrap();
+    let info = vidloc_eval::scene_info(&ds);
+    assert_eq!((info.train_frames, info.test_frames), (6, 6));
+    assert!(info.extent_m.iter().all(|e| *e >= 0.0 && *e < 5.0), "{info:?}");
+    let seq = ds.sequences(vidloc_data::Split::Test).next().unwrap();
+    let est: Vec<_> = seq.frames.iter().map(|f| Some(f.pose)).collect();
+    let r = vidloc_eval::sequence_result(seq, &est).unwrap();
+    assert!(r.frames.iter().all(|f| f.error().unwrap().translation_m == 0.0));
+    assert!(
+        vidloc_eval::sequence_result(seq, &est[1..])
+            .unwrap_err()
+            .to_string()
+            .contains("frames but")
+    );
 }
