@@ -13,6 +13,7 @@
 //! All poses are camera-to-world ([`vidloc_geometry::CamToWorld`]). Every error names its file.
 
 mod atomic;
+pub mod cache;
 pub mod cambridge;
 pub mod clips;
 mod dataset;
@@ -21,6 +22,7 @@ pub mod image;
 mod scan;
 pub mod sevenscenes;
 mod stats;
+pub mod summary;
 mod text;
 pub mod tum;
 mod types;

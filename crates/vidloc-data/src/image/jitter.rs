@@ -36,12 +36,39 @@ fn factor(amplitude: f32, rng: &mut impl Rng) -> f32 {
     rng.random_range(lo..=1.0 + amplitude)
 }
 
+/// One drawn set of jitter factors; applying the same draw to every frame of a clip keeps the
+/// clip photometrically consistent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JitterDraw {
+    pub brightness: f32,
+    pub contrast: f32,
+    pub saturation: f32,
+}
+
 impl ColorJitter {
+    /// Draws the three factors.
+    pub fn sample(&self, rng: &mut impl Rng) -> JitterDraw {
+        let brightness = factor(self.brightness, rng);
+        let contrast = factor(self.contrast, rng);
+        let saturation = factor(self.saturation, rng);
+        JitterDraw {
+            brightness,
+            contrast,
+            saturation,
+        }
+    }
+
     /// Applies one random draw to interleaved RGB values in `[0, 1]` (`H×W×3`).
     pub fn apply(&self, rgb: &mut [f32], rng: &mut impl Rng) {
-        let b = factor(self.brightness, rng);
-        let c = factor(self.contrast, rng);
-        let s = factor(self.saturation, rng);
+        self.sample(rng).apply(rgb);
+    }
+}
+
+impl JitterDraw {
+    /// Applies the factors to interleaved RGB values in `[0, 1]` (`H×W×3`): brightness scales,
+    /// contrast blends with the mean luma of the image, saturation with each pixel's luma.
+    pub fn apply(&self, rgb: &mut [f32]) {
+        let (b, c, s) = (self.brightness, self.contrast, self.saturation);
         for v in rgb.iter_mut() {
             *v = (*v * b).clamp(0.0, 1.0);
         }

@@ -20,6 +20,6 @@ pub use decode::{
 pub use geometry::{
     CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb, resize_shorter_side,
 };
-pub use jitter::ColorJitter;
-pub use preprocess::{Preprocess, StoreSpec, StoredFrame, View, frame_rng, load_frames_chw};
+pub use jitter::{ColorJitter, JitterDraw};
+pub use preprocess::{Preprocess, StoreSpec, StoredFrame, View, ViewDraw, frame_rng, load_frames_chw};
 pub use tensor::{InputMode, Normalization, to_chw};

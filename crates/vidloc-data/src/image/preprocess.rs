@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::geometry::{CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb};
 use super::tensor::{InputMode, Normalization, to_chw};
-use super::{ColorJitter, DepthImage, RgbImage, load_depth_scaled, load_rgb};
+use super::{ColorJitter, DepthImage, JitterDraw, RgbImage, load_depth_scaled, load_rgb};
 use crate::{DataError, Frame};
 
 /// The size and channels frames are decoded to (and cached at).
@@ -109,20 +109,66 @@ impl View {
         }
     }
 
-    /// The `C×H×W` tensor of a stored frame (`C` = `mode.channels()`); the same random crop is
-    /// applied to colour and depth.
+    /// Draws the random parts of the view (crop position, jitter factors) for frames stored at
+    /// `stored_w × stored_h`.
+    pub fn draw(&self, stored_w: u32, stored_h: u32, rng: &mut dyn RngCore) -> ViewDraw {
+        let (w, h) = (self.width.min(stored_w), self.height.min(stored_h));
+        let origin = crop_origin(stored_w, stored_h, w, h, self.crop, &mut &mut *rng);
+        let jitter = self.jitter.as_ref().map(|j| j.sample(&mut &mut *rng));
+        ViewDraw {
+            origin,
+            width: w,
+            height: h,
+            jitter,
+        }
+    }
+
+    /// The `C×H×W` tensor of a stored frame (`C` = `mode.channels()`) under one fresh draw; the
+    /// same crop is applied to colour and depth.
     pub fn tensor(&self, stored: &StoredFrame, mode: InputMode, rng: &mut dyn RngCore) -> Vec<f32> {
-        let (sw, sh) = match (&stored.rgb, &stored.depth) {
+        let (sw, sh) = stored.size();
+        let draw = self.draw(sw, sh, rng);
+        self.tensor_drawn(stored, mode, &draw)
+    }
+
+    /// The `C×H×W` tensor of a stored frame under a given draw (to share one draw over a clip).
+    pub fn tensor_drawn(&self, stored: &StoredFrame, mode: InputMode, draw: &ViewDraw) -> Vec<f32> {
+        let rgb = stored
+            .rgb
+            .as_ref()
+            .map(|c| c.crop(draw.origin, draw.width, draw.height));
+        let depth = stored
+            .depth
+            .as_ref()
+            .map(|d| d.crop(draw.origin, draw.width, draw.height));
+        to_chw(
+            rgb.as_ref(),
+            depth.as_ref(),
+            mode,
+            &self.norm,
+            draw.jitter.as_ref(),
+        )
+    }
+}
+
+/// The random choices of one application of a [`View`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewDraw {
+    /// Top-left corner of the crop in the stored frame.
+    pub origin: (u32, u32),
+    pub width: u32,
+    pub height: u32,
+    pub jitter: Option<JitterDraw>,
+}
+
+impl StoredFrame {
+    /// Width and height of the stored images.
+    pub fn size(&self) -> (u32, u32) {
+        match (&self.rgb, &self.depth) {
             (Some(c), _) => (c.width, c.height),
             (None, Some(d)) => (d.width, d.height),
             (None, None) => (0, 0),
-        };
-        let (w, h) = (self.width.min(sw), self.height.min(sh));
-        let origin = crop_origin(sw, sh, w, h, self.crop, &mut &mut *rng);
-        let rgb = stored.rgb.as_ref().map(|c| c.crop(origin, w, h));
-        let depth = stored.depth.as_ref().map(|d| d.crop(origin, w, h));
-        let jitter = self.jitter.as_ref().map(|j| (j, rng));
-        to_chw(rgb.as_ref(), depth.as_ref(), mode, &self.norm, jitter)
+        }
     }
 }
 

@@ -1,6 +1,6 @@
 //! From pixels to the float tensor a network reads: `C×H×W`, normalised per channel.
 
-use super::{ColorJitter, DepthImage, RgbImage};
+use super::{DepthImage, JitterDraw, RgbImage};
 
 /// Which channels the network input has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -84,7 +84,7 @@ impl Default for Normalization {
 }
 
 /// Builds the `C×H×W` tensor of one frame. `rgb` is needed for colour modes, `depth` for depth
-/// modes, both of the same size. Jitter (with its random source) applies to colour only.
+/// modes, both of the same size. Jitter applies to colour only.
 ///
 /// Panics if an image the mode needs is missing or the sizes differ: callers pass what the mode
 /// asks for ([`super::Preprocess`] and the frame cache do).
@@ -93,7 +93,7 @@ pub fn to_chw(
     depth: Option<&DepthImage>,
     mode: InputMode,
     norm: &Normalization,
-    jitter: Option<(&ColorJitter, &mut dyn rand::RngCore)>,
+    jitter: Option<&JitterDraw>,
 ) -> Vec<f32> {
     let (w, h) = match (rgb, depth) {
         (Some(c), _) => (c.width, c.height),
@@ -105,8 +105,8 @@ pub fn to_chw(
     if mode.uses_color() {
         let c = rgb.expect("colour image required by the input mode");
         let mut unit: Vec<f32> = c.data.iter().map(|&v| v as f32 / 255.0).collect();
-        if let Some((j, rng)) = jitter {
-            j.apply(&mut unit, &mut &mut *rng);
+        if let Some(j) = jitter {
+            j.apply(&mut unit);
         }
         for ch in 0..3 {
             let (m, s) = (norm.mean[ch], norm.std[ch]);

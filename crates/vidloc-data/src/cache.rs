@@ -1,0 +1,390 @@
+//! Decoded-frame cache: decode every frame of a split once, at the stored resolution, and read
+//! the pixels back on later epochs without decoding anything.
+//!
+//! On disk a cache is two files in the cache directory, named after a hash of its key:
+//!
+//! * `<scene>-<split>-<mode>-<W>x<H>-<hash>.frames`: per frame, in split order, `W·H·3` bytes
+//!   of RGB (row-major, interleaved) if the mode has colour, then `W·H` little-endian `u16` of
+//!   depth in millimetres (0 = no reading) if it has depth;
+//! * the same name with `.json`: the [`CacheKey`] (dataset root, split, resolution, mode, and a
+//!   hash of the frame list with each file's size and modification time) and the frame size.
+//!
+//! Both are written atomically, the `.json` last, so a cache is either complete or absent. A
+//! cache whose key does not match the dataset as it is now (files edited, frames added) is
+//! rebuilt. [`FrameStore`] is the in-memory form, read in one `read` call.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::{Instant, UNIX_EPOCH};
+
+use rand::RngCore;
+use rayon::prelude::*;
+
+use crate::atomic::{write_atomic, write_bytes_atomic};
+use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
+use crate::text::read_to_string;
+use crate::{DataError, Dataset, Frame, Split};
+
+/// Bumped whenever the file format changes.
+const FORMAT_VERSION: u32 = 1;
+/// Frames decoded per parallel batch while building (bounds memory held beyond the store).
+const BATCH: usize = 256;
+
+/// What identifies a cache.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CacheKey {
+    pub version: u32,
+    /// Canonical dataset root.
+    pub dataset_root: PathBuf,
+    pub split: Split,
+    pub store: StoreSpec,
+    pub frame_count: usize,
+    /// FNV-1a hash (hex) of every frame's image paths, sizes and modification times.
+    pub frames_hash: String,
+}
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct Header {
+    key: CacheKey,
+    frame_bytes: usize,
+}
+
+/// Whether [`FrameStore::open_or_build`] decoded the frames or read an existing cache.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CacheStatus {
+    Built,
+    Loaded,
+}
+
+/// The decoded frames of one split at one resolution and input mode, in memory.
+#[derive(Debug, Clone)]
+pub struct FrameStore {
+    spec: StoreSpec,
+    frame_bytes: usize,
+    bytes: Vec<u8>,
+    sequences: Vec<(String, Range<usize>)>,
+}
+
+/// 64-bit FNV-1a.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Fnv {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.write(&v.to_le_bytes());
+    }
+}
+
+fn hash_file(h: &mut Fnv, path: &Path) -> Result<(), DataError> {
+    let meta = std::fs::metadata(path).map_err(|e| DataError::io(path, e))?;
+    let mtime = meta
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(UNIX_EPOCH).ok())
+        .map_or(0, |d| d.as_nanos());
+    h.write(path.as_os_str().as_encoded_bytes());
+    h.write_u64(meta.len());
+    h.write(&mtime.to_le_bytes());
+    Ok(())
+}
+
+fn frame_bytes(spec: &StoreSpec) -> usize {
+    let plane = spec.width as usize * spec.height as usize;
+    let color = if spec.mode.uses_color() { 3 * plane } else { 0 };
+    let depth = if spec.mode.uses_depth() { 2 * plane } else { 0 };
+    color + depth
+}
+
+impl CacheKey {
+    /// The key of a split of `dataset` at `store`, from the files as they are now.
+    pub fn new(dataset: &Dataset, split: Split, store: &StoreSpec) -> Result<CacheKey, DataError> {
+        let mut h = Fnv::new();
+        let mut count = 0;
+        for f in dataset.frames(split) {
+            if store.mode.uses_color() {
+                hash_file(&mut h, &f.color)?;
+            }
+            if let Some(d) = f.depth.as_ref().filter(|_| store.mode.uses_depth()) {
+                hash_file(&mut h, d)?;
+            }
+            h.write(f.sequence.as_bytes());
+            h.write_u64(f.index as u64);
+            count += 1;
+        }
+        h.write_u64(dataset.depth_units_per_metre().to_bits());
+        let dataset_root = dataset
+            .root
+            .canonicalize()
+            .unwrap_or_else(|_| dataset.root.clone());
+        Ok(CacheKey {
+            version: FORMAT_VERSION,
+            dataset_root,
+            split,
+            store: *store,
+            frame_count: count,
+            frames_hash: format!("{:016x}", h.0),
+        })
+    }
+
+    /// File stem of the cache in its directory.
+    fn stem(&self, scene: &str) -> String {
+        let mut h = Fnv::new();
+        h.write(serde_json::to_string(self).unwrap_or_default().as_bytes());
+        let s = &self.store;
+        format!(
+            "{scene}-{}-{}-{}x{}-{:016x}",
+            self.split, s.mode, s.width, s.height, h.0
+        )
+    }
+}
+
+/// Encodes one stored frame into its cache bytes.
+fn encode(stored: &StoredFrame, out: &mut Vec<u8>) {
+    if let Some(c) = &stored.rgb {
+        out.extend_from_slice(&c.data);
+    }
+    if let Some(d) = &stored.depth {
+        for &m in &d.data {
+            let mm = if m > 0.0 {
+                (m as f64 * 1000.0).round().clamp(1.0, 65534.0) as u16
+            } else {
+                0
+            };
+            out.extend_from_slice(&mm.to_le_bytes());
+        }
+    }
+}
+
+fn sequence_ranges(dataset: &Dataset, split: Split) -> Vec<(String, Range<usize>)> {
+    let mut start = 0;
+    dataset
+        .sequences(split)
+        .map(|s| {
+            let r = start..start + s.frames.len();
+            start = r.end;
+            (s.name.clone(), r)
+        })
+        .collect()
+}
+
+impl FrameStore {
+    /// Decodes every frame of a split (in parallel) into memory, without touching disk.
+    pub fn decode(dataset: &Dataset, split: Split, spec: &StoreSpec) -> Result<FrameStore, DataError> {
+        let frames: Vec<&Frame> = dataset.frames(split).collect();
+        let fb = frame_bytes(spec);
+        let units = dataset.depth_units_per_metre();
+        let mut bytes = Vec::with_capacity(frames.len() * fb);
+        for batch in frames.chunks(BATCH) {
+            let encoded: Vec<Vec<u8>> = batch
+                .par_iter()
+                .map(|f| {
+                    let stored = spec.decode_frame(f, units)?;
+                    let mut out = Vec::with_capacity(fb);
+                    encode(&stored, &mut out);
+                    Ok(out)
+                })
+                .collect::<Result<_, DataError>>()?;
+            for e in encoded {
+                bytes.extend_from_slice(&e);
+            }
+        }
+        Ok(FrameStore {
+            spec: *spec,
+            frame_bytes: fb,
+            bytes,
+            sequences: sequence_ranges(dataset, split),
+        })
+    }
+
+    /// Reads the cache of this split at `spec` from `cache_dir` if it exists and matches the
+    /// dataset as it is now; otherwise decodes the split and writes the cache.
+    pub fn open_or_build(
+        dataset: &Dataset,
+        split: Split,
+        spec: &StoreSpec,
+        cache_dir: &Path,
+    ) -> Result<(FrameStore, CacheStatus), DataError> {
+        let key = CacheKey::new(dataset, split, spec)?;
+        let stem = key.stem(&dataset.name);
+        let data_path = cache_dir.join(format!("{stem}.frames"));
+        let json_path = cache_dir.join(format!("{stem}.json"));
+        if let Some(store) = FrameStore::read_cache(&key, &data_path, &json_path, dataset, split)? {
+            return Ok((store, CacheStatus::Loaded));
+        }
+        std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
+        let store = FrameStore::decode(dataset, split, spec)?;
+        write_atomic(&data_path, |w| w.write_all(&store.bytes))?;
+        let header = Header {
+            key,
+            frame_bytes: store.frame_bytes,
+        };
+        let json =
+            serde_json::to_string_pretty(&header).map_err(|e| DataError::file(&json_path, e.to_string()))?;
+        write_bytes_atomic(&json_path, json.as_bytes())?;
+        Ok((store, CacheStatus::Built))
+    }
+
+    /// The cache if present and valid for `key`; `None` if absent or stale.
+    fn read_cache(
+        key: &CacheKey,
+        data_path: &Path,
+        json_path: &Path,
+        dataset: &Dataset,
+        split: Split,
+    ) -> Result<Option<FrameStore>, DataError> {
+        if !json_path.is_file() || !data_path.is_file() {
+            return Ok(None);
+        }
+        let header: Header = match serde_json::from_str(&read_to_string(json_path)?) {
+            Ok(h) => h,
+            Err(_) => return Ok(None),
+        };
+        if header.key != *key || header.frame_bytes != frame_bytes(&key.store) {
+            return Ok(None);
+        }
+        let bytes = std::fs::read(data_path).map_err(|e| DataError::io(data_path, e))?;
+        if bytes.len() != header.frame_bytes * key.frame_count {
+            return Ok(None);
+        }
+        Ok(Some(FrameStore {
+            spec: key.store,
+            frame_bytes: header.frame_bytes,
+            bytes,
+            sequences: sequence_ranges(dataset, split),
+        }))
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.bytes.len().checked_div(self.frame_bytes).unwrap_or(0)
+    }
+
+    /// Whether there are no frames.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Resolution and mode of the stored frames.
+    pub fn spec(&self) -> &StoreSpec {
+        &self.spec
+    }
+
+    /// Frame ranges of each sequence of the split, in split order (frame `i` of the store is
+    /// frame `i − range.start` of that sequence).
+    pub fn sequence_ranges(&self) -> &[(String, Range<usize>)] {
+        &self.sequences
+    }
+
+    /// Bytes in memory.
+    pub fn size_bytes(&self) -> usize {
+        self.bytes.len()
+    }
+
+    fn frame(&self, i: usize) -> &[u8] {
+        &self.bytes[i * self.frame_bytes..(i + 1) * self.frame_bytes]
+    }
+
+    /// Frame `i` as images (8-bit colour, depth in metres). Panics if `i ≥ len()`.
+    pub fn stored(&self, i: usize) -> StoredFrame {
+        let (w, h) = (self.spec.width, self.spec.height);
+        let plane = w as usize * h as usize;
+        let mut bytes = self.frame(i);
+        let rgb = self.spec.mode.uses_color().then(|| {
+            let (c, rest) = bytes.split_at(3 * plane);
+            bytes = rest;
+            RgbImage {
+                width: w,
+                height: h,
+                data: c.to_vec(),
+            }
+        });
+        let depth = self.spec.mode.uses_depth().then(|| DepthImage {
+            width: w,
+            height: h,
+            data: bytes
+                .chunks_exact(2)
+                .map(|b| u16::from_le_bytes([b[0], b[1]]) as f32 / 1000.0)
+                .collect(),
+        });
+        StoredFrame { rgb, depth }
+    }
+
+    /// Frame `i`'s `C×H×W` tensor under `view` (augmentation drawn from `rng`).
+    pub fn tensor(&self, i: usize, view: &View, rng: &mut dyn RngCore) -> Vec<f32> {
+        view.tensor(&self.stored(i), self.spec.mode, rng)
+    }
+
+    /// A clip's `T×C×H×W` tensor: one crop position and one jitter draw for the whole clip.
+    pub fn clip_tensor(&self, indices: &[usize], view: &View, rng: &mut dyn RngCore) -> Vec<f32> {
+        let draw = view.draw(self.spec.width, self.spec.height, rng);
+        let mut out = Vec::new();
+        for &i in indices {
+            out.extend(view.tensor_drawn(&self.stored(i), self.spec.mode, &draw));
+        }
+        out
+    }
+}
+
+/// Loader throughput measured by [`bench_load`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadBench {
+    pub frames: usize,
+    /// First pass: decode every image, build and write the cache, make every tensor.
+    pub first_pass_fps: f64,
+    /// Cached pass: read the cache file and make every tensor.
+    pub cached_pass_fps: f64,
+    /// Whether the first pass found an existing cache (then it was not a decoding pass).
+    pub first_pass_was_cached: bool,
+    pub cache_bytes: usize,
+}
+
+/// Measures frames per second of a decoding pass and of a cached pass over one split. Tensors are
+/// made with `view` and augmentation streams from `seed`.
+pub fn bench_load(
+    dataset: &Dataset,
+    split: Split,
+    spec: &StoreSpec,
+    view: &View,
+    cache_dir: &Path,
+    seed: u64,
+) -> Result<LoadBench, DataError> {
+    let pass = || -> Result<(f64, CacheStatus, usize, usize), DataError> {
+        let t = Instant::now();
+        let (store, status) = FrameStore::open_or_build(dataset, split, spec, cache_dir)?;
+        let checksum: f64 = (0..store.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut rng = frame_rng(seed, i as u64);
+                store
+                    .tensor(i, view, &mut rng)
+                    .iter()
+                    .map(|&v| v as f64)
+                    .sum::<f64>()
+            })
+            .sum();
+        std::hint::black_box(checksum);
+        Ok((
+            store.len() as f64 / t.elapsed().as_secs_f64(),
+            status,
+            store.len(),
+            store.size_bytes(),
+        ))
+    };
+    let (first, status, frames, cache_bytes) = pass()?;
+    let (cached, _, _, _) = pass()?;
+    Ok(LoadBench {
+        frames,
+        first_pass_fps: first,
+        cached_pass_fps: cached,
+        first_pass_was_cached: status == CacheStatus::Loaded,
+        cache_bytes,
+    })
+}

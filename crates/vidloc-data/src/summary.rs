@@ -1,0 +1,266 @@
+//! What `vidloc dataset info` and `vidloc dataset check` report: frame counts per split and
+//! sequence, image sizes, depth intrinsics and the spatial extent of the camera positions (the
+//! "Spatial Extent" column of the VidLoc paper's Table 1), plus deep validation of every file.
+
+use std::collections::BTreeMap;
+use std::fmt::{self, Write as _};
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use vidloc_geometry::Vec3;
+
+use crate::image::image_header;
+use crate::{DataError, Dataset, Frame, Intrinsics, Layout, OpenOptions, Split};
+
+/// Axis-aligned bounding box of camera positions, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialExtent {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl SpatialExtent {
+    /// The box around `positions`; `None` if there are none.
+    pub fn of(positions: impl IntoIterator<Item = Vec3>) -> Option<SpatialExtent> {
+        positions.into_iter().fold(None, |acc, p| {
+            Some(match acc {
+                None => SpatialExtent { min: p, max: p },
+                Some(SpatialExtent { min, max }) => SpatialExtent {
+                    min: std::array::from_fn(|k| min[k].min(p[k])),
+                    max: std::array::from_fn(|k| max[k].max(p[k])),
+                },
+            })
+        })
+    }
+
+    /// Edge lengths along x, y, z.
+    pub fn size(&self) -> Vec3 {
+        std::array::from_fn(|k| self.max[k] - self.min[k])
+    }
+}
+
+/// Metres with at most two decimals and no trailing zeros: `2.5m`, `2m`, `0.25m`.
+fn metres(v: f64) -> String {
+    let s = format!("{v:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    format!("{s}m")
+}
+
+impl fmt::Display for SpatialExtent {
+    /// `2.5m x 2m x 1.5m` (x, y, z edge lengths).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = self.size();
+        write!(f, "{} x {} x {}", metres(s[0]), metres(s[1]), metres(s[2]))
+    }
+}
+
+/// One sequence's line of the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SequenceSummary {
+    pub name: String,
+    pub split: Split,
+    pub frames: usize,
+    /// Size of the first colour image (header only).
+    pub color_size: Option<(u32, u32)>,
+    /// Size of the first depth image (header only).
+    pub depth_size: Option<(u32, u32)>,
+}
+
+/// The summary of a dataset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    pub name: String,
+    pub root: PathBuf,
+    pub layout: Layout,
+    pub sequences: Vec<SequenceSummary>,
+    pub depth_intrinsics: Option<Intrinsics>,
+    /// Over all frames of both splits.
+    pub extent: Option<SpatialExtent>,
+}
+
+fn size_of(path: Option<&PathBuf>) -> Option<(u32, u32)> {
+    path.and_then(|p| image_header(p).ok())
+        .map(|h| (h.width, h.height))
+}
+
+/// Summarises a dataset, reading only the headers of each sequence's first images.
+pub fn summarize(dataset: &Dataset) -> Summary {
+    let sequences = dataset
+        .sequences
+        .iter()
+        .map(|s| SequenceSummary {
+            name: s.name.clone(),
+            split: s.split,
+            frames: s.frames.len(),
+            color_size: size_of(s.frames.first().map(|f| &f.color)),
+            depth_size: size_of(s.frames.first().and_then(|f| f.depth.as_ref())),
+        })
+        .collect();
+    let extent = SpatialExtent::of(
+        dataset
+            .sequences
+            .iter()
+            .flat_map(|s| &s.frames)
+            .map(|f| f.pose.position()),
+    );
+    Summary {
+        name: dataset.name.clone(),
+        root: dataset.root.clone(),
+        layout: dataset.layout,
+        sequences,
+        depth_intrinsics: dataset.depth_intrinsics,
+        extent,
+    }
+}
+
+fn size_text(s: Option<(u32, u32)>) -> String {
+    s.map_or_else(|| "-".to_string(), |(w, h)| format!("{w}x{h}"))
+}
+
+impl Summary {
+    /// Frames in a split.
+    pub fn frames(&self, split: Split) -> usize {
+        self.sequences
+            .iter()
+            .filter(|s| s.split == split)
+            .map(|s| s.frames)
+            .sum()
+    }
+
+    /// The multi-line report printed by `vidloc dataset info`.
+    pub fn render(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "dataset   {} ({}) at {}",
+            self.name,
+            self.layout,
+            self.root.display()
+        );
+        for split in Split::ALL {
+            let n = self.sequences.iter().filter(|s| s.split == split).count();
+            let _ = writeln!(out, "{split:<9} {n} sequence(s), {} frame(s)", self.frames(split));
+        }
+        let _ = writeln!(
+            out,
+            "{:<28} {:<6} {:>7}  {:<10} {:<10}",
+            "sequence", "split", "frames", "colour", "depth"
+        );
+        for s in &self.sequences {
+            let _ = writeln!(
+                out,
+                "{:<28} {:<6} {:>7}  {:<10} {:<10}",
+                s.name,
+                s.split.to_string(),
+                s.frames,
+                size_text(s.color_size),
+                size_text(s.depth_size)
+            );
+        }
+        match &self.depth_intrinsics {
+            Some(k) => {
+                let _ = writeln!(
+                    out,
+                    "depth intrinsics  fx {} fy {} cx {} cy {} at {}x{}",
+                    k.fx, k.fy, k.cx, k.cy, k.width, k.height
+                );
+            }
+            None => out.push_str("depth intrinsics  none\n"),
+        }
+        match &self.extent {
+            Some(e) => {
+                let _ = writeln!(
+                    out,
+                    "spatial extent    {e}  (camera positions, all frames: x [{:.2}, {:.2}] y [{:.2}, {:.2}] z [{:.2}, {:.2}] m)",
+                    e.min[0], e.max[0], e.min[1], e.max[1], e.min[2], e.max[2]
+                );
+            }
+            None => out.push_str("spatial extent    none (no frames)\n"),
+        }
+        out
+    }
+}
+
+/// The result of deep validation.
+#[derive(Debug)]
+pub struct CheckReport {
+    /// Summary of what could be read.
+    pub summary: Summary,
+    /// Every problem, each naming its file (and line).
+    pub problems: Vec<DataError>,
+    /// Frames left out by design (TUM frames without an association).
+    pub notes: Vec<DataError>,
+    /// How many colour images have each size.
+    pub color_sizes: BTreeMap<(u32, u32), usize>,
+    /// How many depth images have each size.
+    pub depth_sizes: BTreeMap<(u32, u32), usize>,
+}
+
+/// Width and height, pixels.
+type ImageSize = (u32, u32);
+
+/// Header checks of one frame: the colour image must decode as 8-bit, the depth image as 16-bit
+/// single channel.
+fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataError>) {
+    let mut problems = Vec::new();
+    let color = match image_header(&f.color) {
+        Ok(h) if h.bits_per_channel != 8 => {
+            problems.push(DataError::Image {
+                path: f.color.clone(),
+                reason: format!("colour image is {}-bit, expected 8-bit", h.bits_per_channel),
+            });
+            None
+        }
+        Ok(h) => Some((h.width, h.height)),
+        Err(e) => {
+            problems.push(e);
+            None
+        }
+    };
+    let depth = f.depth.as_ref().and_then(|d| match image_header(d) {
+        Ok(h) if h.bits_per_channel != 16 || h.channels != 1 => {
+            problems.push(DataError::Image {
+                path: d.clone(),
+                reason: format!(
+                    "depth image is {}-bit with {} channel(s), expected 16-bit single-channel depth",
+                    h.bits_per_channel, h.channels
+                ),
+            });
+            None
+        }
+        Ok(h) => Some((h.width, h.height)),
+        Err(e) => {
+            problems.push(e);
+            None
+        }
+    });
+    (color, depth, problems)
+}
+
+/// Reads a dataset leniently and validates every file: parses every pose and list line, reads
+/// every image header and checks the depth bit depth. Structural errors (no known layout, a
+/// missing split file) are the `Err`.
+pub fn check(root: &Path, options: &OpenOptions) -> Result<CheckReport, DataError> {
+    let scan = Dataset::scan(root, options)?;
+    let mut problems = scan.problems;
+    let frames: Vec<&Frame> = scan.dataset.sequences.iter().flat_map(|s| &s.frames).collect();
+    let results: Vec<_> = frames.par_iter().map(|f| check_frame(f)).collect();
+    let mut color_sizes = BTreeMap::new();
+    let mut depth_sizes = BTreeMap::new();
+    for (c, d, mut p) in results {
+        if let Some(c) = c {
+            *color_sizes.entry(c).or_insert(0) += 1;
+        }
+        if let Some(d) = d {
+            *depth_sizes.entry(d).or_insert(0) += 1;
+        }
+        problems.append(&mut p);
+    }
+    Ok(CheckReport {
+        summary: summarize(&scan.dataset),
+        problems,
+        notes: scan.notes,
+        color_sizes,
+        depth_sizes,
+    })
+}

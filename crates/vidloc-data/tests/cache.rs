@@ -1,0 +1,134 @@
+//! The decoded-frame cache gives the same tensors as decoding, reads back without decoding, and
+//! is rebuilt when the dataset changes.
+
+mod common;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use vidloc_data::cache::{CacheStatus, FrameStore, bench_load};
+use vidloc_data::image::{InputMode, Preprocess, StoreSpec, View, load_frames_chw};
+use vidloc_data::sevenscenes::write_color_png;
+use vidloc_data::{Dataset, Split};
+
+#[test]
+fn cached_tensors_equal_decoded_tensors() {
+    let (tmp, root) = common::small_scene();
+    let ds = Dataset::open(&root).unwrap();
+    let spec = StoreSpec {
+        width: 6,
+        height: 4,
+        mode: InputMode::Rgbd,
+    };
+    let view = View::eval(4, 4);
+    let cache_dir = tmp.path().join("cache");
+    let (built, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    assert_eq!((status, built.len()), (CacheStatus::Built, 3));
+    let (loaded, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    assert_eq!(status, CacheStatus::Loaded);
+    assert_eq!(built.sequence_ranges(), &[("seq-01".to_string(), 0..3)]);
+    let frames: Vec<_> = ds.frames(Split::Train).collect();
+    let direct = load_frames_chw(&Preprocess { store: spec, view }, &frames, 1000.0, 0).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for (i, d) in direct.iter().enumerate() {
+        let t = loaded.tensor(i, &view, &mut rng);
+        assert_eq!(t.len(), 4 * 4 * 4);
+        // Depth is cached in whole millimetres.
+        assert!(t.iter().zip(d).all(|(a, b)| (a - b).abs() < 1e-3), "frame {i}");
+        assert_eq!(built.stored(i), loaded.stored(i));
+    }
+    // A clip tensor is the frames' tensors one after another under one draw.
+    let clip = loaded.clip_tensor(&[2, 0], &view, &mut rng);
+    assert_eq!(clip.len(), 2 * 64);
+    assert_eq!(&clip[..64], loaded.tensor(2, &view, &mut rng).as_slice());
+}
+
+#[test]
+fn changed_images_invalidate_the_cache() {
+    let (tmp, root) = common::small_scene();
+    let spec = StoreSpec {
+        width: 8,
+        height: 6,
+        mode: InputMode::Rgb,
+    };
+    let cache_dir = tmp.path().join("cache");
+    let ds = Dataset::open(&root).unwrap();
+    FrameStore::open_or_build(&ds, Split::Test, &spec, &cache_dir).unwrap();
+    let png = common::frame_file(&root, 2, 0, "color.png");
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    write_color_png(
+        &png,
+        common::W,
+        common::H,
+        &vec![7; (common::W * common::H * 3) as usize],
+    )
+    .unwrap();
+    let (store, status) = FrameStore::open_or_build(&ds, Split::Test, &spec, &cache_dir).unwrap();
+    assert_eq!(status, CacheStatus::Built);
+    assert!(store.stored(0).rgb.unwrap().data.iter().all(|&v| v == 7));
+    // Another resolution or mode is another cache.
+    let other = StoreSpec {
+        width: 4,
+        height: 3,
+        mode: InputMode::Rgb,
+    };
+    assert_eq!(
+        FrameStore::open_or_build(&ds, Split::Test, &other, &cache_dir)
+            .unwrap()
+            .1,
+        CacheStatus::Built
+    );
+    // Nothing but complete cache files in the directory.
+    for e in std::fs::read_dir(&cache_dir).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(name.ends_with(".frames") || name.ends_with(".json"), "{name}");
+    }
+}
+
+#[test]
+fn a_truncated_cache_is_rebuilt() {
+    let (tmp, root) = common::small_scene();
+    let spec = StoreSpec {
+        width: 8,
+        height: 6,
+        mode: InputMode::Depth,
+    };
+    let cache_dir = tmp.path().join("cache");
+    let ds = Dataset::open(&root).unwrap();
+    FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    let data = std::fs::read_dir(&cache_dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "frames"))
+        .unwrap();
+    std::fs::write(&data, b"short").unwrap();
+    let (store, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    assert_eq!(status, CacheStatus::Built);
+    // Depth ramp of frame 1 (pixel p: 0.5 + 0.01 p + 0.1 m, pixel 0 invalid) survives in mm.
+    let d = store.stored(1).depth.unwrap();
+    assert_eq!(d.data[0], 0.0);
+    assert!((d.data[10] - 0.7).abs() < 1e-6);
+}
+
+#[test]
+fn bench_reports_both_passes() {
+    let (tmp, root) = common::small_scene();
+    let ds = Dataset::open(&root).unwrap();
+    let spec = StoreSpec {
+        width: 8,
+        height: 6,
+        mode: InputMode::Rgb,
+    };
+    let b = bench_load(
+        &ds,
+        Split::Train,
+        &spec,
+        &View::train(6, 6),
+        &tmp.path().join("c"),
+        1,
+    )
+    .unwrap();
+    assert_eq!(b.frames, 3);
+    assert!(!b.first_pass_was_cached);
+    assert!(b.first_pass_fps > 0.0 && b.cached_pass_fps > 0.0);
+    assert_eq!(b.cache_bytes, 3 * 8 * 6 * 3);
+}
