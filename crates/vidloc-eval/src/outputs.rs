@@ -8,12 +8,15 @@
 //! <dir>/plots/axes_<sequence>.png            x, y, z, roll, pitch, yaw against time
 //! <dir>/plots/error_cdf.png, error_hist.png  translation error distributions
 //! ```
+//!
+//! and, over all scenes, `metrics.json` and `table.md` ([`write_summary`]).
 
 use std::path::{Path, PathBuf};
 
+use crate::atomic::write_string_atomic;
 use crate::plots::{PlotStyle, plot_error_cdf, plot_error_histogram, plot_pose_axes, plot_top_view};
 use crate::tum::{write_estimates_tum, write_truth_tum};
-use crate::{EvalError, MethodResult, slug, write_errors_csv};
+use crate::{EvalError, MethodResult, MetricsFile, SceneInfo, markdown_table, slug, write_errors_csv};
 
 /// The files written for a scene, relative to its directory.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -79,4 +82,22 @@ pub fn write_scene_outputs(
     plot_error_histogram(&dir.join(&rel), methods, style)?;
     out.plots.push((rel, "translation error histogram".into()));
     Ok(out)
+}
+
+/// Write `metrics.json` and `table.md` (the Table-1 layout) for several scenes into `dir`, with
+/// the methods as columns in the order given; returns the metrics and the table.
+pub fn write_summary(
+    dir: &Path,
+    scenes: &[(SceneInfo, Vec<MethodResult>)],
+    methods: &[String],
+) -> Result<(MetricsFile, String), EvalError> {
+    let mut metrics = MetricsFile::default();
+    for (info, results) in scenes {
+        metrics.add_scene(&info.name, results);
+    }
+    metrics.write(&dir.join("metrics.json"))?;
+    let infos: Vec<SceneInfo> = scenes.iter().map(|(i, _)| i.clone()).collect();
+    let table = markdown_table(&infos, methods, &metrics);
+    write_string_atomic(&dir.join("table.md"), &table)?;
+    Ok((metrics, table))
 }

@@ -121,9 +121,10 @@ pub fn smooth_method(
     })
 }
 
-/// The default λ grid: 10⁻⁶ … 10³, four values per decade (times in seconds).
+/// The default λ grid: 10⁻⁹ … 10¹, four values per decade (times in seconds; at 30 fps λ ≪ h³ ≈
+/// 4·10⁻⁵ interpolates and λ ≫ 1 fits nearly a straight line over a few seconds).
 pub fn default_lambda_grid() -> Vec<f64> {
-    (0..=36).map(|k| 10f64.powf(-6.0 + k as f64 / 4.0)).collect()
+    (0..=40).map(|k| 10f64.powf(-9.0 + k as f64 / 4.0)).collect()
 }
 
 /// The outcome of the λ search: the median errors for every grid value, and the choice.
