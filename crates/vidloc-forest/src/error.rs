@@ -50,4 +50,22 @@ pub enum ForestError {
     /// No frame to train on.
     #[error("no training frames")]
     NoTrainingFrames,
+    /// Reading the dataset failed (the data crate's error names the file).
+    #[error(transparent)]
+    Data(#[from] vidloc_data::DataError),
+    /// A frame of an RGB-D method has no depth image.
+    #[error("{}: frame has no depth image; the SCoRe forest needs RGB-D data", color.display())]
+    MissingDepth { color: PathBuf },
+    /// The dataset does not say how its depth camera projects.
+    #[error("{}: dataset has no depth intrinsics (7-Scenes, TUM and synthetic scenes have them)", root.display())]
+    NoDepthIntrinsics { root: PathBuf },
+    /// A depth image whose size differs from the depth intrinsics.
+    #[error("{}: depth image is {width}×{height}, but the depth intrinsics are for {expected_width}×{expected_height}", path.display())]
+    DepthSize {
+        path: PathBuf,
+        width: u32,
+        height: u32,
+        expected_width: u32,
+        expected_height: u32,
+    },
 }

@@ -11,10 +11,12 @@
 //!   modes ([`meanshift`]);
 //! * [`ransac`]: preemptive RANSAC over the leaf modes, with hypotheses from three
 //!   correspondences solved by [`kabsch`], and an explicit "no estimate" outcome;
-//! * [`model_io`]: the compact versioned model file.
+//! * [`model_io`]: the compact versioned model file;
+//! * [`dataset`]: training and localizing on any RGB-D [`vidloc_data::Dataset`].
 //!
 //! It has no dependency on the neural-network stack.
 
+pub mod dataset;
 pub mod error;
 pub mod feature;
 pub mod forest;

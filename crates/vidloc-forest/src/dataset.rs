@@ -1,0 +1,176 @@
+//! The forest on a [`vidloc_data::Dataset`]: decoding its RGB-D frames, training on its training
+//! split and localizing every frame of a split.
+//!
+//! Any RGB-D layout the data crate reads works (7-Scenes, vidloc's synthetic scenes, TUM RGB-D):
+//! depth is decoded with the dataset's own units per metre and backprojected with the dataset's
+//! depth intrinsics. A colour image of another size than the depth map is resized onto the depth
+//! grid (features index both by the same pixel, as in Shotton et al., where the two Kinect images
+//! are not registered either).
+
+use std::path::Path;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use vidloc_data::image::{load_depth_scaled, load_rgb, resize_rgb};
+use vidloc_data::{Dataset, Frame, Intrinsics, Split};
+
+use crate::ForestError;
+use crate::forest::{Forest, ForestConfig, FrameSource, LocalizeConfig, TrainingFrame};
+use crate::image::{DepthCamera, RgbdImage};
+use crate::ransac::{NoPose, RansacPose};
+use crate::seed::derived_seed;
+
+/// The depth camera of `dataset` with the image size its intrinsics refer to.
+pub fn depth_intrinsics(dataset: &Dataset) -> Result<Intrinsics, ForestError> {
+    dataset
+        .depth_intrinsics
+        .ok_or_else(|| ForestError::NoDepthIntrinsics {
+            root: dataset.root.clone(),
+        })
+}
+
+/// The pinhole part of the intrinsics.
+pub fn depth_camera(intrinsics: &Intrinsics) -> DepthCamera {
+    DepthCamera {
+        fx: intrinsics.fx,
+        fy: intrinsics.fy,
+        cx: intrinsics.cx,
+        cy: intrinsics.cy,
+    }
+}
+
+/// Decode a frame's depth (metres, with `units_per_metre` PNG units per metre) and colour. The
+/// depth map must have the size of `intrinsics`.
+pub fn load_rgbd(
+    frame: &Frame,
+    intrinsics: &Intrinsics,
+    units_per_metre: f64,
+) -> Result<RgbdImage, ForestError> {
+    let depth_path = frame.depth.as_deref().ok_or_else(|| ForestError::MissingDepth {
+        color: frame.color.clone(),
+    })?;
+    let depth = load_depth_scaled(depth_path, units_per_metre)?;
+    check_size(depth_path, depth.width, depth.height, intrinsics)?;
+    let mut rgb = load_rgb(&frame.color)?;
+    if (rgb.width, rgb.height) != (depth.width, depth.height) {
+        rgb = resize_rgb(&rgb, depth.width, depth.height);
+    }
+    RgbdImage::new(depth.width as usize, depth.height as usize, depth.data, rgb.data)
+}
+
+fn check_size(path: &Path, width: u32, height: u32, k: &Intrinsics) -> Result<(), ForestError> {
+    if (width, height) != (k.width, k.height) {
+        return Err(ForestError::DepthSize {
+            path: path.to_path_buf(),
+            width,
+            height,
+            expected_width: k.width,
+            expected_height: k.height,
+        });
+    }
+    Ok(())
+}
+
+/// The frames of one split, decoded on demand (so training holds only one tree's frames).
+pub struct DatasetFrames<'a> {
+    frames: Vec<&'a Frame>,
+    intrinsics: Intrinsics,
+    units_per_metre: f64,
+}
+
+impl<'a> DatasetFrames<'a> {
+    /// The frames of `split` of `dataset`.
+    pub fn new(dataset: &'a Dataset, split: Split) -> Result<DatasetFrames<'a>, ForestError> {
+        Ok(DatasetFrames {
+            frames: dataset.frames(split).collect(),
+            intrinsics: depth_intrinsics(dataset)?,
+            units_per_metre: dataset.depth_units_per_metre(),
+        })
+    }
+}
+
+impl FrameSource for DatasetFrames<'_> {
+    fn len(&self) -> usize {
+        self.frames.len()
+    }
+    fn load(&self, i: usize) -> Result<TrainingFrame, ForestError> {
+        let f = self.frames[i];
+        Ok(TrainingFrame {
+            image: load_rgbd(f, &self.intrinsics, self.units_per_metre)?,
+            pose: f.pose,
+        })
+    }
+}
+
+/// Train a forest on the training split of `dataset`.
+pub fn train_on_dataset(dataset: &Dataset, config: &ForestConfig) -> Result<Forest, ForestError> {
+    let frames = DatasetFrames::new(dataset, Split::Train)?;
+    Forest::train(&frames, depth_camera(&frames.intrinsics), config)
+}
+
+/// The outcome of localizing one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameEstimate {
+    /// Frame number within its sequence.
+    pub index: usize,
+    /// The pose, or why there is none.
+    pub result: Result<RansacPose, NoPose>,
+    /// Milliseconds spent decoding the frame's images.
+    pub load_ms: f64,
+    /// Milliseconds spent localizing it (forest and RANSAC; decoding excluded).
+    pub localize_ms: f64,
+}
+
+/// The outcomes of one sequence, in the sequence's frame order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SequenceEstimates {
+    /// Sequence name.
+    pub sequence: String,
+    /// One entry per frame.
+    pub frames: Vec<FrameEstimate>,
+}
+
+/// Localize every frame of `split`, one frame at a time (each frame uses all cores, so the times
+/// are per-frame latencies). Frame `i` of sequence `s` uses a seed derived from `seed`, `s` and
+/// `i`, so results do not depend on which frames are evaluated together.
+pub fn localize_split(
+    forest: &Forest,
+    dataset: &Dataset,
+    split: Split,
+    config: &LocalizeConfig,
+    seed: u64,
+) -> Result<Vec<SequenceEstimates>, ForestError> {
+    let intrinsics = depth_intrinsics(dataset)?;
+    let camera = depth_camera(&intrinsics);
+    let units = dataset.depth_units_per_metre();
+    let bar = ProgressBar::new(dataset.frame_count(split) as u64).with_style(
+        ProgressStyle::with_template("localizing [{bar:30}] {pos}/{len} ({elapsed}, eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let mut out = Vec::new();
+    for (s, seq) in dataset.sequences(split).enumerate() {
+        let mut frames = Vec::with_capacity(seq.frames.len());
+        for frame in &seq.frames {
+            let t0 = Instant::now();
+            let image = load_rgbd(frame, &intrinsics, units)?;
+            let t1 = Instant::now();
+            let frame_seed = derived_seed(seed, &[s as u64, frame.index as u64]);
+            let result = forest.localize(&image, &camera, config, frame_seed);
+            let t2 = Instant::now();
+            frames.push(FrameEstimate {
+                index: frame.index,
+                result,
+                load_ms: 1e3 * (t1 - t0).as_secs_f64(),
+                localize_ms: 1e3 * (t2 - t1).as_secs_f64(),
+            });
+            bar.inc(1);
+        }
+        out.push(SequenceEstimates {
+            sequence: seq.name.clone(),
+            frames,
+        });
+    }
+    bar.finish_and_clear();
+    Ok(out)
+}
