@@ -12,8 +12,9 @@ pub struct McEstimate {
     pub pose: CamToWorld,
     /// Per-axis sample variance of the position about the mean (m², divided by N).
     pub translation_var: [f64; 3],
-    /// Root-mean-square angle between the samples and the mean orientation, degrees.
-    pub rotation_std_deg: f64,
+    /// Root-mean-square angle between the samples and the mean orientation, degrees (`None`
+    /// when the sampler reports only the translation spread).
+    pub rotation_std_deg: Option<f64>,
     /// Number of samples.
     pub samples: usize,
 }
@@ -35,7 +36,7 @@ pub fn aggregate_samples(samples: &[CamToWorld]) -> Option<McEstimate> {
     Some(McEstimate {
         pose: CamToWorld(Pose::new(q, t)),
         translation_var,
-        rotation_std_deg,
+        rotation_std_deg: Some(rotation_std_deg),
         samples: samples.len(),
     })
 }

@@ -12,7 +12,7 @@
 use vidloc_data::{Dataset, Sequence, Split};
 use vidloc_geometry::CamToWorld;
 
-use crate::bayesian::{McEstimate, aggregate_samples};
+use crate::bayesian::McEstimate;
 use crate::smoothing::{LambdaSearch, select_lambdas, smooth_method};
 use crate::uncertainty::{FrameMixture, MixtureComponent};
 use crate::window::{usable_lengths, window_study};
@@ -25,10 +25,11 @@ pub trait PoseRegressor {
     fn predict(&self, seq: &Sequence, window: Option<usize>) -> Result<Vec<CamToWorld>, EvalError>;
 }
 
-/// A model that gives `n` stochastic (dropout) pose samples per frame.
+/// A model that draws `n` stochastic (dropout) poses per frame and aggregates them (e.g. with
+/// [`aggregate_samples`](crate::bayesian::aggregate_samples)).
 pub trait McSampler {
-    /// `n` samples for every frame of `seq`: the outer vector has one entry per frame.
-    fn samples(&self, seq: &Sequence, n: usize, seed: u64) -> Result<Vec<Vec<CamToWorld>>, EvalError>;
+    /// The aggregate of `n` samples for every frame of `seq`, in order.
+    fn mc_dropout(&self, seq: &Sequence, n: usize, seed: u64) -> Result<Vec<McEstimate>, EvalError>;
 }
 
 /// A model that gives a mixture over the camera position per frame (metres).
@@ -79,11 +80,11 @@ pub fn bayesian(
 ) -> Result<(MethodResult, Vec<SequenceSpread>), EvalError> {
     let mut spread = Vec::new();
     let result = method_result(name, dataset, Split::Test, |seq| {
-        let samples = model.samples(seq, n, seed)?;
-        check_len(seq, &samples, name)?;
-        let est: Vec<Option<McEstimate>> = samples.iter().map(|s| aggregate_samples(s)).collect();
-        spread.push((seq.name.clone(), est.iter().flatten().copied().collect()));
-        Ok::<_, EvalError>(est.iter().map(|e| e.map(|e| e.pose)).collect())
+        let est = model.mc_dropout(seq, n, seed)?;
+        check_len(seq, &est, name)?;
+        let poses = est.iter().map(|e| Some(e.pose)).collect();
+        spread.push((seq.name.clone(), est));
+        Ok::<_, EvalError>(poses)
     })?;
     Ok((result, spread))
 }

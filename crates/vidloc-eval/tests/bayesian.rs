@@ -18,6 +18,6 @@ fn mean_and_spread_of_symmetric_samples() {
     assert!((a.pose.position()[0] - 1.0).abs() < 1e-12);
     assert!((a.translation_var[0] - 1.0).abs() < 1e-12 && a.translation_var[1] == 0.0);
     assert!(rotation_error_deg(a.pose.orientation(), Quat::IDENTITY) < 1e-9);
-    assert!((a.rotation_std_deg - 10.0).abs() < 1e-9);
+    assert!((a.rotation_std_deg.unwrap() - 10.0).abs() < 1e-9);
     assert!(aggregate_samples(&[]).is_none());
 }

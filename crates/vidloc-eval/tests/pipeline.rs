@@ -1,6 +1,7 @@
 //! The evaluation protocol on the real 7-Scenes sample with toy models whose errors are known.
 
 use vidloc_data::{Dataset, Sequence, Split};
+use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
 use vidloc_eval::pipeline::{
     McSampler, PoseRegressor, bayesian, regress, smoothing_baseline, window_lengths,
 };
@@ -35,19 +36,20 @@ impl PoseRegressor for Toy {
 }
 /// Samples at ±0.2 m around the truth.
 impl McSampler for Toy {
-    fn samples(
+    fn mc_dropout(
         &self,
         seq: &Sequence,
         n: usize,
         _: u64,
-    ) -> Result<Vec<Vec<CamToWorld>>, vidloc_eval::EvalError> {
+    ) -> Result<Vec<McEstimate>, vidloc_eval::EvalError> {
         Ok(seq
             .frames
             .iter()
             .map(|f| {
-                (0..n)
+                let s: Vec<_> = (0..n)
                     .map(|k| shifted(&f.pose, if k % 2 == 0 { 0.2 } else { -0.2 }))
-                    .collect()
+                    .collect();
+                aggregate_samples(&s).unwrap()
             })
             .collect())
     }
