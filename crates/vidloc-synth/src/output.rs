@@ -1,0 +1,204 @@
+//! Writing a scene to disk in the 7-Scenes layout, atomically.
+//!
+//! Everything is rendered into a sibling directory `<out>.tmp-XXXXXX` that is renamed to `<out>`
+//! only once every frame, both split files and `scene.json` are written: an interrupted run
+//! leaves at most a `.tmp-` directory, never something that looks like a finished dataset.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+use vidloc_data::sevenscenes::{
+    SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, color_file_name, depth_file_name, pose_file_name, sequence_dir_name,
+    write_color_png, write_depth_png_mm, write_pose_txt, write_split_file,
+};
+use vidloc_data::{Intrinsics, Split};
+
+use crate::camera::Camera;
+use crate::plan::{SequencePlan, plan_sequences};
+use crate::presets::{Preset, SceneSpec};
+use crate::render::Renderer;
+use crate::seeds::{Stream, derive};
+use crate::{SynthError, SynthOptions, SynthReport};
+
+/// Everything `scene.json` records: enough to regenerate the dataset and to know what is in it.
+#[derive(Serialize)]
+struct SceneJson<'a> {
+    generator: &'static str,
+    version: &'static str,
+    preset: Preset,
+    seed: u64,
+    options: &'a SynthOptions,
+    /// Colour and depth share this camera; the data reader takes the depth intrinsics from here.
+    intrinsics: Intrinsics,
+    frame_rate_hz: f64,
+    world_frame: &'static str,
+    sequences: &'a [SequencePlan],
+    aliased_frames: usize,
+    spec: &'a SceneSpec,
+}
+
+/// Renders `preset` with `opts` into the dataset directory `out`, calling `progress` once per
+/// finished frame (from any thread).
+pub fn render_scene(
+    preset: Preset,
+    opts: &SynthOptions,
+    out: &Path,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SynthReport, SynthError> {
+    opts.validate()?;
+    check_destination(out, opts.force)?;
+    let spec = preset.build();
+    let camera = Camera::seven_scenes(opts.width, opts.height)?;
+    let renderer = Renderer::new(&spec.scene, camera);
+    let plans = plan_sequences(&spec, opts, &renderer)?;
+
+    let tmp = staging_dir(out)?;
+    let root = tmp.path();
+    for p in &plans {
+        let dir = root.join(sequence_dir_name(p.number));
+        std::fs::create_dir(&dir).map_err(|e| SynthError::io(&dir, e))?;
+    }
+
+    let start = Instant::now();
+    let jobs: Vec<(usize, usize)> = plans
+        .iter()
+        .enumerate()
+        .flat_map(|(s, p)| (0..p.poses.len()).map(move |f| (s, f)))
+        .collect();
+    let written = AtomicUsize::new(0);
+    jobs.par_iter().try_for_each_init(
+        || (vec![0u8; 3 * camera.pixels()], vec![0f32; camera.pixels()]),
+        |(rgb, depth), &(s, f)| -> Result<(), SynthError> {
+            let plan = &plans[s];
+            let noise_seed = derive(opts.seed, Stream::Noise, s as u64, f as u64);
+            renderer.render(&plan.poses[f], &plan.appearance, noise_seed, rgb, depth);
+            let dir = root.join(sequence_dir_name(plan.number));
+            write_color_png(&dir.join(color_file_name(f)), camera.width, camera.height, rgb)?;
+            write_depth_png_mm(&dir.join(depth_file_name(f)), camera.width, camera.height, depth)?;
+            write_pose_txt(&dir.join(pose_file_name(f)), &plan.poses[f])?;
+            written.fetch_add(1, Ordering::Relaxed);
+            progress();
+            Ok(())
+        },
+    )?;
+    let render_seconds = start.elapsed().as_secs_f64();
+
+    let numbers = |split: Split| -> Vec<u32> {
+        plans
+            .iter()
+            .filter(|p| p.split == split)
+            .map(|p| p.number)
+            .collect()
+    };
+    let (train, test) = (numbers(Split::Train), numbers(Split::Test));
+    write_split_file(&root.join(TRAIN_SPLIT), &train)?;
+    write_split_file(&root.join(TEST_SPLIT), &test)?;
+    let aliased_frames = plans.iter().map(SequencePlan::aliased_frames).sum();
+    let json = SceneJson {
+        generator: "vidloc-synth",
+        version: env!("CARGO_PKG_VERSION"),
+        preset,
+        seed: opts.seed,
+        options: opts,
+        intrinsics: intrinsics(&camera),
+        frame_rate_hz: spec.trajectory.fps,
+        world_frame: "metres, z up, floor at z = 0; poses are camera-to-world, camera x right, y down, z forward",
+        sequences: &plans,
+        aliased_frames,
+        spec: &spec,
+    };
+    let text = serde_json::to_string_pretty(&json)
+        .map_err(|e| SynthError::output(&root.join(SCENE_JSON), format!("cannot encode: {e}")))?;
+    let json_path = root.join(SCENE_JSON);
+    std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
+
+    publish(tmp, out, opts.force)?;
+    let frames = written.into_inner();
+    Ok(SynthReport {
+        out: out.to_path_buf(),
+        frames,
+        train_sequences: train,
+        test_sequences: test,
+        aliased_frames,
+        render_seconds,
+        frames_per_second: frames as f64 / render_seconds.max(1e-9),
+    })
+}
+
+/// The data crate's intrinsics record of the camera.
+fn intrinsics(c: &Camera) -> Intrinsics {
+    Intrinsics {
+        fx: c.fx,
+        fy: c.fy,
+        cx: c.cx,
+        cy: c.cy,
+        width: c.width,
+        height: c.height,
+    }
+}
+
+/// Refuses an output path that is a file, or a non-empty directory without `force`, or (even with
+/// `force`) a non-empty directory that is not a previous vidloc synth output.
+fn check_destination(out: &Path, force: bool) -> Result<(), SynthError> {
+    if !out.exists() {
+        return Ok(());
+    }
+    if !out.is_dir() {
+        return Err(SynthError::output(out, "exists and is not a directory"));
+    }
+    let mut entries = std::fs::read_dir(out).map_err(|e| SynthError::io(out, e))?;
+    if entries.next().is_none() {
+        return Ok(());
+    }
+    if !force {
+        return Err(SynthError::output(
+            out,
+            "directory is not empty (pass --force to replace it)",
+        ));
+    }
+    if !out.join(SCENE_JSON).is_file() {
+        return Err(SynthError::output(
+            out,
+            format!(
+                "refusing to replace a non-empty directory without a {SCENE_JSON}: it does not look like a synthetic scene"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A fresh staging directory `<out>.tmp-XXXXXX` beside `out`.
+fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(|e| SynthError::io(&parent, e))?;
+    let name = out
+        .file_name()
+        .ok_or_else(|| SynthError::output(out, "output path has no directory name"))?
+        .to_string_lossy()
+        .into_owned();
+    tempfile::Builder::new()
+        .prefix(&format!("{name}.tmp-"))
+        .rand_bytes(6)
+        .tempdir_in(&parent)
+        .map_err(|e| SynthError::io(&parent, e))
+}
+
+/// Moves the finished staging directory to `out`, replacing an empty directory, or (with `force`,
+/// already checked to be a synthetic scene) a previous output.
+fn publish(tmp: tempfile::TempDir, out: &Path, force: bool) -> Result<(), SynthError> {
+    if out.exists() {
+        check_destination(out, force)?;
+        std::fs::remove_dir_all(out).map_err(|e| SynthError::io(out, e))?;
+    }
+    let staged = tmp.keep();
+    std::fs::rename(&staged, out).map_err(|e| {
+        let _ = std::fs::remove_dir_all(&staged);
+        SynthError::io(out, e)
+    })
+}
