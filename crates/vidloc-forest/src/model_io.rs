@@ -113,10 +113,10 @@ fn put_u32(b: &mut Vec<u8>, x: u32) {
 /// Write `forest` to `path` atomically: a temporary file in the same directory, then a rename.
 pub fn save(forest: &Forest, path: &Path) -> Result<(), ForestError> {
     fn io<'a>(action: &'static str, p: &'a Path) -> impl FnOnce(std::io::Error) -> ForestError + 'a {
-        move |source| ForestError::Io {
+        move |error| ForestError::Io {
             action,
             path: p.to_path_buf(),
-            source,
+            error,
         }
     }
     let dir = match path.parent() {
@@ -143,10 +143,10 @@ pub fn save(forest: &Forest, path: &Path) -> Result<(), ForestError> {
 
 /// Read a model written by [`save`].
 pub fn load(path: &Path) -> Result<Forest, ForestError> {
-    let bytes = fs::read(path).map_err(|source| ForestError::Io {
+    let bytes = fs::read(path).map_err(|error| ForestError::Io {
         action: "read",
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     from_bytes(&bytes, path)
 }

@@ -28,6 +28,9 @@ pub struct RansacConfig {
     pub inlier_threshold_m: f64,
     /// A final pose with fewer inliers than this is rejected (no estimate for the frame).
     pub min_inliers: usize,
+    /// A final pose explaining less than this share of the observations is rejected too: a
+    /// wrong pose still collects a few chance inliers, a right one a sizeable share.
+    pub min_inlier_fraction: f64,
     /// Maximum refinement iterations of the surviving hypothesis.
     pub refine_iterations: usize,
     /// Tries at drawing a non-degenerate triple before a hypothesis slot is given up.
@@ -46,6 +49,7 @@ impl Default for RansacConfig {
             batch_size: 500,
             inlier_threshold_m: 0.1,
             min_inliers: 30,
+            min_inlier_fraction: 0.1,
             refine_iterations: 10,
             max_sample_attempts: 20,
             min_sample_separation_m: 0.05,
@@ -222,6 +226,7 @@ pub fn preemptive_ransac(
             break;
         }
     }
+    let need = need.max((config.min_inlier_fraction * obs.len() as f64).ceil() as usize);
     if inliers.len() < need {
         return Err(NoPose::TooFewInliers {
             found: inliers.len(),
