@@ -141,21 +141,21 @@ impl Summary {
             let n = self.sequences.iter().filter(|s| s.split == split).count();
             let _ = writeln!(out, "{split:<9} {n} sequence(s), {} frame(s)", self.frames(split));
         }
-        let _ = writeln!(
-            out,
-            "{:<28} {:<6} {:>7}  {:<10} {:<10}",
-            "sequence", "split", "frames", "colour", "depth"
-        );
+        let row = |a: &str, b: &str, c: &str, d: &str, e: &str| {
+            format!("{a:<28} {b:<6} {c:>7}  {d:<10} {e}")
+                .trim_end()
+                .to_string()
+                + "\n"
+        };
+        out.push_str(&row("sequence", "split", "frames", "colour", "depth"));
         for s in &self.sequences {
-            let _ = writeln!(
-                out,
-                "{:<28} {:<6} {:>7}  {:<10} {:<10}",
-                s.name,
-                s.split.to_string(),
-                s.frames,
-                size_text(s.color_size),
-                size_text(s.depth_size)
-            );
+            out.push_str(&row(
+                &s.name,
+                &s.split.to_string(),
+                &s.frames.to_string(),
+                &size_text(s.color_size),
+                &size_text(s.depth_size),
+            ));
         }
         match &self.depth_intrinsics {
             Some(k) => {

@@ -24,7 +24,7 @@ impl Split {
 
 impl fmt::Display for Split {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             Split::Train => "train",
             Split::Test => "test",
         })
@@ -132,7 +132,7 @@ pub enum Layout {
 
 impl fmt::Display for Layout {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             Layout::SevenScenes => "7-Scenes",
             Layout::Cambridge => "Cambridge Landmarks",
             Layout::Tum => "TUM RGB-D",

@@ -35,7 +35,7 @@ impl InputMode {
 
 impl std::fmt::Display for InputMode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             InputMode::Rgb => "rgb",
             InputMode::Rgbd => "rgbd",
             InputMode::Depth => "depth",

@@ -1,0 +1,225 @@
+//! `vidloc dataset`: detect a dataset's layout, summarise it, validate every file, measure the
+//! loader, and write the training pose statistics.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use vidloc_data::cache::bench_load;
+use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
+use vidloc_data::summary::{check, summarize};
+use vidloc_data::{Dataset, OpenOptions, PoseStats, Split};
+
+/// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, synthetic scenes).
+#[derive(Args)]
+pub struct DatasetArgs {
+    #[command(subcommand)]
+    command: DatasetCommand,
+}
+
+#[derive(Subcommand)]
+enum DatasetCommand {
+    /// Validate every file (poses, list lines, image headers, depth bit depth); list every
+    /// problem with file, line and reason; exit 1 if there is any.
+    Check(DirArgs),
+    /// Print layout, frames per split and sequence, image sizes and spatial extent (no deep
+    /// validation).
+    Info(DirArgs),
+    /// Measure loader throughput in frames/s: a first pass that decodes every frame and writes
+    /// the cache, then a pass reading the cache.
+    BenchLoad(BenchLoadArgs),
+    /// Compute translation mean/std over the training split and write them as JSON.
+    PoseStats(PoseStatsArgs),
+}
+
+#[derive(Args)]
+struct DirArgs {
+    /// Dataset root: a 7-Scenes/synthetic scene directory, a Cambridge scene directory, or a TUM
+    /// sequence directory (or a directory of TUM sequences).
+    dir: PathBuf,
+    /// TUM RGB-D only: largest time difference, seconds, for associating colour with depth and
+    /// ground truth.
+    #[arg(long, default_value_t = vidloc_data::tum::DEFAULT_TOLERANCE_S)]
+    tum_tolerance: f64,
+}
+
+impl DirArgs {
+    fn options(&self) -> anyhow::Result<OpenOptions> {
+        if !(self.tum_tolerance.is_finite() && self.tum_tolerance >= 0.0) {
+            anyhow::bail!("--tum-tolerance must be a non-negative number of seconds");
+        }
+        Ok(OpenOptions {
+            tum_tolerance_s: self.tum_tolerance,
+        })
+    }
+}
+
+#[derive(Args)]
+struct BenchLoadArgs {
+    #[command(flatten)]
+    dataset: DirArgs,
+    /// Split to load.
+    #[arg(long, default_value = "train")]
+    split: Split,
+    /// Input channels: rgb, rgbd or depth.
+    #[arg(long, default_value = "rgb")]
+    mode: InputMode,
+    /// Stored (cached) resolution: frames are resized so that their shorter side is this many
+    /// pixels.
+    #[arg(long, default_value_t = 256)]
+    shorter_side: u32,
+    /// Network input: square random crop of this many pixels, with colour jitter (training
+    /// view).
+    #[arg(long, default_value_t = 224)]
+    crop: u32,
+    /// Cache directory; default: a temporary directory removed afterwards, so that the first
+    /// pass always decodes.
+    #[arg(long)]
+    cache_dir: Option<PathBuf>,
+    /// Seed of the augmentation streams.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+#[derive(Args)]
+struct PoseStatsArgs {
+    #[command(flatten)]
+    dataset: DirArgs,
+    /// Output JSON file ({"mean": [x, y, z], "std": [x, y, z]}, metres).
+    #[arg(long, short)]
+    out: PathBuf,
+}
+
+/// Runs a `vidloc dataset` subcommand.
+pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
+    match args.command {
+        DatasetCommand::Check(a) => run_check(&a),
+        DatasetCommand::Info(a) => {
+            let ds = Dataset::open_with(&a.dir, &a.options()?)?;
+            print!("{}", summarize(&ds).render());
+            Ok(ExitCode::SUCCESS)
+        }
+        DatasetCommand::BenchLoad(a) => run_bench(&a),
+        DatasetCommand::PoseStats(a) => {
+            let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
+            let stats = PoseStats::from_dataset(&ds)?;
+            stats.save(&a.out)?;
+            println!(
+                "training frames {}: mean [{:.4}, {:.4}, {:.4}] m, std [{:.4}, {:.4}, {:.4}] m -> {}",
+                ds.frame_count(Split::Train),
+                stats.mean[0],
+                stats.mean[1],
+                stats.mean[2],
+                stats.std[0],
+                stats.std[1],
+                stats.std[2],
+                a.out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn run_check(a: &DirArgs) -> anyhow::Result<ExitCode> {
+    let report = check(&a.dir, &a.options()?)?;
+    print!("{}", report.summary.render());
+    let sizes = |m: &std::collections::BTreeMap<(u32, u32), usize>| {
+        m.iter()
+            .map(|((w, h), n)| format!("{w}x{h} ({n})"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!(
+        "colour sizes      {}",
+        if report.color_sizes.is_empty() {
+            "-".into()
+        } else {
+            sizes(&report.color_sizes)
+        }
+    );
+    println!(
+        "depth sizes       {}",
+        if report.depth_sizes.is_empty() {
+            "-".into()
+        } else {
+            sizes(&report.depth_sizes)
+        }
+    );
+    for note in &report.notes {
+        println!("note: {note}");
+    }
+    if !report.notes.is_empty() {
+        println!("{} frame(s) left out without an association", report.notes.len());
+    }
+    for p in &report.problems {
+        println!("problem: {p}");
+    }
+    if report.problems.is_empty() {
+        println!("ok: no problems");
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "error: {} problem(s) in {}",
+            report.problems.len(),
+            a.dir.display()
+        );
+        Ok(ExitCode::FAILURE)
+    }
+}
+
+fn run_bench(a: &BenchLoadArgs) -> anyhow::Result<ExitCode> {
+    let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
+    let first = ds
+        .frames(a.split)
+        .next()
+        .with_context(|| format!("{}: the {} split has no frames", a.dataset.dir.display(), a.split))?;
+    let (w, h) = if a.mode.uses_color() {
+        image_size(&first.color)?
+    } else {
+        image_size(first.depth.as_ref().context("the dataset has no depth images")?)?
+    };
+    let spec = StoreSpec::shorter_side(w, h, a.shorter_side, a.mode);
+    let view = View {
+        width: a.crop,
+        height: a.crop,
+        crop: CropMode::Random,
+        jitter: Some(ColorJitter::default()),
+        norm: Normalization::IMAGENET,
+    };
+    let tmp;
+    let cache_dir = match &a.cache_dir {
+        Some(d) => d.clone(),
+        None => {
+            tmp = tempfile::tempdir().context("cannot create a temporary cache directory")?;
+            tmp.path().to_path_buf()
+        }
+    };
+    let b = bench_load(&ds, a.split, &spec, &view, &cache_dir, a.seed)?;
+    println!(
+        "{} {} split: {} frames, stored {}x{} {}, tensors {}x{}x{}, cache {:.1} MiB, {} CPU threads",
+        ds.name,
+        a.split,
+        b.frames,
+        spec.width,
+        spec.height,
+        spec.mode,
+        a.mode.channels(),
+        a.crop.min(spec.height),
+        a.crop.min(spec.width),
+        b.cache_bytes as f64 / (1024.0 * 1024.0),
+        cpu_threads()
+    );
+    let first_label = if b.first_pass_was_cached {
+        "first pass (cache existed)"
+    } else {
+        "first pass (decode)"
+    };
+    println!("{first_label:<28} {:>10.1} frames/s", b.first_pass_fps);
+    println!("{:<28} {:>10.1} frames/s", "cached pass", b.cached_pass_fps);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cpu_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

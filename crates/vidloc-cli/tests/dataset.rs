@@ -1,0 +1,337 @@
+//! `vidloc dataset info|check|bench-load|pose-stats` on the real fixture and on broken datasets.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use vidloc_data::sevenscenes::{
+    color_file_name, depth_file_name, pose_file_name, sequence_dir_name, write_color_png, write_depth_png_mm,
+    write_pose_txt, write_split_file,
+};
+use vidloc_geometry::{CamToWorld, Pose, Quat};
+
+fn fixture() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/fixtures/7scenes-stairs-sample"
+    ))
+}
+
+fn vidloc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// A 7-Scenes scene: train sequence 1, test sequence 2, three 8×6 frames each; camera centres
+/// (s, i/2, 1) so the spatial extent is 1m x 1m x 0m.
+fn scene() -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("tiny");
+    std::fs::create_dir_all(&root).unwrap();
+    write_split_file(&root.join("TrainSplit.txt"), &[1]).unwrap();
+    write_split_file(&root.join("TestSplit.txt"), &[2]).unwrap();
+    for s in [1u32, 2] {
+        let dir = root.join(sequence_dir_name(s));
+        std::fs::create_dir_all(&dir).unwrap();
+        for i in 0..3 {
+            let q = Quat::from_axis_angle([0.0, 0.0, 1.0], 0.2 * i as f64).unwrap();
+            let pose = CamToWorld(Pose::new(q, [s as f64, i as f64 / 2.0, 1.0]));
+            write_pose_txt(&dir.join(pose_file_name(i)), &pose).unwrap();
+            write_color_png(&dir.join(color_file_name(i)), 8, 6, &[90; 8 * 6 * 3]).unwrap();
+            write_depth_png_mm(&dir.join(depth_file_name(i)), 8, 6, &[1.25; 8 * 6]).unwrap();
+        }
+    }
+    (tmp, root)
+}
+
+fn frame(root: &Path, s: u32, i: usize, suffix: &str) -> PathBuf {
+    root.join(sequence_dir_name(s))
+        .join(format!("frame-{i:06}.{suffix}"))
+}
+
+/// Runs `check` on a broken scene: exit 1, the problem line on stdout, one error line on stderr.
+fn check_fails_with(root: &Path, expected_problem: &str) {
+    let out = vidloc(&["dataset", "check", root.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l == format!("problem: {expected_problem}")),
+        "{stdout}"
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.starts_with("error: 1 problem(s) in "), "{stderr}");
+}
+
+/// Runs `info` on a broken scene: exit 1 and exactly the error line.
+fn info_fails_with(root: &Path, expected: &str) {
+    let out = vidloc(&["dataset", "info", root.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(text(&out.stderr), format!("error: {expected}\n"));
+}
+
+#[test]
+fn info_on_the_fixture() {
+    let out = vidloc(&["dataset", "info", fixture().to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    assert!(s.contains("7scenes-stairs-sample (7-Scenes)"), "{s}");
+    assert!(s.contains("train     2 sequence(s), 6 frame(s)"), "{s}");
+    assert!(s.contains("test      2 sequence(s), 6 frame(s)"), "{s}");
+    assert!(
+        s.lines()
+            .any(|l| l.starts_with("seq-01") && l.contains("640x480")),
+        "{s}"
+    );
+    assert!(
+        s.contains("depth intrinsics  fx 585 fy 585 cx 320 cy 240 at 640x480"),
+        "{s}"
+    );
+    assert!(s.contains("spatial extent    "), "{s}");
+}
+
+#[test]
+fn check_passes_on_a_good_scene_and_reports_the_extent() {
+    let (_t, root) = scene();
+    let out = vidloc(&["dataset", "check", root.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    assert!(s.contains("spatial extent    1m x 1m x 0m"), "{s}");
+    assert!(s.contains("colour sizes      8x6 (6)"), "{s}");
+    assert!(s.contains("depth sizes       8x6 (6)"), "{s}");
+    assert!(s.ends_with("ok: no problems\n"), "{s}");
+}
+
+#[test]
+fn check_on_the_fixture() {
+    let out = vidloc(&["dataset", "check", fixture().to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("colour sizes      640x480 (12)"));
+}
+
+#[test]
+fn missing_split_file() {
+    let (_t, root) = scene();
+    std::fs::remove_file(root.join("TrainSplit.txt")).unwrap();
+    let expected = format!(
+        "{}: missing split file (a 7-Scenes scene needs TrainSplit.txt and TestSplit.txt)",
+        root.join("TrainSplit.txt").display()
+    );
+    info_fails_with(&root, &expected);
+    let out = vidloc(&["dataset", "check", root.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(text(&out.stderr), format!("error: {expected}\n"));
+}
+
+#[test]
+fn split_naming_a_missing_sequence() {
+    let (_t, root) = scene();
+    std::fs::write(root.join("TestSplit.txt"), "sequence2\r\nsequence9\r\n").unwrap();
+    let split = root.join("TestSplit.txt");
+    let expected = format!(
+        "{}:2: split names sequence9 but {} does not exist",
+        split.display(),
+        root.join("seq-09").display()
+    );
+    check_fails_with(&root, &expected);
+    info_fails_with(&root, &expected);
+}
+
+#[test]
+fn missing_and_corrupt_colour_images() {
+    let (_t, root) = scene();
+    let missing = frame(&root, 1, 1, "color.png");
+    std::fs::remove_file(&missing).unwrap();
+    check_fails_with(
+        &root,
+        &format!(
+            "{}: missing colour image (.color.png or .color.jpg)",
+            missing.display()
+        ),
+    );
+    let (_t, root) = scene();
+    let corrupt = frame(&root, 2, 0, "color.png");
+    std::fs::write(&corrupt, b"definitely not a PNG").unwrap();
+    let out = vidloc(&["dataset", "check", root.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let prefix = format!("problem: {}: cannot decode image", corrupt.display());
+    assert!(
+        text(&out.stdout).lines().any(|l| l.starts_with(&prefix)),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn eight_bit_depth() {
+    let (_t, root) = scene();
+    let depth = frame(&root, 1, 2, "depth.png");
+    ::image::GrayImage::from_pixel(8, 6, ::image::Luma([3u8]))
+        .save(&depth)
+        .unwrap();
+    check_fails_with(
+        &root,
+        &format!(
+            "{}: depth image is 8-bit with 1 channel(s), expected 16-bit single-channel depth",
+            depth.display()
+        ),
+    );
+}
+
+#[test]
+fn bad_pose_files() {
+    for (content, reason) in [
+        (
+            "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1 5\n",
+            ":4: pose has 17 values, expected 16",
+        ),
+        (
+            "1 0 0 0\n0 1 0 0\n0 0 1 nan\n0 0 0 1\n",
+            ":3: pose value: 'nan' is not finite",
+        ),
+        (
+            "1 0.5 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n",
+            ": pose is not a rigid transform: rotation block is not orthonormal",
+        ),
+    ] {
+        let (_t, root) = scene();
+        let pose = frame(&root, 2, 1, "pose.txt");
+        std::fs::write(&pose, content).unwrap();
+        let out = vidloc(&["dataset", "check", root.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1));
+        let prefix = format!("problem: {}{reason}", pose.display());
+        assert!(
+            text(&out.stdout).lines().any(|l| l.starts_with(&prefix)),
+            "{prefix}\n{}",
+            text(&out.stdout)
+        );
+    }
+}
+
+#[test]
+fn empty_sequence() {
+    let (_t, root) = scene();
+    let dir = root.join("seq-01");
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::create_dir(&dir).unwrap();
+    check_fails_with(&root, &format!("{}: sequence has no frames", dir.display()));
+}
+
+#[test]
+fn cambridge_line_with_wrong_field_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path();
+    std::fs::create_dir(root.join("seq1")).unwrap();
+    write_color_png(&root.join("seq1/frame00001.png"), 4, 4, &[0; 48]).unwrap();
+    let header = "Visual Landmark Dataset V1\nImageFile, Camera Position [X Y Z W P Q R]\n\n";
+    std::fs::write(
+        root.join("dataset_train.txt"),
+        format!("{header}seq1/frame00001.png 1 2 3 1 0 0\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("dataset_test.txt"),
+        format!("{header}seq1/frame00001.png 1 2 3 1 0 0 0\n"),
+    )
+    .unwrap();
+    check_fails_with(
+        root,
+        &format!(
+            "{}:4: expected 8 fields (image X Y Z W P Q R), found 7",
+            root.join("dataset_train.txt").display()
+        ),
+    );
+}
+
+#[test]
+fn tum_without_association() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::create_dir(dir.join("rgb")).unwrap();
+    write_color_png(&dir.join("rgb/1.0.png"), 4, 4, &[0; 48]).unwrap();
+    std::fs::write(dir.join("rgb.txt"), "# colour\n1.0 rgb/1.0.png\n").unwrap();
+    std::fs::write(
+        dir.join("groundtruth.txt"),
+        "3.0 0 0 0 0 0 0 1\n3.01 0 0 0 0 0 0 1\n",
+    )
+    .unwrap();
+    let expected = format!(
+        "{}:2: no colour frame of the sequence can be associated: no ground truth on both sides of t = 1.000000 s",
+        dir.join("rgb.txt").display()
+    );
+    check_fails_with(dir, &expected);
+}
+
+#[test]
+fn unknown_layout_and_missing_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = vidloc(&["dataset", "info", tmp.path().to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).starts_with(&format!(
+        "error: {}: no known dataset layout",
+        tmp.path().display()
+    )));
+    let missing = tmp.path().join("nope");
+    let out = vidloc(&["dataset", "check", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        text(&out.stderr),
+        format!("error: {}: not a directory\n", missing.display())
+    );
+}
+
+#[test]
+fn bench_load_reports_both_passes() {
+    let (_t, root) = scene();
+    let out = vidloc(&[
+        "dataset",
+        "bench-load",
+        root.to_str().unwrap(),
+        "--shorter-side",
+        "6",
+        "--crop",
+        "4",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    assert!(
+        s.contains("tiny train split: 3 frames, stored 8x6 rgb, tensors 3x4x4"),
+        "{s}"
+    );
+    assert!(
+        s.lines()
+            .any(|l| l.starts_with("first pass (decode)") && l.ends_with("frames/s")),
+        "{s}"
+    );
+    assert!(
+        s.lines()
+            .any(|l| l.starts_with("cached pass") && l.ends_with("frames/s")),
+        "{s}"
+    );
+}
+
+#[test]
+fn pose_stats_writes_training_statistics() {
+    let (t, root) = scene();
+    let out_path = t.path().join("stats.json");
+    let out = vidloc(&[
+        "dataset",
+        "pose-stats",
+        root.to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
+    // Training sequence 1 only: x = 1 for every frame, y = 0, 0.5, 1.
+    assert_eq!(json["mean"][0].as_f64(), Some(1.0));
+    assert!((json["mean"][1].as_f64().unwrap() - 0.5).abs() < 1e-12);
+    assert_eq!(json["std"][0].as_f64(), Some(0.0));
+}
