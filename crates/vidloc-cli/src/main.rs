@@ -19,12 +19,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    Synth(commands::synth::SynthArgs),
     Dataset(commands::dataset::DatasetArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Synth(args) => commands::synth::run(args),
         Command::Dataset(args) => commands::dataset::run(args),
     }
 }

@@ -1,0 +1,106 @@
+//! `vidloc synth`: render a synthetic scene in the Microsoft 7-Scenes layout, for training and
+//! evaluating where real datasets are not available (see the `vidloc-synth` crate).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use vidloc_synth::{Preset, SynthOptions, SynthReport, render_scene};
+
+/// Render a synthetic indoor scene (colour, depth, poses, splits, scene.json) in the 7-Scenes
+/// layout.
+#[derive(Args)]
+pub struct SynthArgs {
+    /// Scene preset: `room` (one distinctive room) or `aliased` (two identical rooms 8.5 m apart
+    /// between distinctive ones: single frames are ambiguous there, short clips are not).
+    #[arg(long, default_value = "room", value_parser = parse_preset)]
+    scene: Preset,
+    /// Output dataset directory. It must not exist or be empty, unless --force; it appears only
+    /// once complete (frames are rendered into a sibling `<out>.tmp-XXXXXX` first).
+    #[arg(long)]
+    out: PathBuf,
+    /// Seed of the trajectories, the per-sequence lighting and the sensor noise (the same seed
+    /// gives the same bytes).
+    #[arg(long, default_value_t = SynthOptions::default().seed)]
+    seed: u64,
+    /// Number of sequences; the last third (at least one) form the test split.
+    #[arg(long, default_value_t = SynthOptions::default().sequences)]
+    sequences: usize,
+    /// Frames per sequence (30 frames per second of walking).
+    #[arg(long, default_value_t = SynthOptions::default().frames)]
+    frames: usize,
+    /// Image width in pixels (intrinsics: 7-Scenes' 585 px focal length scaled by width/640).
+    #[arg(long, default_value_t = SynthOptions::default().width)]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = SynthOptions::default().height)]
+    height: u32,
+    /// Render clean images, without the per-frame sensor noise.
+    #[arg(long)]
+    no_noise: bool,
+    /// Replace an existing non-empty output directory (only a previous synthetic scene, i.e. one
+    /// holding a scene.json, is ever deleted).
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_preset(s: &str) -> Result<Preset, String> {
+    s.parse()
+}
+
+/// Renders `preset` into `out` with a progress bar on stderr (hidden when `quiet`).
+pub fn render_with_progress(
+    preset: Preset,
+    opts: &SynthOptions,
+    out: &Path,
+    quiet: bool,
+) -> anyhow::Result<SynthReport> {
+    let total = (opts.sequences * opts.frames) as u64;
+    let pb = if quiet {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
+    } else {
+        ProgressBar::new(total)
+    };
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{spinner} rendering {msg} [{bar:30}] {pos}/{len} frames {per_sec} {eta}",
+        )
+        .expect("valid progress template")
+        .progress_chars("=> "),
+    );
+    pb.set_message(preset.name());
+    let report = render_scene(preset, opts, out, &|| pb.inc(1));
+    pb.finish_and_clear();
+    Ok(report?)
+}
+
+pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
+    let opts = SynthOptions {
+        seed: args.seed,
+        sequences: args.sequences,
+        frames: args.frames,
+        width: args.width,
+        height: args.height,
+        sensor_noise: !args.no_noise,
+        force: args.force,
+    };
+    let report = render_with_progress(args.scene, &opts, &args.out, args.quiet)?;
+    let list = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
+    println!(
+        "rendered {} frames of '{}' ({} sequences: train {}, test {}; {} aliased frames) to {} in {:.1} s: {:.0} frames/s",
+        report.frames,
+        args.scene,
+        report.train_sequences.len() + report.test_sequences.len(),
+        list(&report.train_sequences),
+        list(&report.test_sequences),
+        report.aliased_frames,
+        report.out.display(),
+        report.render_seconds,
+        report.frames_per_second
+    );
+    Ok(ExitCode::SUCCESS)
+}
