@@ -341,12 +341,15 @@ pub struct LoadBench {
     pub first_pass_fps: f64,
     /// Cached pass: read the cache file and make every tensor.
     pub cached_pass_fps: f64,
+    /// In-memory epoch: make every tensor from the store already loaded (no I/O).
+    pub in_memory_fps: f64,
     /// Whether the first pass found an existing cache (then it was not a decoding pass).
     pub first_pass_was_cached: bool,
     pub cache_bytes: usize,
 }
 
-/// Measures frames per second of a decoding pass and of a cached pass over one split. Tensors are
+/// Measures frames per second of a decoding pass, a cached pass (cache file read included) and an
+/// in-memory epoch over one split. Tensors are
 /// made with `view` and augmentation streams from `seed`.
 pub fn bench_load(
     dataset: &Dataset,
@@ -356,9 +359,7 @@ pub fn bench_load(
     cache_dir: &Path,
     seed: u64,
 ) -> Result<LoadBench, DataError> {
-    let pass = || -> Result<(f64, CacheStatus, usize, usize), DataError> {
-        let t = Instant::now();
-        let (store, status) = FrameStore::open_or_build(dataset, split, spec, cache_dir)?;
+    let epoch = |store: &FrameStore| {
         let checksum: f64 = (0..store.len())
             .into_par_iter()
             .map(|i| {
@@ -371,20 +372,24 @@ pub fn bench_load(
             })
             .sum();
         std::hint::black_box(checksum);
-        Ok((
-            store.len() as f64 / t.elapsed().as_secs_f64(),
-            status,
-            store.len(),
-            store.size_bytes(),
-        ))
     };
-    let (first, status, frames, cache_bytes) = pass()?;
-    let (cached, _, _, _) = pass()?;
+    let pass = || -> Result<(f64, CacheStatus, FrameStore), DataError> {
+        let t = Instant::now();
+        let (store, status) = FrameStore::open_or_build(dataset, split, spec, cache_dir)?;
+        epoch(&store);
+        Ok((store.len() as f64 / t.elapsed().as_secs_f64(), status, store))
+    };
+    let (first, status, _) = pass()?;
+    let (cached, _, store) = pass()?;
+    let t = Instant::now();
+    epoch(&store);
+    let in_memory = store.len() as f64 / t.elapsed().as_secs_f64();
     Ok(LoadBench {
-        frames,
+        frames: store.len(),
         first_pass_fps: first,
         cached_pass_fps: cached,
+        in_memory_fps: in_memory,
         first_pass_was_cached: status == CacheStatus::Loaded,
-        cache_bytes,
+        cache_bytes: store.size_bytes(),
     })
 }

@@ -129,6 +129,6 @@ fn bench_reports_both_passes() {
     .unwrap();
     assert_eq!(b.frames, 3);
     assert!(!b.first_pass_was_cached);
-    assert!(b.first_pass_fps > 0.0 && b.cached_pass_fps > 0.0);
+    assert!(b.first_pass_fps > 0.0 && b.cached_pass_fps > 0.0 && b.in_memory_fps > 0.0);
     assert_eq!(b.cache_bytes, 3 * 8 * 6 * 3);
 }
