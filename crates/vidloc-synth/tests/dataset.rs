@@ -101,7 +101,10 @@ fn same_seed_same_bytes_other_seed_other_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b, c) = (dir.path().join("a"), dir.path().join("b"), dir.path().join("c"));
     render_scene(Preset::Aliased, &small(9), &a, &|| {}).unwrap();
-    render_scene(Preset::Aliased, &small(9), &b, &|| {}).unwrap();
+    // The second run on a single thread: frame order and thread scheduling must not matter.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    one.install(|| render_scene(Preset::Aliased, &small(9), &b, &|| {}))
+        .unwrap();
     render_scene(Preset::Aliased, &small(10), &c, &|| {}).unwrap();
     let (ta, tb, tc) = (tree(&a), tree(&b), tree(&c));
     assert_eq!(
@@ -109,7 +112,10 @@ fn same_seed_same_bytes_other_seed_other_bytes() {
         3 + 3 * 12 * 3,
         "split files, scene.json and three files per frame"
     );
-    assert!(ta == tb, "two runs with seed 9 differ");
+    assert!(
+        ta == tb,
+        "two runs with seed 9 (multi- and single-threaded) differ"
+    );
     let differing = ta.iter().filter(|(k, v)| tc.get(*k) != Some(v)).count();
     assert!(
         differing > 100,

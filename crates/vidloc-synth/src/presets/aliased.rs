@@ -157,6 +157,33 @@ pub(super) fn build() -> SceneSpec {
     let [p0, p1] = twin_posters;
     b.poster(a, Side::YMin, 1.0, 1.6, 0.7, 0.5, p0);
     b.poster(a, Side::YMin, 3.2, 1.7, 0.5, 0.7, p1);
+    // Small signs beside the doorways, different at the two ends so the room's own halves differ.
+    let sign = |ink: (u8, u8, u8), pattern| Texture::Poster {
+        width: 0.45,
+        height: 0.45,
+        border: Rgb::from_srgb8(30, 30, 30),
+        paper: Rgb::from_srgb8(235, 235, 230),
+        ink: Rgb::from_srgb8(ink.0, ink.1, ink.2),
+        pattern,
+    };
+    b.poster(
+        a,
+        Side::XMin,
+        0.6,
+        1.5,
+        0.45,
+        0.45,
+        sign((40, 60, 160), PosterPattern::Checker { n: 3.0 }),
+    );
+    b.poster(
+        a,
+        Side::XMax,
+        2.6,
+        1.5,
+        0.45,
+        0.45,
+        sign((170, 40, 120), PosterPattern::Triangle { size: 0.8 }),
+    );
     b.lamp(a, [A_X + 2.6, 1.2, 2.35], Rgb([1.0, 0.93, 0.8]), 1.2, 2.0);
     // Walkers look around in the twin rooms before moving on (as on a staircase).
     b.linger(a, TWIN_STAY_PROBABILITY);
