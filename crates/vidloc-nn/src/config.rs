@@ -1,0 +1,386 @@
+//! The training configuration: a TOML file plus `--set key=value` overrides.
+//!
+//! Every section and key has a default, so a file names only what it changes; an unknown key is
+//! an error that names the key and the file (serde `deny_unknown_fields`). Overrides are dotted
+//! paths whose values are parsed as TOML (`--set train.epochs=3`, `--set model.kind="posenet"`;
+//! a bare word that is not valid TOML is taken as a string, so `--set model.kind=posenet` works).
+//! The resolved configuration is written to the run directory as `config.toml`, and a run is
+//! reproduced from that file alone.
+//!
+//! ```toml
+//! seed = 0
+//! [model]
+//! kind = "vidloc"            # posenet | vidloc | vidloc-mdn
+//! backbone = "small"         # small | googlenet | efficientnet-lite0
+//! width_multiplier = 1.0     # GoogLeNet channel multiplier
+//! # weights = "weights/googlenet.safetensors"   # optional pretrained backbone
+//! hidden_size = 256          # BiLSTM hidden size per direction
+//! mixture_components = 3     # vidloc-mdn only
+//! dropout = 0.5
+//! [data]
+//! path = "data/room"
+//! input = "rgb"              # rgb | rgbd | depth
+//! resize = 64                # stored (cached) frames: shorter side in pixels
+//! crop = [64, 64]            # network input [width, height], cropped from the stored frame
+//! validation = "auto"        # auto: hold out the last training sequence if there are ≥ 2, else test
+//! [clip]
+//! length = 20                # T (VidLoc)
+//! stride = 10                # frames between training clip starts
+//! skip = 1                   # step between frames of a clip
+//! [train]
+//! batch_size = 8
+//! learning_rate = 1e-4
+//! epochs = 30
+//! alpha_translation = 1.0    # α1
+//! alpha_rotation = 100.0     # α2
+//! [augment]
+//! enabled = true
+//! brightness = 0.2
+//! contrast = 0.2
+//! saturation = 0.2
+//! random_crop = true
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use vidloc_data::image::InputMode;
+
+use crate::backbone::BackboneKind;
+
+/// Which network is trained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ModelKind {
+    /// Per-frame CNN + fully connected regressor.
+    #[serde(rename = "posenet")]
+    PoseNet,
+    /// CNN per frame + bidirectional LSTM over clips.
+    #[serde(rename = "vidloc")]
+    VidLoc,
+    /// VidLoc with a mixture density output.
+    #[serde(rename = "vidloc-mdn")]
+    VidLocMdn,
+}
+
+impl ModelKind {
+    /// Whether the model reads clips (VidLoc) rather than single frames (PoseNet).
+    pub fn is_sequence(self) -> bool {
+        self != ModelKind::PoseNet
+    }
+}
+
+/// Backbone family name in the config (the width multiplier is its own key).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BackboneName {
+    /// 5-layer CNN, 256 features.
+    #[serde(rename = "small")]
+    Small,
+    /// GoogLeNet, 1024 features at width 1.
+    #[serde(rename = "googlenet")]
+    GoogLeNet,
+    /// EfficientNet-Lite0, 1280 features.
+    #[serde(rename = "efficientnet-lite0")]
+    EfficientNetLite0,
+}
+
+/// `[model]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelConfig {
+    pub kind: ModelKind,
+    pub backbone: BackboneName,
+    /// GoogLeNet channel multiplier (ignored by the other backbones).
+    pub width_multiplier: f64,
+    /// Pretrained backbone weights (torchvision / lukemelas state dict), optional.
+    pub weights: Option<PathBuf>,
+    /// BiLSTM hidden size per direction.
+    pub hidden_size: usize,
+    /// Mixture components (vidloc-mdn).
+    pub mixture_components: usize,
+    /// Dropout probability before the regressor.
+    pub dropout: f64,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        ModelConfig {
+            kind: ModelKind::VidLoc,
+            backbone: BackboneName::Small,
+            width_multiplier: 1.0,
+            weights: None,
+            hidden_size: 256,
+            mixture_components: 3,
+            dropout: 0.5,
+        }
+    }
+}
+
+impl ModelConfig {
+    /// The backbone architecture for `in_channels` input channels.
+    pub fn backbone_kind(&self) -> BackboneKind {
+        match self.backbone {
+            BackboneName::Small => BackboneKind::Small,
+            BackboneName::GoogLeNet => BackboneKind::GoogLeNet {
+                width_multiplier: self.width_multiplier,
+            },
+            BackboneName::EfficientNetLite0 => BackboneKind::EfficientNetLite0,
+        }
+    }
+}
+
+/// How the validation set is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ValidationRule {
+    /// The last training sequence (in name order) when there are at least two training
+    /// sequences — it is then not trained on; otherwise the test split.
+    Auto,
+    /// Always the test split.
+    Test,
+}
+
+/// `[data]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DataConfig {
+    /// Dataset root (any layout `vidloc_data::Dataset::open` reads).
+    pub path: PathBuf,
+    pub input: InputMode,
+    /// Shorter side of the stored (decoded, cached) frames in pixels.
+    pub resize: u32,
+    /// Network input `[width, height]`, cropped from the stored frame.
+    pub crop: [u32; 2],
+    pub validation: ValidationRule,
+}
+
+impl Default for DataConfig {
+    fn default() -> Self {
+        DataConfig {
+            path: PathBuf::from("data"),
+            input: InputMode::Rgb,
+            resize: 256,
+            crop: [224, 224],
+            validation: ValidationRule::Auto,
+        }
+    }
+}
+
+/// `[clip]`: how training clips are cut (VidLoc).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ClipConfig {
+    /// Frames per clip `T`.
+    pub length: usize,
+    /// Frames between the starts of consecutive training clips.
+    pub stride: usize,
+    /// Step between the frames of a clip.
+    pub skip: usize,
+}
+
+impl Default for ClipConfig {
+    fn default() -> Self {
+        ClipConfig {
+            length: 20,
+            stride: 10,
+            skip: 1,
+        }
+    }
+}
+
+/// `[train]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainSection {
+    /// Frames (PoseNet) or clips (VidLoc) per step.
+    pub batch_size: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    pub epochs: usize,
+    /// α1: weight of the translation error.
+    pub alpha_translation: f64,
+    /// α2: weight of the quaternion error.
+    pub alpha_rotation: f64,
+}
+
+impl Default for TrainSection {
+    fn default() -> Self {
+        TrainSection {
+            batch_size: 8,
+            learning_rate: 1e-4,
+            epochs: 30,
+            alpha_translation: 1.0,
+            alpha_rotation: 100.0,
+        }
+    }
+}
+
+/// `[augment]`: training-time augmentation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AugmentConfig {
+    pub enabled: bool,
+    /// Colour jitter amplitudes (factors drawn from `[1−a, 1+a]`).
+    pub brightness: f32,
+    pub contrast: f32,
+    pub saturation: f32,
+    /// Random crop position (otherwise centre crop).
+    pub random_crop: bool,
+}
+
+impl Default for AugmentConfig {
+    fn default() -> Self {
+        AugmentConfig {
+            enabled: true,
+            brightness: 0.2,
+            contrast: 0.2,
+            saturation: 0.2,
+            random_crop: true,
+        }
+    }
+}
+
+/// The whole configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Seeds weights, shuffling, augmentation and dropout.
+    pub seed: u64,
+    pub model: ModelConfig,
+    pub data: DataConfig,
+    pub clip: ClipConfig,
+    pub train: TrainSection,
+    pub augment: AugmentConfig,
+}
+
+/// A configuration that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("--set {assignment}: {message}")]
+    Override { assignment: String, message: String },
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+}
+
+impl TrainConfig {
+    /// Reads `path`, applies `overrides` (`a.b=value`, in order) and validates the result.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<TrainConfig, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        TrainConfig::parse(&text, path, overrides)
+    }
+
+    /// Like [`load`](Self::load) from text; `path` only names the source in errors.
+    pub fn parse(text: &str, path: &Path, overrides: &[String]) -> Result<TrainConfig, ConfigError> {
+        let parse_error = |e: toml::de::Error| ConfigError::Parse {
+            path: path.to_path_buf(),
+            message: one_line(&e.to_string()),
+        };
+        // Parse the file alone first so that its errors carry line numbers.
+        let mut config: TrainConfig = toml::from_str(text).map_err(parse_error)?;
+        if !overrides.is_empty() {
+            let mut table: toml::Table = toml::from_str(text).map_err(parse_error)?;
+            for assignment in overrides {
+                apply_override(&mut table, assignment)?;
+            }
+            config = table
+                .try_into()
+                .map_err(|e: toml::de::Error| ConfigError::Override {
+                    assignment: overrides.join(" "),
+                    message: one_line(&e.to_string()),
+                })?;
+        }
+        config.validate().map_err(|message| ConfigError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        })?;
+        Ok(config)
+    }
+
+    /// Checks ranges the types cannot express.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("train.batch_size", self.train.batch_size),
+            ("train.epochs", self.train.epochs),
+            ("clip.length", self.clip.length),
+            ("clip.stride", self.clip.stride),
+            ("clip.skip", self.clip.skip),
+            ("model.hidden_size", self.model.hidden_size),
+            ("model.mixture_components", self.model.mixture_components),
+            ("data.resize", self.data.resize as usize),
+            ("data.crop width", self.data.crop[0] as usize),
+            ("data.crop height", self.data.crop[1] as usize),
+        ];
+        for (key, value) in positive {
+            if value == 0 {
+                return Err(format!("{key} must be at least 1"));
+            }
+        }
+        if !(0.0..1.0).contains(&self.model.dropout) {
+            return Err(format!(
+                "model.dropout must be in [0, 1), got {}",
+                self.model.dropout
+            ));
+        }
+        if !(self.train.learning_rate > 0.0 && self.train.learning_rate.is_finite()) {
+            return Err(format!(
+                "train.learning_rate must be positive, got {}",
+                self.train.learning_rate
+            ));
+        }
+        if self.model.width_multiplier <= 0.0 {
+            return Err(format!(
+                "model.width_multiplier must be positive, got {}",
+                self.model.width_multiplier
+            ));
+        }
+        Ok(())
+    }
+
+    /// The resolved configuration as TOML (what `config.toml` in a run directory holds).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a TrainConfig always serialises")
+    }
+}
+
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Sets `a.b.c = value` in `table`, creating intermediate tables.
+fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), ConfigError> {
+    let error = |message: String| ConfigError::Override {
+        assignment: assignment.to_string(),
+        message,
+    };
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| error("expected key=value (for example train.epochs=3)".into()))?;
+    let key = key.trim();
+    let raw = raw.trim();
+    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut parsed) => parsed.remove("v").expect("parsed key"),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(error(format!("'{key}' is not a dotted key")));
+    }
+    let (last, parents) = parts.split_last().expect("split gives at least one part");
+    let mut current = table;
+    for part in parents {
+        let entry = current
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        current = entry
+            .as_table_mut()
+            .ok_or_else(|| error(format!("'{part}' is not a section")))?;
+    }
+    current.insert(last.to_string(), value);
+    Ok(())
+}

@@ -1,0 +1,456 @@
+//! Inference with a trained run: what `vidloc eval`, `vidloc demo` and validation call.
+//!
+//! ```no_run
+//! # use burn::prelude::Device;
+//! # fn demo(seq: &vidloc_data::Sequence) -> Result<(), vidloc_nn::predict::PredictError> {
+//! use vidloc_nn::predict::TrainedModel;
+//! let model = TrainedModel::load("runs/room".as_ref(), &Device::flex())?;
+//! let poses = model.predict_sequence(seq)?;            // one CamToWorld per frame
+//! let study = model.predict_sequence_with_window(seq, 50)?;
+//! let bayes = model.mc_dropout(seq, 20, 7)?;           // mean pose + translation variance
+//! let mixtures = model.mixture_sequence(seq)?;          // vidloc-mdn runs only
+//! # Ok(()) }
+//! ```
+//!
+//! Rules:
+//! * **PoseNet** predicts every frame on its own (frames are batched for speed only).
+//! * **VidLoc** runs on windows of `T` consecutive frames (`clip.length` of the run, or the
+//!   length given to [`TrainedModel::predict_sequence_with_window`]) from
+//!   [`vidloc_data::clips::covering_windows`], which cover the sequence; the last window is
+//!   aligned to the sequence end and may overlap its predecessor. **A frame seen by several
+//!   windows gets the average of their estimates**: arithmetic mean of the translations and the
+//!   eigenvector mean of the quaternions ([`vidloc_geometry::mean_quaternion`]). A sequence
+//!   shorter than `T` is one window of its own length.
+//! * **Mixture** output per frame is taken from the first window containing the frame
+//!   (mixtures are not averaged).
+//! * Inputs are prepared as in training ([`crate::train::pipeline`], centre crop); translations
+//!   are de-normalised with the run's `pose_stats.json`.
+//! * **MC dropout** (Bayesian PoseNet): `n` forward passes with dropout on (batch-norm still in
+//!   inference mode), device generator seeded with `seed + pass`; per frame the mean pose of the
+//!   passes (translation mean, quaternion eigen-mean) and the per-axis translation variance (m²).
+
+use std::path::{Path, PathBuf};
+
+use burn::module::Module;
+use burn::prelude::*;
+use vidloc_data::image::{StoreSpec, View};
+use vidloc_data::{DataError, PoseStats, Sequence, clips};
+use vidloc_geometry::{CamToWorld, Pose, Quat, mean_quaternion, mean_translation};
+
+use crate::config::{ConfigError, TrainConfig};
+use crate::heads::{MixtureParams, POSE_DIM, Stochastic};
+use crate::model::{Network, PoseNormalizer, SequenceOutput};
+use crate::train::checkpoint::{self, CheckpointError};
+use crate::train::pipeline;
+
+/// Frames per forward pass of PoseNet (it has no temporal window).
+const POSENET_CHUNK: usize = 32;
+/// Upper bound on frames per forward pass (windows are batched up to this).
+const FRAMES_PER_PASS: usize = 64;
+
+/// Why a prediction failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PredictError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    #[error(transparent)]
+    Data(#[from] DataError),
+    #[error("{path}: {reason}")]
+    Run { path: PathBuf, reason: String },
+    #[error("{0}")]
+    Usage(String),
+}
+
+/// MC-dropout estimate of one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct McDropoutFrame {
+    /// Mean of the sampled poses.
+    pub pose: CamToWorld,
+    /// Per-axis variance of the sampled camera positions, m².
+    pub translation_variance: [f64; 3],
+}
+
+/// One component of a frame's pose mixture, in metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MixtureComponent {
+    /// Mixing weight (the weights of a frame sum to 1).
+    pub weight: f64,
+    /// Component mean: position in metres and unit quaternion.
+    pub mean: CamToWorld,
+    /// Standard deviation of the position per axis, metres.
+    pub sigma_translation_m: [f64; 3],
+    /// Standard deviation of the quaternion components `w, x, y, z` (unitless).
+    pub sigma_quaternion: [f64; 4],
+}
+
+/// The pose mixture of one frame, components in the network's order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameMixture {
+    pub components: Vec<MixtureComponent>,
+}
+
+/// A trained network with everything needed to turn frames into poses.
+#[derive(Debug)]
+pub struct TrainedModel {
+    network: Network,
+    normalizer: PoseNormalizer,
+    config: TrainConfig,
+    depth_units_per_metre: f64,
+    device: Device,
+}
+
+impl TrainedModel {
+    /// Loads a run directory written by `vidloc train`: `config.toml`, `pose_stats.json` and the
+    /// `best` checkpoint (the `last` one if no validation ever ran).
+    pub fn load(run_dir: &Path, device: &Device) -> Result<TrainedModel, PredictError> {
+        let config = TrainConfig::load(&run_dir.join(checkpoint::CONFIG_FILE), &[])?;
+        let stats_path = run_dir.join(checkpoint::POSE_STATS_FILE);
+        let stats = PoseStats::load(&stats_path)?;
+        let dir = checkpoint::existing(run_dir, checkpoint::BEST)
+            .or_else(|| checkpoint::existing(run_dir, checkpoint::LAST))
+            .ok_or_else(|| PredictError::Run {
+                path: run_dir.to_path_buf(),
+                reason: "no checkpoint (checkpoints/best or checkpoints/last); has training run?".into(),
+            })?;
+        let state = checkpoint::read_state(&dir)?;
+        let network = Network::new(&config.model, config.data.input.channels(), device);
+        let network = checkpoint::load_network(&dir, network)?;
+        Ok(TrainedModel::from_parts(
+            network.valid(),
+            PoseNormalizer { stats },
+            config,
+            state.depth_units_per_metre,
+            device,
+        ))
+    }
+
+    /// Wraps a network in memory (validation during training uses this).
+    pub fn from_parts(
+        network: Network,
+        normalizer: PoseNormalizer,
+        config: TrainConfig,
+        depth_units_per_metre: f64,
+        device: &Device,
+    ) -> TrainedModel {
+        TrainedModel {
+            network,
+            normalizer,
+            config,
+            depth_units_per_metre,
+            device: device.clone(),
+        }
+    }
+
+    /// The run's configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// The run's translation statistics.
+    pub fn normalizer(&self) -> &PoseNormalizer {
+        &self.normalizer
+    }
+
+    /// The network (inference mode).
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    /// Whether the network reads windows of frames (VidLoc) rather than single frames.
+    pub fn is_sequence_model(&self) -> bool {
+        self.config.model.kind.is_sequence()
+    }
+
+    /// The default evaluation window: `clip.length` for VidLoc, 1 for PoseNet.
+    pub fn default_window(&self) -> usize {
+        if self.is_sequence_model() {
+            self.config.clip.length
+        } else {
+            1
+        }
+    }
+
+    /// One pose per frame of `seq` (windows of the run's clip length for VidLoc).
+    pub fn predict_sequence(&self, seq: &Sequence) -> Result<Vec<CamToWorld>, PredictError> {
+        self.predict_sequence_with_window(seq, self.default_window())
+    }
+
+    /// One pose per frame with VidLoc windows of `window` frames (the window-length study);
+    /// PoseNet ignores `window`.
+    pub fn predict_sequence_with_window(
+        &self,
+        seq: &Sequence,
+        window: usize,
+    ) -> Result<Vec<CamToWorld>, PredictError> {
+        let source = self.sequence_source(seq)?;
+        let outputs = self.run_windows(&source, window, Stochastic::Off)?;
+        Ok(self.average_poses(&outputs))
+    }
+
+    /// Bayesian PoseNet: `n_samples` stochastic passes with dropout on.
+    pub fn mc_dropout(
+        &self,
+        seq: &Sequence,
+        n_samples: usize,
+        seed: u64,
+    ) -> Result<Vec<McDropoutFrame>, PredictError> {
+        if n_samples == 0 {
+            return Err(PredictError::Usage("MC dropout needs at least one sample".into()));
+        }
+        let source = self.sequence_source(seq)?;
+        let mut samples: Vec<Vec<CamToWorld>> = vec![Vec::with_capacity(n_samples); seq.frames.len()];
+        for pass in 0..n_samples {
+            self.device.seed(seed.wrapping_add(pass as u64));
+            let outputs = self.run_windows(&source, self.default_window(), Stochastic::On)?;
+            for (frame, pose) in self.average_poses(&outputs).into_iter().enumerate() {
+                samples[frame].push(pose);
+            }
+        }
+        Ok(samples.iter().map(|poses| mc_summary(poses)).collect())
+    }
+
+    /// Per-frame mixture parameters in metres (vidloc-mdn runs only).
+    pub fn mixture_sequence(&self, seq: &Sequence) -> Result<Vec<FrameMixture>, PredictError> {
+        let source = self.sequence_source(seq)?;
+        let outputs = self.run_windows(&source, self.default_window(), Stochastic::Off)?;
+        outputs
+            .into_iter()
+            .map(|frame| match frame.into_iter().next() {
+                Some(WindowOutput::Mixture(m)) => Ok(m),
+                _ => Err(PredictError::Usage(format!(
+                    "the run's model is {:?}, which has no mixture output",
+                    self.config.model.kind
+                ))),
+            })
+            .collect()
+    }
+
+    /// The frame source of a sequence, decoding frames from their image files.
+    fn sequence_source<'a>(&'a self, seq: &'a Sequence) -> Result<FrameSource<'a>, PredictError> {
+        let first = seq
+            .frames
+            .first()
+            .ok_or_else(|| PredictError::Usage(format!("sequence {} has no frames", seq.name)))?;
+        let spec = pipeline::store_spec(&self.config, first)?;
+        Ok(FrameSource::Files {
+            seq,
+            spec,
+            view: pipeline::eval_view(&self.config),
+            units: self.depth_units_per_metre,
+        })
+    }
+
+    /// Runs the network over covering windows; per frame, the outputs of every window that
+    /// contains it.
+    pub(crate) fn run_windows(
+        &self,
+        source: &FrameSource<'_>,
+        window: usize,
+        mode: Stochastic,
+    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+        let n = source.len();
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        if window == 0 {
+            return Err(PredictError::Usage("window length must be at least 1".into()));
+        }
+        let window = if self.is_sequence_model() {
+            window.min(n)
+        } else {
+            POSENET_CHUNK.min(n)
+        };
+        let windows = clips::covering_windows(n, window)?;
+        let per_pass = (FRAMES_PER_PASS / window).max(1);
+        let [width, height] = self.config.data.crop;
+        let channels = self.config.data.input.channels();
+        let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
+        for group in windows.chunks(per_pass) {
+            let mut pixels = Vec::with_capacity(group.len() * window * channels * (width * height) as usize);
+            for win in group {
+                for &i in win {
+                    pixels.extend(source.chw(i)?);
+                }
+            }
+            let clips = Tensor::<5>::from_data(
+                TensorData::new(
+                    pixels,
+                    [group.len(), window, channels, height as usize, width as usize],
+                ),
+                &self.device,
+            );
+            let output = self.network.forward(clips, mode);
+            scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
+        }
+        Ok(per_frame)
+    }
+
+    /// Averages each frame's window estimates into one pose.
+    pub(crate) fn average_poses(&self, outputs: &[Vec<WindowOutput>]) -> Vec<CamToWorld> {
+        outputs
+            .iter()
+            .map(|estimates| {
+                let poses: Vec<CamToWorld> = estimates.iter().map(WindowOutput::point).collect();
+                average(&poses)
+            })
+            .collect()
+    }
+}
+
+/// Where frames come from: image files of a sequence, or a decoded frame store (validation).
+pub(crate) enum FrameSource<'a> {
+    Files {
+        seq: &'a Sequence,
+        spec: StoreSpec,
+        view: View,
+        units: f64,
+    },
+    Store {
+        store: &'a vidloc_data::cache::FrameStore,
+        range: std::ops::Range<usize>,
+        view: View,
+    },
+}
+
+impl FrameSource<'_> {
+    fn len(&self) -> usize {
+        match self {
+            FrameSource::Files { seq, .. } => seq.frames.len(),
+            FrameSource::Store { range, .. } => range.len(),
+        }
+    }
+
+    /// Frame `i`'s `C×H×W` tensor (centre crop: no random draws).
+    fn chw(&self, i: usize) -> Result<Vec<f32>, DataError> {
+        let mut no_rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        match self {
+            FrameSource::Files {
+                seq,
+                spec,
+                view,
+                units,
+            } => {
+                let stored = spec.decode_frame(&seq.frames[i], *units)?;
+                Ok(view.tensor(&stored, spec.mode, &mut no_rng))
+            }
+            FrameSource::Store { store, range, view } => Ok(store.tensor(range.start + i, view, &mut no_rng)),
+        }
+    }
+}
+
+use rand::SeedableRng;
+
+/// One window's estimate for one frame.
+#[derive(Debug, Clone)]
+pub(crate) enum WindowOutput {
+    Pose(CamToWorld),
+    Mixture(FrameMixture),
+}
+
+impl WindowOutput {
+    /// The single pose: the estimate, or the mean of the heaviest mixture component.
+    fn point(&self) -> CamToWorld {
+        match self {
+            WindowOutput::Pose(p) => *p,
+            WindowOutput::Mixture(m) => {
+                m.components
+                    .iter()
+                    .max_by(|a, b| a.weight.total_cmp(&b.weight))
+                    .expect("a mixture has components")
+                    .mean
+            }
+        }
+    }
+}
+
+/// Distributes a forward pass over windows `group` into per-frame lists.
+fn scatter_outputs(
+    output: &SequenceOutput,
+    group: &[Vec<usize>],
+    normalizer: &PoseNormalizer,
+    per_frame: &mut [Vec<WindowOutput>],
+) {
+    match output {
+        SequenceOutput::Pose(poses) => {
+            let values = to_vec(poses.clone());
+            let mut rows = values.chunks_exact(POSE_DIM);
+            for win in group {
+                for &frame in win {
+                    let row = rows.next().expect("one output row per input frame");
+                    per_frame[frame].push(WindowOutput::Pose(normalizer.pose(row)));
+                }
+            }
+        }
+        SequenceOutput::Mixture(mixture) => {
+            let frames = mixture_frames(mixture, normalizer);
+            let mut frames = frames.into_iter();
+            for win in group {
+                for &frame in win {
+                    let m = frames.next().expect("one mixture per input frame");
+                    per_frame[frame].push(WindowOutput::Mixture(m));
+                }
+            }
+        }
+    }
+}
+
+fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.try_into_vec_as::<f32>().expect("float tensor data")
+}
+
+/// Mixture parameters `[B, T, ...]` → one [`FrameMixture`] per (batch, time), row-major.
+fn mixture_frames(mixture: &MixtureParams, normalizer: &PoseNormalizer) -> Vec<FrameMixture> {
+    let [batch, time, m, _] = mixture.means.dims();
+    let weights = to_vec(burn::tensor::activation::softmax(mixture.logits.clone(), 2));
+    let means = to_vec(mixture.means.clone());
+    let sigmas = to_vec(mixture.log_sigma.clone().exp());
+    let scale = normalizer.translation_scale();
+    (0..batch * time)
+        .map(|bt| FrameMixture {
+            components: (0..m)
+                .map(|k| {
+                    let row = (bt * m + k) * POSE_DIM;
+                    let mean = &means[row..row + POSE_DIM];
+                    let sigma = &sigmas[row..row + POSE_DIM];
+                    MixtureComponent {
+                        weight: weights[bt * m + k] as f64,
+                        mean: normalizer.pose(mean),
+                        sigma_translation_m: std::array::from_fn(|a| sigma[a] as f64 * scale[a]),
+                        sigma_quaternion: std::array::from_fn(|a| sigma[3 + a] as f64),
+                    }
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// Mean pose: translation mean and quaternion eigen-mean.
+pub(crate) fn average(poses: &[CamToWorld]) -> CamToWorld {
+    if let [only] = poses {
+        return *only;
+    }
+    let positions: Vec<[f64; 3]> = poses.iter().map(CamToWorld::position).collect();
+    let rotations: Vec<Quat> = poses.iter().map(CamToWorld::orientation).collect();
+    let t = mean_translation(&positions).expect("every frame has at least one estimate");
+    let q = mean_quaternion(&rotations).expect("every frame has at least one estimate");
+    CamToWorld(Pose::new(q, t))
+}
+
+fn mc_summary(poses: &[CamToWorld]) -> McDropoutFrame {
+    let pose = average(poses);
+    let mean = pose.position();
+    let n = poses.len() as f64;
+    let translation_variance = std::array::from_fn(|k| {
+        poses
+            .iter()
+            .map(|p| (p.position()[k] - mean[k]).powi(2))
+            .sum::<f64>()
+            / n
+    });
+    McDropoutFrame {
+        pose,
+        translation_variance,
+    }
+}

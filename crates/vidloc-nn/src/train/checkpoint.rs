@@ -1,0 +1,148 @@
+//! The files of a run directory and atomic checkpoints.
+//!
+//! ```text
+//! RUN_DIR/
+//!   config.toml          resolved configuration
+//!   pose_stats.json      translation mean/std of the frames trained on
+//!   metrics.jsonl        one JSON object per finished epoch
+//!   train.log            human-readable log
+//!   checkpoints/last/    after every epoch: model.bpk, optimizer.bpk, state.json
+//!   checkpoints/best/    the epoch with the lowest validation median translation error
+//! ```
+//!
+//! A checkpoint is written into `NAME.tmp/`, then the old `NAME/` is renamed to `NAME.old/`,
+//! `NAME.tmp/` to `NAME/`, and `NAME.old/` removed. At every instant either `NAME/` or
+//! `NAME.old/` is a complete checkpoint, and [`existing`] finds it. `state.json` is written last
+//! inside a checkpoint and marks it complete.
+
+use std::path::{Path, PathBuf};
+
+use burn::module::Module;
+use burn::optim::ModuleOptimizer;
+use serde::{Deserialize, Serialize};
+
+use crate::model::Network;
+
+/// `config.toml`.
+pub const CONFIG_FILE: &str = "config.toml";
+/// `pose_stats.json`.
+pub const POSE_STATS_FILE: &str = "pose_stats.json";
+/// `metrics.jsonl`.
+pub const METRICS_FILE: &str = "metrics.jsonl";
+/// `train.log`.
+pub const LOG_FILE: &str = "train.log";
+/// Checkpoint written after every epoch.
+pub const LAST: &str = "last";
+/// Checkpoint of the best validation epoch.
+pub const BEST: &str = "best";
+
+const MODEL_FILE: &str = "model.bpk";
+const OPTIMIZER_FILE: &str = "optimizer.bpk";
+const STATE_FILE: &str = "state.json";
+
+/// Training progress stored with a checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CheckpointState {
+    /// Epochs completed (the checkpoint holds the weights after epoch `epochs_done`).
+    pub epochs_done: usize,
+    /// Best validation median translation error so far (metres) and its epoch.
+    pub best: Option<(f64, usize)>,
+    /// Depth PNG units per metre of the training dataset (for depth input at prediction).
+    pub depth_units_per_metre: f64,
+}
+
+/// A checkpoint that cannot be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("{path}: {reason}")]
+    Io { path: PathBuf, reason: String },
+}
+
+fn io_error(path: &Path, e: impl std::fmt::Display) -> CheckpointError {
+    CheckpointError::Io {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
+}
+
+fn checkpoints_dir(run_dir: &Path) -> PathBuf {
+    run_dir.join("checkpoints")
+}
+
+/// The directory of complete checkpoint `name` (`last` or `best`), if there is one.
+pub fn existing(run_dir: &Path, name: &str) -> Option<PathBuf> {
+    let dir = checkpoints_dir(run_dir);
+    [dir.join(name), dir.join(format!("{name}.old"))]
+        .into_iter()
+        .find(|d| d.join(STATE_FILE).is_file())
+}
+
+/// Writes checkpoint `name` atomically (see the module docs).
+pub fn save(
+    run_dir: &Path,
+    name: &str,
+    network: &Network,
+    optimizer: &ModuleOptimizer,
+    state: &CheckpointState,
+) -> Result<(), CheckpointError> {
+    let dir = checkpoints_dir(run_dir);
+    let tmp = dir.join(format!("{name}.tmp"));
+    let old = dir.join(format!("{name}.old"));
+    let target = dir.join(name);
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).map_err(|e| io_error(&tmp, e))?;
+    }
+    std::fs::create_dir_all(&tmp).map_err(|e| io_error(&tmp, e))?;
+    let model_path = tmp.join(MODEL_FILE);
+    network
+        .clone()
+        .into_record()
+        .save(&model_path)
+        .map_err(|e| io_error(&model_path, e))?;
+    let optim_path = tmp.join(OPTIMIZER_FILE);
+    optimizer
+        .save(&optim_path)
+        .map_err(|e| io_error(&optim_path, e))?;
+    let state_path = tmp.join(STATE_FILE);
+    let json = serde_json::to_string_pretty(state).map_err(|e| io_error(&state_path, e))?;
+    std::fs::write(&state_path, json).map_err(|e| io_error(&state_path, e))?;
+
+    if target.exists() {
+        if old.exists() {
+            std::fs::remove_dir_all(&old).map_err(|e| io_error(&old, e))?;
+        }
+        std::fs::rename(&target, &old).map_err(|e| io_error(&target, e))?;
+    }
+    std::fs::rename(&tmp, &target).map_err(|e| io_error(&tmp, e))?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(|e| io_error(&old, e))?;
+    }
+    Ok(())
+}
+
+/// Reads the progress record of the checkpoint in `checkpoint_dir`.
+pub fn read_state(checkpoint_dir: &Path) -> Result<CheckpointState, CheckpointError> {
+    let path = checkpoint_dir.join(STATE_FILE);
+    let text = std::fs::read_to_string(&path).map_err(|e| io_error(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| io_error(&path, e))
+}
+
+/// Loads the weights of the checkpoint in `checkpoint_dir` into `network` (same architecture).
+pub fn load_network(checkpoint_dir: &Path, network: Network) -> Result<Network, CheckpointError> {
+    let path = checkpoint_dir.join(MODEL_FILE);
+    network.try_load_file(&path).map_err(|e| {
+        io_error(
+            &path,
+            format!("{e} (does config.toml describe the network that was saved?)"),
+        )
+    })
+}
+
+/// Loads the optimizer state of the checkpoint in `checkpoint_dir`.
+pub fn load_optimizer(
+    checkpoint_dir: &Path,
+    optimizer: ModuleOptimizer,
+) -> Result<ModuleOptimizer, CheckpointError> {
+    let path = checkpoint_dir.join(OPTIMIZER_FILE);
+    optimizer.load(&path).map_err(|e| io_error(&path, e))
+}

@@ -1,0 +1,79 @@
+//! The frame → tensor chain shared by training, validation and prediction, so that a trained
+//! model always sees input prepared exactly as in training: frames are stored (and cached) with
+//! their shorter side at `data.resize` pixels, then cropped to `data.crop` — at random with
+//! colour jitter in training when augmentation is on, centred otherwise — and mapped to
+//! `[-1, 1]` per colour channel (what the pretrained backbones expect; depth stays in metres).
+
+use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
+use vidloc_data::{DataError, Frame};
+
+use crate::config::TrainConfig;
+
+/// Colour `(x − 0.5) / 0.5`: `[0, 1]` → `[-1, 1]`; depth unchanged (metres, 0 = no reading).
+pub const INPUT_NORMALIZATION: Normalization = Normalization {
+    mean: [0.5; 3],
+    std: [0.5; 3],
+    depth_mean: 0.0,
+    depth_std: 1.0,
+};
+
+/// The stored size for frames like `frame` (its image is read to learn the original size).
+pub fn store_spec(config: &TrainConfig, frame: &Frame) -> Result<StoreSpec, DataError> {
+    let mode = config.data.input;
+    let (width, height) = if mode.uses_color() {
+        image_size(&frame.color)?
+    } else {
+        let path = frame.depth.as_ref().ok_or_else(|| DataError::File {
+            path: frame.color.clone(),
+            reason: format!("frame has no depth image but input mode {mode} needs one"),
+        })?;
+        image_size(path)?
+    };
+    let spec = StoreSpec::shorter_side(width, height, config.data.resize, mode);
+    let [cw, ch] = config.data.crop;
+    if cw > spec.width || ch > spec.height {
+        return Err(DataError::File {
+            path: frame.color.clone(),
+            reason: format!(
+                "data.crop {cw}x{ch} is larger than the stored frame {}x{} (data.resize = {})",
+                spec.width, spec.height, config.data.resize
+            ),
+        });
+    }
+    Ok(spec)
+}
+
+/// Training view: random crop and jitter as `[augment]` says.
+pub fn train_view(config: &TrainConfig) -> View {
+    let aug = &config.augment;
+    let [width, height] = config.data.crop;
+    let jitter = (aug.enabled && config.data.input != InputMode::Depth).then_some(ColorJitter {
+        brightness: aug.brightness,
+        contrast: aug.contrast,
+        saturation: aug.saturation,
+    });
+    let crop = if aug.enabled && aug.random_crop {
+        CropMode::Random
+    } else {
+        CropMode::Centre
+    };
+    View {
+        width,
+        height,
+        crop,
+        jitter,
+        norm: INPUT_NORMALIZATION,
+    }
+}
+
+/// Evaluation view: centre crop, no augmentation.
+pub fn eval_view(config: &TrainConfig) -> View {
+    let [width, height] = config.data.crop;
+    View {
+        width,
+        height,
+        crop: CropMode::Centre,
+        jitter: None,
+        norm: INPUT_NORMALIZATION,
+    }
+}

@@ -1,0 +1,328 @@
+//! The training loop: epochs of Adam steps over shuffled samples (back-propagation through time
+//! over whole clips for VidLoc), validation after every epoch, checkpoints, metrics, resume.
+//!
+//! Reproducibility: the initial weights come from the device generator seeded with `seed`; the
+//! sample order, augmentation draws and dropout masks of epoch `e` come from generators seeded
+//! with `(seed, e)` and reset at the start of the epoch. A resumed run therefore repeats the
+//! interrupted epoch exactly as an uninterrupted run would have run it.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use indicatif::{ProgressBar, ProgressStyle};
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use vidloc_data::cache::CacheStatus;
+use vidloc_data::{DataError, Dataset, PoseStats};
+use vidloc_geometry::{ErrorSummary, frame_error};
+
+use crate::backbone::{Backbone, BackboneConfig, load_pretrained};
+use crate::config::{ConfigError, TrainConfig};
+use crate::heads::Stochastic;
+use crate::loss::{LossWeights, mixture_nll, pose_loss};
+use crate::model::{Network, SequenceOutput};
+use crate::predict::{FrameSource, PredictError, TrainedModel};
+use crate::train::checkpoint::{self, CheckpointError, CheckpointState};
+use crate::train::metrics::{self, EpochMetrics, RunLog};
+use crate::train::pipeline;
+use crate::train::samples::{self, EpochData, ValidationSet};
+
+/// How to run a training.
+#[derive(Debug, Clone)]
+pub struct TrainOptions {
+    /// The run directory (created if missing).
+    pub run_dir: PathBuf,
+    /// Continue from `RUN_DIR/checkpoints/last` (config taken from `RUN_DIR/config.toml`).
+    pub resume: bool,
+    /// Draw progress bars and echo the log on stderr.
+    pub progress: bool,
+    /// Where decoded frames are cached (default `<dataset>/.vidloc-cache`).
+    pub cache_dir: Option<PathBuf>,
+}
+
+/// Why training stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Data(#[from] DataError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    #[error(transparent)]
+    Predict(#[from] PredictError),
+    #[error("{path}: {reason}")]
+    Run { path: PathBuf, reason: String },
+    #[error("pretrained weights: {0}")]
+    Weights(String),
+}
+
+fn run_error(path: &Path, reason: impl Into<String>) -> TrainError {
+    TrainError::Run {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
+
+/// What a finished training produced.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    /// Every epoch's metrics (including epochs from before a resume).
+    pub epochs: Vec<EpochMetrics>,
+    /// Whether the frames were decoded in this run or read from the cache.
+    pub cache_status: CacheStatus,
+}
+
+/// The seed of epoch `epoch`'s generators.
+fn epoch_seed(seed: u64, epoch: usize) -> u64 {
+    seed ^ (epoch as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
+
+/// Trains `config` into `options.run_dir` on `device` (a plain device; autodiff is added here).
+pub fn train(
+    config: TrainConfig,
+    options: &TrainOptions,
+    device: &Device,
+) -> Result<TrainOutcome, TrainError> {
+    let run_dir = &options.run_dir;
+    let config_path = run_dir.join(checkpoint::CONFIG_FILE);
+    let metrics_path = run_dir.join(checkpoint::METRICS_FILE);
+    let stats_path = run_dir.join(checkpoint::POSE_STATS_FILE);
+
+    let resume_from = if options.resume {
+        let stored = TrainConfig::load(&config_path, &[])?;
+        if stored != config {
+            return Err(run_error(
+                &config_path,
+                "the configuration given differs from the one this run was started with; resume without \
+                 --config/--set, or start a new run with another --out",
+            ));
+        }
+        Some(checkpoint::existing(run_dir, checkpoint::LAST).ok_or_else(|| {
+            run_error(
+                run_dir,
+                "nothing to resume: no complete checkpoint in checkpoints/last",
+            )
+        })?)
+    } else {
+        if config_path.exists() || metrics_path.exists() {
+            return Err(run_error(
+                run_dir,
+                "already holds a training run; pass --resume or choose another --out",
+            ));
+        }
+        std::fs::create_dir_all(run_dir).map_err(|e| run_error(run_dir, e.to_string()))?;
+        write_atomic(&config_path, config.to_toml().as_bytes())?;
+        None
+    };
+    let log = RunLog::new(run_dir.join(checkpoint::LOG_FILE), options.progress);
+
+    let dataset = Dataset::open(&config.data.path)?;
+    let cache_dir = options
+        .cache_dir
+        .clone()
+        .unwrap_or_else(|| dataset.root.join(".vidloc-cache"));
+    let saved_stats = if resume_from.is_some() {
+        Some(PoseStats::load(&stats_path)?)
+    } else {
+        None
+    };
+    let data = samples::prepare(&config, &dataset, &cache_dir, saved_stats)?;
+    if saved_stats.is_none() {
+        data.normalizer.stats.save(&stats_path)?;
+    }
+    log.line(&format!(
+        "dataset {} ({}): training on {} ({} samples of {} frames), validating on {}; frames {}",
+        dataset.name,
+        dataset.root.display(),
+        data.train_sequences.join(", "),
+        data.samples.len(),
+        data.frames_per_sample(),
+        data.validation.description,
+        match data.cache_status {
+            CacheStatus::Built => "decoded and cached",
+            CacheStatus::Loaded => "read from the cache",
+        }
+    ));
+
+    let train_device = device.clone().autodiff();
+    train_device.seed(config.seed);
+    let mut network = initial_network(&config, &train_device)?;
+    let mut optimizer: ModuleOptimizer = AdamConfig::new().with_epsilon(1e-8).init();
+    let mut state = CheckpointState {
+        epochs_done: 0,
+        best: None,
+        depth_units_per_metre: dataset.depth_units_per_metre(),
+    };
+    let mut history = Vec::new();
+    if let Some(dir) = &resume_from {
+        state = checkpoint::read_state(dir)?;
+        network = checkpoint::load_network(dir, network)?;
+        optimizer = checkpoint::load_optimizer(dir, optimizer)?;
+        history = metrics::read(&metrics_path).map_err(|e| run_error(&metrics_path, e))?;
+        history.retain(|m| m.epoch <= state.epochs_done);
+        metrics::rewrite(&metrics_path, &history).map_err(|e| run_error(&metrics_path, e.to_string()))?;
+        log.line(&format!(
+            "resuming after epoch {} from {}",
+            state.epochs_done,
+            dir.display()
+        ));
+    }
+
+    let weights = LossWeights {
+        translation: config.train.alpha_translation,
+        rotation: config.train.alpha_rotation,
+    };
+    for epoch in state.epochs_done..config.train.epochs {
+        let started = Instant::now();
+        let seed = epoch_seed(config.seed, epoch);
+        train_device.seed(seed);
+        let mut order: Vec<usize> = (0..data.samples.len()).collect();
+        order.shuffle(&mut ChaCha8Rng::seed_from_u64(seed));
+        let mut augment = ChaCha8Rng::seed_from_u64(seed);
+        augment.set_stream(1);
+
+        let frames_total = (order.len() * data.frames_per_sample()) as u64;
+        let bar = progress_bar(options.progress, frames_total, epoch + 1, config.train.epochs);
+        let mut loss_sum = 0.0;
+        let batches = order.chunks(config.train.batch_size);
+        let batch_count = batches.len();
+        for ids in batches {
+            let (clips, targets) = data.batch(ids, &mut augment, &train_device);
+            let loss = match network.forward(clips, Stochastic::On) {
+                SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
+                SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),
+            };
+            let value = loss.clone().into_scalar::<f32>() as f64;
+            if !value.is_finite() {
+                return Err(run_error(
+                    run_dir,
+                    format!("training diverged in epoch {} (loss {value})", epoch + 1),
+                ));
+            }
+            loss_sum += value;
+            let grads = GradientsParams::from_grads(loss.backward(), &network);
+            network = optimizer.step(config.train.learning_rate, network, grads);
+            bar.inc((ids.len() * data.frames_per_sample()) as u64);
+            bar.set_message(format!("loss {value:.4}"));
+        }
+        bar.finish_and_clear();
+        let train_seconds = started.elapsed().as_secs_f64();
+
+        let (val_t, val_r) = validate(&network, &data, &config, state.depth_units_per_metre, device)?;
+        let metrics = EpochMetrics {
+            epoch: epoch + 1,
+            train_loss: loss_sum / batch_count as f64,
+            val_median_translation_m: val_t,
+            val_median_rotation_deg: val_r,
+            seconds: started.elapsed().as_secs_f64(),
+            frames_per_second: frames_total as f64 / train_seconds,
+        };
+        log.line(&format!(
+            "epoch {}/{}: loss {:.5}, validation median {:.3} m {:.2}°, {:.1} s, {:.1} frames/s",
+            metrics.epoch,
+            config.train.epochs,
+            metrics.train_loss,
+            val_t,
+            val_r,
+            metrics.seconds,
+            metrics.frames_per_second
+        ));
+        metrics::append(&metrics_path, &metrics).map_err(|e| run_error(&metrics_path, e.to_string()))?;
+        history.push(metrics);
+
+        state.epochs_done = epoch + 1;
+        if state.best.is_none_or(|(best, _): (f64, usize)| val_t < best) {
+            state.best = Some((val_t, epoch + 1));
+            checkpoint::save(run_dir, checkpoint::BEST, &network, &optimizer, &state)?;
+        }
+        checkpoint::save(run_dir, checkpoint::LAST, &network, &optimizer, &state)?;
+    }
+    if let Some((best, epoch)) = state.best {
+        log.line(&format!(
+            "done: best validation median translation {best:.3} m at epoch {epoch}"
+        ));
+    }
+    Ok(TrainOutcome {
+        epochs: history,
+        cache_status: data.cache_status,
+    })
+}
+
+/// A fresh network, with pretrained backbone weights when the config names them.
+fn initial_network(config: &TrainConfig, device: &Device) -> Result<Network, TrainError> {
+    let channels = config.data.input.channels();
+    match &config.model.weights {
+        None => Ok(Network::new(&config.model, channels, device)),
+        Some(path) => {
+            let backbone = Backbone::new(
+                &BackboneConfig {
+                    kind: config.model.backbone_kind(),
+                    in_channels: channels,
+                },
+                device,
+            );
+            let backbone = load_pretrained(backbone, path).map_err(|e| TrainError::Weights(e.to_string()))?;
+            Ok(Network::from_backbone(&config.model, backbone, device))
+        }
+    }
+}
+
+/// Median translation (m) and rotation (°) error over the validation frames.
+fn validate(
+    network: &Network,
+    data: &EpochData,
+    config: &TrainConfig,
+    depth_units_per_metre: f64,
+    device: &Device,
+) -> Result<(f64, f64), TrainError> {
+    let model = TrainedModel::from_parts(
+        network.valid(),
+        data.normalizer,
+        config.clone(),
+        depth_units_per_metre,
+        device,
+    );
+    let ValidationSet { store, sequences, .. } = &data.validation;
+    let view = pipeline::eval_view(config);
+    let mut errors = Vec::new();
+    for seq in sequences {
+        let source = FrameSource::Store {
+            store,
+            range: seq.range.clone(),
+            view,
+        };
+        let outputs = model.run_windows(&source, model.default_window(), Stochastic::Off)?;
+        for (estimate, truth) in model.average_poses(&outputs).iter().zip(&seq.poses) {
+            errors.push(frame_error(estimate, truth));
+        }
+    }
+    let summary = ErrorSummary::from_errors(&errors);
+    Ok((summary.median_translation_m, summary.median_rotation_deg))
+}
+
+fn progress_bar(enabled: bool, frames: u64, epoch: usize, epochs: usize) -> ProgressBar {
+    if !enabled {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(frames);
+    let style = ProgressStyle::with_template(
+        "epoch {prefix} [{bar:30}] {pos}/{len} frames, {per_sec}, ETA {eta} {msg}",
+    )
+    .expect("valid template")
+    .progress_chars("=> ");
+    bar.set_style(style);
+    bar.set_prefix(format!("{epoch}/{epochs}"));
+    bar
+}
+
+/// Writes `bytes` to `path` via a temporary file in the same directory and a rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), TrainError> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| run_error(&tmp, e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(|e| run_error(path, e.to_string()))
+}

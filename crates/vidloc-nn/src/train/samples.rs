@@ -1,0 +1,215 @@
+//! What one epoch iterates over: training samples (clips, or single frames for PoseNet) as
+//! indices into the decoded frame store, their pose targets, and the validation sequences.
+//!
+//! Validation rule ([`ValidationRule::Auto`]): when the training split has at least two
+//! sequences, the **last one in name order is held out** for validation and not trained on;
+//! otherwise (and with `data.validation = "test"`) the test split validates.
+
+use std::ops::Range;
+use std::path::Path;
+use std::sync::Arc;
+
+use burn::prelude::*;
+use rand::RngCore;
+use vidloc_data::cache::{CacheStatus, FrameStore};
+use vidloc_data::clips::{self, ClipSpec};
+use vidloc_data::image::View;
+use vidloc_data::{DataError, Dataset, PoseStats, Split};
+use vidloc_geometry::CamToWorld;
+
+use crate::config::{TrainConfig, ValidationRule};
+use crate::heads::POSE_DIM;
+use crate::model::PoseNormalizer;
+use crate::train::pipeline;
+
+/// Frames of one validation sequence inside a store.
+#[derive(Debug, Clone)]
+pub struct ValidationSequence {
+    pub name: String,
+    /// Frame range in the store.
+    pub range: Range<usize>,
+    /// Ground truth per frame of the range.
+    pub poses: Vec<CamToWorld>,
+}
+
+/// Validation frames: a store (shared with training for a held-out sequence) and sequences.
+#[derive(Debug, Clone)]
+pub struct ValidationSet {
+    pub store: Arc<FrameStore>,
+    pub sequences: Vec<ValidationSequence>,
+    /// `"held-out training sequence seq-02"` or `"test split"`, for the log.
+    pub description: String,
+}
+
+/// Everything the epochs need.
+#[derive(Debug)]
+pub struct EpochData {
+    pub store: Arc<FrameStore>,
+    /// Normalised 7-D target per store frame.
+    pub targets: Vec<[f32; POSE_DIM]>,
+    /// Store indices of each sample (a clip of `T` frames, or one frame).
+    pub samples: Vec<Vec<usize>>,
+    pub view: View,
+    pub validation: ValidationSet,
+    pub normalizer: PoseNormalizer,
+    /// Whether the training store was decoded now or read from the cache.
+    pub cache_status: CacheStatus,
+    /// Names of the sequences trained on.
+    pub train_sequences: Vec<String>,
+}
+
+fn poses(dataset: &Dataset, split: Split) -> Vec<CamToWorld> {
+    dataset.frames(split).map(|f| f.pose).collect()
+}
+
+/// Loads (or builds) the caches and cuts the samples. `stats` overrides the statistics (resume
+/// reuses the saved ones).
+pub fn prepare(
+    config: &TrainConfig,
+    dataset: &Dataset,
+    cache_dir: &Path,
+    stats: Option<PoseStats>,
+) -> Result<EpochData, DataError> {
+    let first = dataset
+        .frames(Split::Train)
+        .next()
+        .ok_or_else(|| DataError::File {
+            path: dataset.root.clone(),
+            reason: "the dataset has no training frames".into(),
+        })?;
+    let spec = pipeline::store_spec(config, first)?;
+    let (store, cache_status) = FrameStore::open_or_build(dataset, Split::Train, &spec, cache_dir)?;
+    let store = Arc::new(store);
+    let train_poses = poses(dataset, Split::Train);
+
+    let mut ranges: Vec<(String, Range<usize>)> = store.sequence_ranges().to_vec();
+    ranges.sort_by(|a, b| a.0.cmp(&b.0));
+    let hold_out = config.data.validation == ValidationRule::Auto && ranges.len() >= 2;
+    let (train_ranges, validation) = if hold_out {
+        let (name, range) = ranges.pop().expect("at least two sequences");
+        let sequence = ValidationSequence {
+            name: name.clone(),
+            poses: train_poses[range.clone()].to_vec(),
+            range,
+        };
+        let set = ValidationSet {
+            store: store.clone(),
+            sequences: vec![sequence],
+            description: format!("held-out training sequence {name}"),
+        };
+        (ranges, set)
+    } else {
+        (ranges, test_validation(dataset, &spec, cache_dir)?)
+    };
+
+    let positions: Vec<[f64; 3]> = train_ranges
+        .iter()
+        .flat_map(|(_, r)| train_poses[r.clone()].iter().map(CamToWorld::position))
+        .collect();
+    let stats = match stats {
+        Some(stats) => stats,
+        None => PoseStats::from_positions(&positions).ok_or_else(|| DataError::File {
+            path: dataset.root.clone(),
+            reason: "no training frames left after holding out the validation sequence".into(),
+        })?,
+    };
+    let normalizer = PoseNormalizer { stats };
+    let targets = train_poses.iter().map(|p| normalizer.target(p)).collect();
+
+    let spec = if config.model.kind.is_sequence() {
+        ClipSpec {
+            length: config.clip.length,
+            stride: config.clip.stride,
+            skip: config.clip.skip,
+        }
+    } else {
+        ClipSpec {
+            length: 1,
+            stride: 1,
+            skip: 1,
+        }
+    };
+    let mut samples = Vec::new();
+    for (name, range) in &train_ranges {
+        let windows = clips::training_windows(range.len(), &spec).map_err(|e| DataError::Clip {
+            what: format!("training sequence {name}"),
+            reason: e.to_string(),
+        })?;
+        samples.extend(
+            windows
+                .into_iter()
+                .map(|w| w.into_iter().map(|i| range.start + i).collect::<Vec<_>>()),
+        );
+    }
+    if samples.is_empty() {
+        return Err(DataError::File {
+            path: dataset.root.clone(),
+            reason: "no training samples".into(),
+        });
+    }
+    Ok(EpochData {
+        store,
+        targets,
+        samples,
+        view: pipeline::train_view(config),
+        validation,
+        normalizer,
+        cache_status,
+        train_sequences: train_ranges.into_iter().map(|(n, _)| n).collect(),
+    })
+}
+
+fn test_validation(
+    dataset: &Dataset,
+    spec: &vidloc_data::image::StoreSpec,
+    cache_dir: &Path,
+) -> Result<ValidationSet, DataError> {
+    let (store, _) = FrameStore::open_or_build(dataset, Split::Test, spec, cache_dir)?;
+    let test_poses = poses(dataset, Split::Test);
+    let sequences = store
+        .sequence_ranges()
+        .iter()
+        .map(|(name, range)| ValidationSequence {
+            name: name.clone(),
+            range: range.clone(),
+            poses: test_poses[range.clone()].to_vec(),
+        })
+        .collect();
+    Ok(ValidationSet {
+        store: Arc::new(store),
+        sequences,
+        description: "test split".into(),
+    })
+}
+
+impl EpochData {
+    /// Frames a sample holds (`T`, or 1 for PoseNet).
+    pub fn frames_per_sample(&self) -> usize {
+        self.samples[0].len()
+    }
+
+    /// The input and target tensors of the samples `ids`.
+    ///
+    /// - returns clips `[batch, T, C, H, W]` and targets `[batch, T, 7]`; every clip draws one crop
+    ///   position and one colour jitter from `rng` for all its frames.
+    pub fn batch(&self, ids: &[usize], rng: &mut dyn RngCore, device: &Device) -> (Tensor<5>, Tensor<3>) {
+        let t = self.frames_per_sample();
+        let mode = self.store.spec().mode;
+        let (w, h) = (self.view.width as usize, self.view.height as usize);
+        let mut pixels = Vec::with_capacity(ids.len() * t * mode.channels() * w * h);
+        let mut targets = Vec::with_capacity(ids.len() * t * POSE_DIM);
+        for &id in ids {
+            let clip = &self.samples[id];
+            pixels.extend(self.store.clip_tensor(clip, &self.view, rng));
+            for &frame in clip {
+                targets.extend_from_slice(&self.targets[frame]);
+            }
+        }
+        let clips = Tensor::from_data(
+            TensorData::new(pixels, [ids.len(), t, mode.channels(), h, w]),
+            device,
+        );
+        let targets = Tensor::from_data(TensorData::new(targets, [ids.len(), t, POSE_DIM]), device);
+        (clips, targets)
+    }
+}
