@@ -19,6 +19,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    Demo(commands::demo::DemoArgs),
+    Eval(commands::eval::EvalArgs),
+    Experiment(commands::experiment::ExperimentArgs),
     Synth(commands::synth::SynthArgs),
     Dataset(commands::dataset::DatasetArgs),
 }
@@ -26,6 +29,9 @@ enum Command {
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Demo(args) => commands::demo::run(args),
+        Command::Eval(args) => commands::eval::run(args),
+        Command::Experiment(args) => commands::experiment::run(args),
         Command::Synth(args) => commands::synth::run(args),
         Command::Dataset(args) => commands::dataset::run(args),
     }

@@ -1,0 +1,76 @@
+//! `vidloc demo --quick`: the README's main command end to end (render, train, evaluate,
+//! report), checked through the files it promises.
+
+use std::process::Command;
+
+#[test]
+fn quick_demo_writes_the_table_the_figures_and_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("demo");
+    let result = Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(["demo", "--quick", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        result.status.success(),
+        "demo failed: {}\n{stdout}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    for column in [
+        "SCoRe Forest",
+        "PoseNet",
+        "Bayesian PoseNet",
+        "Smoothing baseline",
+        "VidLoc",
+        "VidLoc (mixture)",
+    ] {
+        assert!(
+            table.lines().next().unwrap().contains(&format!(" {column} |")),
+            "{column} missing: {table}"
+        );
+    }
+    assert!(
+        table.contains("| room |") && table.contains("| aliased |"),
+        "{table}"
+    );
+    assert!(
+        stdout.contains(table.lines().next().unwrap()),
+        "the table is printed"
+    );
+
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    for scene in ["room", "aliased"] {
+        let m = &metrics["scenes"][scene];
+        assert_eq!(m.as_object().unwrap().len(), 6, "{scene}: {m}");
+        let frames = m["VidLoc"]["frames"].as_u64().unwrap();
+        assert!(frames > 0 && m["VidLoc"]["frames_without_estimate"] == 0);
+        assert!(m["PoseNet"]["median_translation_m"].as_f64().unwrap().is_finite());
+    }
+
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for section in [
+        "## Results",
+        "## The paper's claims",
+        "## Window length",
+        "## Timings",
+    ] {
+        assert!(report.contains(section), "{section} missing from report.md");
+    }
+    // Every figure the report links exists and is a PNG.
+    let mut figures = 0;
+    for line in report.lines().filter(|l| l.starts_with("![")) {
+        let path = &line[line.find("](").unwrap() + 2..line.len() - 1];
+        let bytes = std::fs::read(out.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert!(bytes.starts_with(b"\x89PNG"), "{path} is not a PNG");
+        figures += 1;
+    }
+    assert!(figures >= 8, "only {figures} figures in report.md");
+    assert!(out.join("aliased/window_length.csv").is_file());
+    assert!(out.join("aliased/uncertainty/calibration.json").is_file());
+    assert!(out.join("aliased/uncertainty/mixtures.csv").is_file());
+    assert!(out.join("room/poses/posenet").is_dir() && out.join("room/errors.csv").is_file());
+}
