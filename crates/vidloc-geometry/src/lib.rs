@@ -27,9 +27,7 @@ mod quat;
 pub use error::GeometryError;
 pub use matrix::Mat4;
 pub use mean::{mean_quaternion, mean_translation};
-pub use metrics::{
-    ErrorSummary, FrameError, median, rotation_error_deg, translation_error, frame_error,
-};
+pub use metrics::{ErrorSummary, FrameError, frame_error, median, rotation_error_deg, translation_error};
 pub use pose::{CamToWorld, Pose, WorldToCam};
 pub use quat::Quat;
 

@@ -29,7 +29,10 @@ pub(crate) fn validate_rigid(m: &Mat4, tol: f64) -> Result<(), GeometryError> {
         }
     }
     if deviation > tol {
-        return Err(GeometryError::NotOrthonormal { deviation, tolerance: tol });
+        return Err(GeometryError::NotOrthonormal {
+            deviation,
+            tolerance: tol,
+        });
     }
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])

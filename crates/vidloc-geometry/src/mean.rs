@@ -25,7 +25,11 @@ pub fn mean_quaternion(qs: &[Quat]) -> Option<Quat> {
         m += v * v.transpose();
     }
     let eig = SymmetricEigen::new(m);
-    let (imax, _) = eig.eigenvalues.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
+    let (imax, _) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))?;
     let v = eig.eigenvectors.column(imax);
     Quat::from_wxyz(v[0], v[1], v[2], v[3]).ok().map(Quat::canonical)
 }

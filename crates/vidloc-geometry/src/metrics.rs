@@ -15,7 +15,7 @@ pub fn translation_error(a: Vec3, b: Vec3) -> f64 {
 /// here as `2·atan2(|vec(a⁻¹ ⊗ b)|, |⟨a, b⟩|)`: identical in exact arithmetic, but accurate near
 /// 0° where `acos` loses half the digits (and never NaN, so no clamp is needed).
 pub fn rotation_error_deg(a: Quat, b: Quat) -> f64 {
-    let r = a.inverse().mul(b).to_wxyz();
+    let r = (a.inverse() * b).to_wxyz();
     let s = (r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
     (2.0 * s.atan2(r[0].abs())).to_degrees()
 }
@@ -45,7 +45,11 @@ pub fn median(values: &[f64]) -> f64 {
     let mut v = values.to_vec();
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 /// Summary statistics over a set of frames, as relocalization papers report them.
@@ -75,12 +79,22 @@ impl ErrorSummary {
         let n = errors.len();
         let t: Vec<f64> = errors.iter().map(|e| e.translation_m).collect();
         let r: Vec<f64> = errors.iter().map(|e| e.rotation_deg).collect();
-        let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
         let pct = |tm: f64, rd: f64| {
             if n == 0 {
                 f64::NAN
             } else {
-                100.0 * errors.iter().filter(|e| e.translation_m <= tm && e.rotation_deg <= rd).count() as f64
+                100.0
+                    * errors
+                        .iter()
+                        .filter(|e| e.translation_m <= tm && e.rotation_deg <= rd)
+                        .count() as f64
                     / n as f64
             }
         };

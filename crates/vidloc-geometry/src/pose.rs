@@ -17,11 +17,17 @@ pub struct Pose {
 
 impl Pose {
     /// The identity transform.
-    pub const IDENTITY: Pose = Pose { rotation: Quat::IDENTITY, translation: [0.0; 3] };
+    pub const IDENTITY: Pose = Pose {
+        rotation: Quat::IDENTITY,
+        translation: [0.0; 3],
+    };
 
     /// From rotation and translation.
     pub fn new(rotation: Quat, translation: Vec3) -> Pose {
-        Pose { rotation, translation }
+        Pose {
+            rotation,
+            translation,
+        }
     }
 
     /// From a homogeneous matrix, validated with the default tolerance (see
@@ -40,7 +46,10 @@ impl Pose {
             [m[1][0], m[1][1], m[1][2]],
             [m[2][0], m[2][1], m[2][2]],
         ];
-        Ok(Pose { rotation: Quat::from_rotation_matrix(r)?, translation: [m[0][3], m[1][3], m[2][3]] })
+        Ok(Pose {
+            rotation: Quat::from_rotation_matrix(r)?,
+            translation: [m[0][3], m[1][3], m[2][3]],
+        })
     }
 
     /// The homogeneous matrix, row-major.
@@ -58,30 +67,47 @@ impl Pose {
     /// Apply to a point: `R·p + t`.
     pub fn transform_point(&self, p: Vec3) -> Vec3 {
         let r = self.rotation.rotate(p);
-        [r[0] + self.translation[0], r[1] + self.translation[1], r[2] + self.translation[2]]
+        [
+            r[0] + self.translation[0],
+            r[1] + self.translation[1],
+            r[2] + self.translation[2],
+        ]
     }
 
     /// The inverse transform: `p ↦ Rᵀ·(p − t)`.
     pub fn inverse(&self) -> Pose {
         let ri = self.rotation.inverse();
         let t = ri.rotate(self.translation);
-        Pose { rotation: ri, translation: [-t[0], -t[1], -t[2]] }
+        Pose {
+            rotation: ri,
+            translation: [-t[0], -t[1], -t[2]],
+        }
     }
 
     /// Composition `self ∘ rhs`: apply `rhs` first, then `self`.
     pub fn compose(&self, rhs: &Pose) -> Pose {
-        Pose { rotation: self.rotation.mul(rhs.rotation), translation: self.transform_point(rhs.translation) }
+        Pose {
+            rotation: self.rotation * rhs.rotation,
+            translation: self.transform_point(rhs.translation),
+        }
     }
 
     /// The same pose with its rotation on the `w ≥ 0` hemisphere.
     pub fn canonical(&self) -> Pose {
-        Pose { rotation: self.rotation.canonical(), translation: self.translation }
+        Pose {
+            rotation: self.rotation.canonical(),
+            translation: self.translation,
+        }
     }
 
     /// Interpolation at `s ∈ [0, 1]`: linear in translation, SLERP in rotation.
     pub fn interpolate(&self, other: &Pose, s: f64) -> Pose {
-        let t = std::array::from_fn(|i| self.translation[i] + s * (other.translation[i] - self.translation[i]));
-        Pose { rotation: self.rotation.slerp(other.rotation, s), translation: t }
+        let t =
+            std::array::from_fn(|i| self.translation[i] + s * (other.translation[i] - self.translation[i]));
+        Pose {
+            rotation: self.rotation.slerp(other.rotation, s),
+            translation: t,
+        }
     }
 }
 

@@ -16,7 +16,12 @@ pub struct Quat {
 
 impl Quat {
     /// The identity rotation.
-    pub const IDENTITY: Quat = Quat { w: 1.0, x: 0.0, y: 0.0, z: 0.0 };
+    pub const IDENTITY: Quat = Quat {
+        w: 1.0,
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    };
 
     /// From components in `w x y z` order (scalar first), normalised.
     pub fn from_wxyz(w: f64, x: f64, y: f64, z: f64) -> Result<Quat, GeometryError> {
@@ -27,7 +32,12 @@ impl Quat {
         if n < 1e-12 {
             return Err(GeometryError::ZeroQuaternion);
         }
-        Ok(Quat { w: w / n, x: x / n, y: y / n, z: z / n })
+        Ok(Quat {
+            w: w / n,
+            x: x / n,
+            y: y / n,
+            z: z / n,
+        })
     }
 
     /// From components in `x y z w` order (scalar last, as TUM RGB-D and ROS write them).
@@ -38,8 +48,12 @@ impl Quat {
     /// Rotation of `angle_rad` about `axis` (need not be unit length).
     pub fn from_axis_angle(axis: Vec3, angle_rad: f64) -> Result<Quat, GeometryError> {
         let n = norm3(axis);
-        if !(n > 1e-12) {
-            return if angle_rad == 0.0 { Ok(Quat::IDENTITY) } else { Err(GeometryError::ZeroQuaternion) };
+        if n.is_nan() || n <= 1e-12 {
+            return if angle_rad == 0.0 {
+                Ok(Quat::IDENTITY)
+            } else {
+                Err(GeometryError::ZeroQuaternion)
+            };
         }
         let (s, c) = (angle_rad / 2.0).sin_cos();
         Quat::from_wxyz(c, s * axis[0] / n, s * axis[1] / n, s * axis[2] / n)
@@ -77,24 +91,22 @@ impl Quat {
 
     /// `−q`: the same rotation, the other sign.
     pub fn negated(self) -> Quat {
-        Quat { w: -self.w, x: -self.x, y: -self.y, z: -self.z }
+        Quat {
+            w: -self.w,
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
     }
 
     /// Inverse rotation (the conjugate, since the quaternion is unit length).
     pub fn inverse(self) -> Quat {
-        Quat { w: self.w, x: -self.x, y: -self.y, z: -self.z }
-    }
-
-    /// Hamilton product `self ⊗ rhs`: first rotate by `rhs`, then by `self`.
-    pub fn mul(self, r: Quat) -> Quat {
-        let (a, b) = (self, r);
-        let q = Quat {
-            w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-            x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-            y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-            z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-        };
-        q.renormalised()
+        Quat {
+            w: self.w,
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
     }
 
     /// Four-dimensional dot product `⟨self, other⟩`.
@@ -116,9 +128,21 @@ impl Quat {
     pub fn to_matrix(self) -> [[f64; 3]; 3] {
         let Quat { w, x, y, z } = self;
         [
-            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
         ]
     }
 
@@ -196,10 +220,31 @@ impl Quat {
 
     fn renormalised(self) -> Quat {
         let n = self.dot(self).sqrt();
-        Quat { w: self.w / n, x: self.x / n, y: self.y / n, z: self.z / n }
+        Quat {
+            w: self.w / n,
+            x: self.x / n,
+            y: self.y / n,
+            z: self.z / n,
+        }
     }
 }
 
 pub(crate) fn norm3(v: Vec3) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// Hamilton product `a * b = a ⊗ b`: first rotate by `b`, then by `a`.
+impl std::ops::Mul for Quat {
+    type Output = Quat;
+
+    fn mul(self, r: Quat) -> Quat {
+        let (a, b) = (self, r);
+        let q = Quat {
+            w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+            x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+            z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+        };
+        q.renormalised()
+    }
 }

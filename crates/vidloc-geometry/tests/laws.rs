@@ -14,7 +14,10 @@ fn random_quat(rng: &mut impl Rng) -> Quat {
 }
 
 fn random_pose(rng: &mut impl Rng) -> Pose {
-    Pose::new(random_quat(rng), std::array::from_fn(|_| rng.random_range(-5.0..5.0)))
+    Pose::new(
+        random_quat(rng),
+        std::array::from_fn(|_| rng.random_range(-5.0..5.0)),
+    )
 }
 
 fn fixed_poses() -> Vec<Pose> {
@@ -36,8 +39,14 @@ fn all_poses() -> Vec<Pose> {
 }
 
 fn assert_same_pose(a: &Pose, b: &Pose, tol: f64) {
-    assert!(translation_error(a.translation, b.translation) < tol, "{a:?} vs {b:?}");
-    assert!(rotation_error_deg(a.rotation, b.rotation) < tol.to_degrees().max(1e-5), "{a:?} vs {b:?}");
+    assert!(
+        translation_error(a.translation, b.translation) < tol,
+        "{a:?} vs {b:?}"
+    );
+    assert!(
+        rotation_error_deg(a.rotation, b.rotation) < tol.to_degrees().max(1e-5),
+        "{a:?} vs {b:?}"
+    );
 }
 
 #[test]
@@ -45,7 +54,10 @@ fn matrix_round_trip_preserves_pose() {
     for p in all_poses() {
         let back = Pose::from_matrix4(&p.to_matrix4()).unwrap();
         assert_same_pose(&p, &back, 1e-9);
-        assert!(back.rotation.w() >= 0.0, "from_matrix4 returns the canonical hemisphere");
+        assert!(
+            back.rotation.w() >= 0.0,
+            "from_matrix4 returns the canonical hemisphere"
+        );
     }
 }
 
@@ -62,7 +74,11 @@ fn inverse_composes_to_identity() {
 fn composition_matches_matrix_product_and_is_associative() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..100 {
-        let (a, b, c) = (random_pose(&mut rng), random_pose(&mut rng), random_pose(&mut rng));
+        let (a, b, c) = (
+            random_pose(&mut rng),
+            random_pose(&mut rng),
+            random_pose(&mut rng),
+        );
         let (ma, mb) = (a.to_matrix4(), b.to_matrix4());
         let mut prod = [[0.0; 4]; 4];
         for i in 0..4 {
@@ -112,7 +128,7 @@ fn hand_derived_rotation_errors() {
     assert!(translation_error(v, [0.0, 0.0, 1.0]) < 1e-12);
     // A product of two 45° turns about the same axis is a 90° turn.
     let rx45 = Quat::from_axis_angle([2.0, 0.0, 0.0], std::f64::consts::FRAC_PI_4).unwrap();
-    assert!(rotation_error_deg(rx45.mul(rx45), rx90) < 1e-9);
+    assert!(rotation_error_deg(rx45 * rx45, rx90) < 1e-9);
     // Rounding past |dot| = 1 must not give NaN.
     assert_eq!(rotation_error_deg(rx90, rx90), 0.0);
     assert!((translation_error([0.0, 0.0, 0.0], [3.0, 4.0, 0.0]) - 5.0).abs() < 1e-12);
@@ -151,22 +167,40 @@ fn camera_newtypes_invert_each_other() {
 fn invalid_matrices_are_rejected() {
     let mut m = Pose::IDENTITY.to_matrix4();
     m[0][0] = 2.0;
-    assert!(matches!(Pose::from_matrix4(&m), Err(GeometryError::NotOrthonormal { .. })));
+    assert!(matches!(
+        Pose::from_matrix4(&m),
+        Err(GeometryError::NotOrthonormal { .. })
+    ));
     let mut m = Pose::IDENTITY.to_matrix4();
     m[2][2] = -1.0; // reflection
-    assert!(matches!(Pose::from_matrix4(&m), Err(GeometryError::NotProperRotation { .. })));
+    assert!(matches!(
+        Pose::from_matrix4(&m),
+        Err(GeometryError::NotProperRotation { .. })
+    ));
     let mut m = Pose::IDENTITY.to_matrix4();
     m[3][0] = 1.0;
-    assert!(matches!(Pose::from_matrix4(&m), Err(GeometryError::BadLastRow { .. })));
+    assert!(matches!(
+        Pose::from_matrix4(&m),
+        Err(GeometryError::BadLastRow { .. })
+    ));
     let mut m = Pose::IDENTITY.to_matrix4();
     m[1][3] = f64::NAN;
-    assert!(matches!(Pose::from_matrix4(&m), Err(GeometryError::NonFinite { .. })));
-    assert!(matches!(Quat::from_wxyz(0.0, 0.0, 0.0, 0.0), Err(GeometryError::ZeroQuaternion)));
+    assert!(matches!(
+        Pose::from_matrix4(&m),
+        Err(GeometryError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        Quat::from_wxyz(0.0, 0.0, 0.0, 0.0),
+        Err(GeometryError::ZeroQuaternion)
+    ));
 }
 
 #[test]
 fn summary_statistics_hand_derived() {
-    let e = |t, r| FrameError { translation_m: t, rotation_deg: r };
+    let e = |t, r| FrameError {
+        translation_m: t,
+        rotation_deg: r,
+    };
     let errs = [e(0.01, 1.0), e(0.04, 4.0), e(0.08, 3.0), e(0.5, 20.0)];
     let s = ErrorSummary::from_errors(&errs);
     assert_eq!(s.frames, 4);
@@ -186,13 +220,19 @@ fn quaternion_mean_ignores_signs() {
     let m = mean_quaternion(&[a, b.negated()]).unwrap();
     let expect = Quat::from_axis_angle([0.0, 0.0, 1.0], 0.3).unwrap();
     assert!(rotation_error_deg(m, expect) < 1e-6);
-    assert_eq!(mean_translation(&[[0.0, 0.0, 0.0], [2.0, 4.0, -2.0]]), Some([1.0, 2.0, -1.0]));
+    assert_eq!(
+        mean_translation(&[[0.0, 0.0, 0.0], [2.0, 4.0, -2.0]]),
+        Some([1.0, 2.0, -1.0])
+    );
 }
 
 #[test]
 fn pose_interpolation_midpoint() {
     let a = Pose::new(Quat::IDENTITY, [0.0, 0.0, 0.0]);
-    let b = Pose::new(Quat::from_axis_angle([0.0, 1.0, 0.0], 1.0).unwrap(), [2.0, 0.0, 0.0]);
+    let b = Pose::new(
+        Quat::from_axis_angle([0.0, 1.0, 0.0], 1.0).unwrap(),
+        [2.0, 0.0, 0.0],
+    );
     let m = a.interpolate(&b, 0.5);
     assert!(translation_error(m.translation, [1.0, 0.0, 0.0]) < 1e-12);
     assert!((rotation_error_deg(m.rotation, Quat::IDENTITY) - 0.5f64.to_degrees()).abs() < 1e-9);

@@ -94,7 +94,7 @@ pub fn random_pose(rng: &mut ChaCha8Rng) -> CamToWorld {
         rng.random_range(-0.3..0.3),
         rng.random_range(-0.6..0.6),
     ];
-    CamToWorld(Pose::new(yaw.mul(tilt), t))
+    CamToWorld(Pose::new(yaw * tilt, t))
 }
 
 /// `n` training frames from random poses.
@@ -122,5 +122,5 @@ pub fn perturbed(pose: &CamToWorld, shift_m: f64, turn_rad: f64, rng: &mut ChaCh
     let turn = Quat::from_axis_angle(axis, rng.random_range(-turn_rad..turn_rad)).unwrap();
     let p = pose.position();
     let t = std::array::from_fn(|k| p[k] + rng.random_range(-shift_m..shift_m));
-    CamToWorld(Pose::new(pose.orientation().mul(turn), t))
+    CamToWorld(Pose::new(pose.orientation() * turn, t))
 }
