@@ -27,7 +27,7 @@ enum DatasetCommand {
     /// validation).
     Info(DirArgs),
     /// Measure loader throughput in frames/s: a first pass that decodes every frame and writes
-    /// the cache, then a pass reading the cache.
+    /// the cache, a pass reading the cache file, and an epoch from the loaded store.
     BenchLoad(BenchLoadArgs),
     /// Compute translation mean/std over the training split and write them as JSON.
     PoseStats(PoseStatsArgs),
@@ -216,7 +216,11 @@ fn run_bench(a: &BenchLoadArgs) -> anyhow::Result<ExitCode> {
         "first pass (decode)"
     };
     println!("{first_label:<28} {:>10.1} frames/s", b.first_pass_fps);
-    println!("{:<28} {:>10.1} frames/s", "cached pass", b.cached_pass_fps);
+    println!(
+        "{:<28} {:>10.1} frames/s",
+        "cached pass (file read)", b.cached_pass_fps
+    );
+    println!("{:<28} {:>10.1} frames/s", "in-memory epoch", b.in_memory_fps);
     Ok(ExitCode::SUCCESS)
 }
 
