@@ -1,0 +1,102 @@
+//! Convolution → BatchNorm → activation, the unit all three backbones are built from
+//! (torchvision's `BasicConv2d`, lukemelas' conv/bn pairs). One type so that weight loading,
+//! parity and the depth-channel adaptation are written once.
+
+use burn::module::Module;
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::{BatchNorm, BatchNormConfig, PaddingConfig2d};
+use burn::tensor::activation::{relu, relu6};
+use burn::tensor::{Device, Tensor};
+
+/// The nonlinearity applied after the BatchNorm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Activation {
+    /// `max(x, 0)` (torchvision GoogLeNet, the small CNN).
+    Relu,
+    /// `min(max(x, 0), 6)` (EfficientNet-Lite).
+    Relu6,
+    /// No nonlinearity (EfficientNet's linear projection).
+    Identity,
+}
+
+/// How a [`ConvBn`] is shaped; converted to burn configs by [`ConvBnSpec::init`].
+#[derive(Clone, Debug)]
+pub struct ConvBnSpec {
+    pub in_channels: usize,
+    pub out_channels: usize,
+    pub kernel: usize,
+    pub stride: usize,
+    pub padding: PaddingConfig2d,
+    /// `in_channels` for a depthwise convolution, 1 otherwise.
+    pub groups: usize,
+    pub bn_epsilon: f64,
+    pub bn_momentum: f64,
+    pub activation: Activation,
+}
+
+impl ConvBnSpec {
+    /// A torchvision `BasicConv2d`: symmetric zero padding, BatchNorm eps 1e-3, momentum 0.1, ReLU.
+    pub fn basic(in_channels: usize, out_channels: usize, kernel: usize, stride: usize, pad: usize) -> Self {
+        ConvBnSpec {
+            in_channels,
+            out_channels,
+            kernel,
+            stride,
+            padding: PaddingConfig2d::Explicit(pad, pad, pad, pad),
+            groups: 1,
+            bn_epsilon: 1e-3,
+            bn_momentum: 0.1,
+            activation: Activation::Relu,
+        }
+    }
+
+    pub fn init(&self, device: &Device) -> ConvBn {
+        let conv = Conv2dConfig::new([self.in_channels, self.out_channels], [self.kernel, self.kernel])
+            .with_stride([self.stride, self.stride])
+            .with_padding(self.padding.clone())
+            .with_groups(self.groups)
+            .with_bias(false)
+            .init(device);
+        let bn = BatchNormConfig::new(self.out_channels)
+            .with_epsilon(self.bn_epsilon)
+            .with_momentum(self.bn_momentum)
+            .init(device);
+        ConvBn {
+            conv,
+            bn,
+            activation: self.activation,
+        }
+    }
+}
+
+/// A bias-free convolution followed by BatchNorm and an activation. BatchNorm uses batch
+/// statistics when the input lives on an autodiff device (training), running statistics otherwise.
+#[derive(Module, Debug)]
+pub struct ConvBn {
+    pub(crate) conv: Conv2d,
+    pub(crate) bn: BatchNorm,
+    #[module(skip)]
+    pub(crate) activation: Activation,
+}
+
+impl ConvBn {
+    /// `x: [batch, in_channels, h, w]` → `[batch, out_channels, h', w']`.
+    pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        let y = self.bn.forward(self.conv.forward(x));
+        match self.activation {
+            Activation::Relu => relu(y),
+            Activation::Relu6 => relu6(y),
+            Activation::Identity => y,
+        }
+    }
+
+    pub fn out_channels(&self) -> usize {
+        self.conv.weight.lazy_shape().dims::<4>()[0]
+    }
+}
+
+/// Mean over the spatial dimensions: `[batch, c, h, w]` → `[batch, c]`.
+pub fn global_average_pool(x: Tensor<4>) -> Tensor<2> {
+    let [n, c, h, w] = x.dims();
+    x.reshape([n, c, h * w]).mean_dim(2).reshape([n, c])
+}

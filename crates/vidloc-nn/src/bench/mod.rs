@@ -1,0 +1,68 @@
+//! Reference workloads timed the same way as `peer-bench/bench.py` (PyTorch), so the two can be
+//! compared line by line: identical workload names and shapes, the same warm-up and repetition
+//! counts, min and median wall time per call, throughput = batch / median. The CLI's
+//! `vidloc bench` prints one JSON line per workload and, where PyTorch is available, the ratio.
+
+mod conv;
+mod lstm;
+pub mod peer;
+mod timing;
+
+use serde::{Deserialize, Serialize};
+
+pub use timing::{BenchResult, time_workload};
+
+/// Which group of workloads to run (bench.py's command-line words).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WorkloadGroup {
+    /// Small CNN forward b32 / b1 and train step b32 at 96×96.
+    Small,
+    /// GoogLeNet forward b8 / b1 and train step b8 at 224×224.
+    Googlenet,
+    /// BiLSTM 1024 and 256 → 256×2, T = 20 and 200, batch 4, forward and forward+backward.
+    Lstm,
+}
+
+impl WorkloadGroup {
+    pub const ALL: [WorkloadGroup; 3] = [
+        WorkloadGroup::Small,
+        WorkloadGroup::Googlenet,
+        WorkloadGroup::Lstm,
+    ];
+
+    /// The argument bench.py takes for this group.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WorkloadGroup::Small => "small",
+            WorkloadGroup::Googlenet => "googlenet",
+            WorkloadGroup::Lstm => "lstm",
+        }
+    }
+}
+
+/// Repetition counts, as bench.py's `REPS` (forward and small-CNN train) and its fixed 3
+/// repetitions for the GoogLeNet train step.
+#[derive(Clone, Copy, Debug)]
+pub struct BenchSettings {
+    pub reps: usize,
+    pub googlenet_train_reps: usize,
+}
+
+impl Default for BenchSettings {
+    fn default() -> Self {
+        BenchSettings {
+            reps: 5,
+            googlenet_train_reps: 3,
+        }
+    }
+}
+
+/// Runs one group on the Flex CPU backend, calling `report` after each workload.
+pub fn run_group(group: WorkloadGroup, settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
+    match group {
+        WorkloadGroup::Small => conv::small_cnn(settings, report),
+        WorkloadGroup::Googlenet => conv::googlenet(settings, report),
+        WorkloadGroup::Lstm => lstm::bilstm(settings, report),
+    }
+}
