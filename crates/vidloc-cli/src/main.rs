@@ -24,6 +24,7 @@ enum Command {
     Experiment(commands::experiment::ExperimentArgs),
     Synth(commands::synth::SynthArgs),
     Dataset(commands::dataset::DatasetArgs),
+    Forest(commands::forest::ForestArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -34,6 +35,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Experiment(args) => commands::experiment::run(args),
         Command::Synth(args) => commands::synth::run(args),
         Command::Dataset(args) => commands::dataset::run(args),
+        Command::Forest(args) => commands::forest::run(args),
     }
 }
 

@@ -4,3 +4,4 @@ pub mod synth;
 pub mod demo;
 pub mod eval;
 pub mod experiment;
+pub mod forest;

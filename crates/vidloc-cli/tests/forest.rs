@@ -1,0 +1,222 @@
+//! `vidloc forest train|eval`: end to end on the synthetic distinctive room, and clear one-line
+//! errors on bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use vidloc_synth::{Preset, SynthOptions, render_scene};
+
+fn fixture() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/fixtures/7scenes-stairs-sample"
+    ))
+}
+
+fn vidloc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The only line of stderr, which must be an error.
+fn error_line(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
+    let err = text(&out.stderr);
+    let lines: Vec<_> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one error line: {err}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    lines[0].to_string()
+}
+
+#[test]
+fn trains_and_relocalizes_the_synthetic_room() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("room");
+    // Four sequences of 200 frames: three for training, the last for testing.
+    let opts = SynthOptions {
+        seed: 3,
+        sequences: 4,
+        frames: 200,
+        width: 160,
+        height: 120,
+        ..SynthOptions::default()
+    };
+    render_scene(Preset::Room, &opts, &data, &|| {}).unwrap();
+    let model = tmp.path().join("models/room.forest");
+    let out = vidloc(&[
+        "forest",
+        "train",
+        "--data",
+        s(&data),
+        "--out",
+        s(&model),
+        "--trees",
+        "3",
+        "--depth",
+        "14",
+        "--frames-per-tree",
+        "150",
+        "--pixels-per-frame",
+        "800",
+        "--features-per-node",
+        "48",
+        "--min-samples-leaf",
+        "4",
+        "--seed",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("trained 3 trees"),
+        "{}",
+        text(&out.stdout)
+    );
+
+    let eval_dir = tmp.path().join("eval");
+    let out = vidloc(&[
+        "forest",
+        "eval",
+        "--model",
+        s(&model),
+        "--data",
+        s(&data),
+        "--out",
+        s(&eval_dir),
+        "--pixels",
+        "1500",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    println!("{}", text(&out.stdout));
+
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(eval_dir.join("metrics.json")).unwrap()).unwrap();
+    let m = &metrics["scenes"]["room"]["SCoRe Forest"];
+    let num = |k: &str| m[k].as_f64().unwrap_or_else(|| panic!("{k} in {m}"));
+    assert_eq!(num("frames"), 200.0);
+    assert!(num("median_translation_m") <= 0.05, "{m}");
+    assert!(num("median_rotation_deg") <= 2.0, "{m}");
+    // Part of the test walk sees a wall from angles no training walk did; the forest gives no
+    // pose there (29 % of frames with this seed) rather than a wrong one.
+    assert!(num("fraction_without_estimate") <= 0.4, "{m}");
+    assert!(num("pct_5cm_5deg") >= 55.0, "{m}");
+    assert!(
+        num("train_seconds") > 0.0 && num("test_ms_per_frame_median") > 0.0,
+        "{m}"
+    );
+
+    // Pose log: one line per estimated frame, TUM order, unit quaternion.
+    let log = std::fs::read_to_string(eval_dir.join("poses/score-forest/seq-04.txt")).unwrap();
+    let rows: Vec<Vec<f64>> = log
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let estimated = 200 - num("frames_without_estimate") as usize;
+    assert_eq!(rows.len(), estimated);
+    for r in &rows {
+        assert_eq!(r.len(), 8);
+        let n = (r[4] * r[4] + r[5] * r[5] + r[6] * r[6] + r[7] * r[7]).sqrt();
+        assert!((n - 1.0).abs() < 1e-6);
+    }
+    // Error CSV: a header and one row per test frame.
+    let csv = std::fs::read_to_string(eval_dir.join("errors.csv")).unwrap();
+    assert!(csv.starts_with("method,sequence,frame,timestamp,translation_m,rotation_deg,has_estimate\n"));
+    assert_eq!(csv.lines().count(), 201);
+}
+
+#[test]
+fn bad_model_files_are_one_line_errors_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("out");
+    let fixture = fixture();
+    let eval = |model: &Path| {
+        vidloc(&[
+            "forest",
+            "eval",
+            "--model",
+            s(model),
+            "--data",
+            s(&fixture),
+            "--out",
+            s(&out_dir),
+        ])
+    };
+
+    let garbage = tmp.path().join("garbage.forest");
+    std::fs::write(&garbage, b"PNG not a model at all").unwrap();
+    let line = error_line(&eval(&garbage));
+    assert!(
+        line.contains("garbage.forest") && line.contains("wrong magic"),
+        "{line}"
+    );
+
+    // A real model, cut short.
+    let model = tmp.path().join("real.forest");
+    let out = vidloc(&[
+        "forest",
+        "train",
+        "--data",
+        s(&fixture),
+        "--out",
+        s(&model),
+        "--trees",
+        "1",
+        "--depth",
+        "4",
+        "--frames-per-tree",
+        "2",
+        "--pixels-per-frame",
+        "200",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let bytes = std::fs::read(&model).unwrap();
+    let cut = tmp.path().join("cut.forest");
+    std::fs::write(&cut, &bytes[..bytes.len() - 3]).unwrap();
+    let line = error_line(&eval(&cut));
+    assert!(
+        line.contains("cut.forest") && line.contains("truncated"),
+        "{line}"
+    );
+
+    let line = error_line(&eval(&tmp.path().join("absent.forest")));
+    assert!(line.contains("absent.forest"), "{line}");
+    assert!(!out_dir.exists(), "nothing written on failure");
+}
+
+#[test]
+fn bad_datasets_and_arguments_are_one_line_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("no-such-scene");
+    let line = error_line(&vidloc(&[
+        "forest",
+        "train",
+        "--data",
+        s(&missing),
+        "--out",
+        s(&tmp.path().join("m")),
+    ]));
+    assert!(line.contains("no-such-scene"), "{line}");
+
+    let line = error_line(&vidloc(&[
+        "forest",
+        "train",
+        "--data",
+        s(&fixture()),
+        "--out",
+        s(&tmp.path().join("m")),
+        "--trees",
+        "0",
+    ]));
+    assert!(line.contains("trees"), "{line}");
+    assert!(!tmp.path().join("m").exists());
+}
