@@ -152,3 +152,52 @@ fn view_crops_colour_and_depth_together() {
         assert!((t[0] - t[6]).abs() < 1e-3 && (t[1] - t[7]).abs() < 1e-3, "{t:?}");
     }
 }
+
+#[test]
+fn rgb_resize_matches_the_image_crate_triangle_filter() {
+    use ::image::imageops::{FilterType, resize};
+    use vidloc_data::image::resize_rgb;
+    // A real 7-Scenes frame and a synthetic high-frequency pattern, shrunk and enlarged.
+    let photo = vidloc_data::image::load_rgb(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/fixtures/7scenes-stairs-sample/seq-01/frame-000000.color.jpg"
+    )))
+    .unwrap();
+    let checker = RgbImage {
+        width: 37,
+        height: 23,
+        data: (0..37 * 23)
+            .flat_map(|p| {
+                if (p % 37 + p / 37) % 2 == 0 {
+                    [250, 10, 128]
+                } else {
+                    [5, 240, 30]
+                }
+            })
+            .collect(),
+    };
+    for (img, sizes) in [
+        (&photo, vec![(341, 256), (160, 120), (700, 500)]),
+        (&checker, vec![(10, 7), (80, 50), (37, 11)]),
+    ] {
+        let reference: ::image::RgbImage =
+            ::image::ImageBuffer::from_raw(img.width, img.height, img.data.clone()).unwrap();
+        for (w, h) in sizes {
+            let ours = resize_rgb(img, w, h);
+            let theirs = resize(&reference, w, h, FilterType::Triangle).into_raw();
+            let max = ours
+                .data
+                .iter()
+                .zip(&theirs)
+                .map(|(a, b)| a.abs_diff(*b))
+                .max()
+                .unwrap();
+            assert!(
+                max <= 1,
+                "{}x{} -> {w}x{h}: max difference {max}",
+                img.width,
+                img.height
+            );
+        }
+    }
+}

@@ -1,6 +1,6 @@
 //! Decoding and preprocessing of colour and depth images into network input.
 //!
-//! * [`decode`](load_rgb): PNG/JPEG colour into 8-bit RGB, 16-bit depth PNG into metres
+//! * [`load_rgb`], [`load_depth_m`]: PNG/JPEG colour into 8-bit RGB, 16-bit depth PNG into metres
 //!   (invalid → 0), with the file named in every error (an 8-bit PNG where 16-bit depth is
 //!   expected is an error, not a silent rescale).
 //! * [`resize_shorter_side`], [`crop_origin`] and the crops: geometry of the input.

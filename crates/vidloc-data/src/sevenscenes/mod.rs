@@ -8,8 +8,9 @@
 //! <scene>/scene.json                      optional (synthetic scenes): {"intrinsics": {...}}
 //! ```
 //!
-//! Reading lives in [`read`](self) functions, writing (used by the synthetic generator) in the
-//! writers below; both share the file naming in `names`.
+//! Reading ([`read_pose_txt`], [`read_split_file`], [`read_intrinsics_json`], and the scene
+//! reader behind [`crate::Dataset::open`]) and writing (the `write_*` functions, used by the
+//! synthetic generator) share the file naming of [`sequence_dir_name`] and friends.
 
 mod names;
 mod pose_txt;
