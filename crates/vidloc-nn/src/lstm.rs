@@ -11,7 +11,9 @@
 //!   (all four gates at once);
 //! * the backward direction's projected inputs are time-reversed once up front, so step `k` of
 //!   the recurrence reads one contiguous slice holding forward time `k` and backward time
-//!   `T-1-k`; outputs are stacked once and the backward half flipped back once.
+//!   `T-1-k`; outputs are stacked once and the backward half flipped back once;
+//! * the per-step slices are cut by recursive halving ([`split_steps`]), which keeps the
+//!   backward pass `O(T log T)` rather than `O(T²)` in slice-gradient traffic.
 //!
 //! Gate order is PyTorch's `i, f, g, o`; `c' = f⊙c + i⊙g`, `h' = o⊙tanh(c')`, zero initial
 //! state. The bias is the sum of PyTorch's `bias_ih` and `bias_hh`
@@ -142,7 +144,9 @@ impl FusedBiLstm {
         let mut hidden: Option<Tensor<3>> = None; // [2, B, H]
         let mut cell: Option<Tensor<3>> = None; // [2, B, H]
         let mut outputs = Vec::with_capacity(time);
-        for step_in in steps_in.iter_dim(0) {
+        let mut per_step = Vec::with_capacity(time);
+        split_steps(steps_in, &mut per_step);
+        for step_in in per_step {
             let step_in: Tensor<3> = step_in.squeeze_dim(0); // [2, B, 4H]
             let pre = match &hidden {
                 Some(hidden) => step_in + hidden.clone().matmul(w_hh.clone()),
@@ -169,4 +173,21 @@ impl FusedBiLstm {
             .reshape([time, batch, 2 * h])
             .swap_dims(0, 1)
     }
+}
+
+/// Splits `[T, ...]` into `T` tensors `[1, ...]` by recursive halving.
+///
+/// Slicing each step directly out of the whole tensor would make back-propagation quadratic in
+/// `T`: the gradient of every slice is a zero tensor of the full size with the slice written in,
+/// and the `T` of them are summed. Halving keeps each slice's parent small, so the backward pass
+/// costs `O(T log T)` copies of one step instead of `O(T²)`.
+fn split_steps(steps: Tensor<4>, out: &mut Vec<Tensor<4>>) {
+    let len = steps.dims()[0];
+    if len == 1 {
+        out.push(steps);
+        return;
+    }
+    let half = len / 2;
+    split_steps(steps.clone().narrow(0, 0, half), out);
+    split_steps(steps.narrow(0, half, len - half), out);
 }
