@@ -5,10 +5,12 @@ use crate::GeometryError;
 /// A row-major homogeneous 4×4 matrix, as stored in 7-Scenes `pose.txt` files.
 pub type Mat4 = [[f64; 4]; 4];
 
-/// Default tolerance on `max |RᵀR − I|` and on the last row. Real 7-Scenes poses are written
-/// with 7 significant digits and deviate by up to ~1e-6; 1e-4 accepts them and rejects anything
-/// that is not a rotation.
-pub const ORTHONORMAL_TOLERANCE: f64 = 1e-4;
+/// Default tolerance on `max |RᵀR − I|` and on the last row. Real 7-Scenes poses (KinectFusion
+/// output written with 7 significant digits) deviate from orthonormal by up to ~1.5e-4 in the
+/// stairs sample; 1e-3 accepts them and still rejects scaled, sheared or mirrored matrices.
+/// Readers of a dataset known to be noisier pass their own tolerance to
+/// [`crate::Pose::from_matrix4_tol`].
+pub const ORTHONORMAL_TOLERANCE: f64 = 1e-3;
 
 /// Checks that `m` is a rigid transform: finite, orthonormal rotation block within `tol`,
 /// determinant +1, last row `0 0 0 1`.
