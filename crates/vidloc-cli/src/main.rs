@@ -25,6 +25,7 @@ enum Command {
     Synth(commands::synth::SynthArgs),
     Dataset(commands::dataset::DatasetArgs),
     Forest(commands::forest::ForestArgs),
+    Bench(commands::bench::BenchArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -36,6 +37,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Synth(args) => commands::synth::run(args),
         Command::Dataset(args) => commands::dataset::run(args),
         Command::Forest(args) => commands::forest::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     }
 }
 

@@ -41,7 +41,7 @@ fn load_photo(path: &Path, device: &Device) -> Tensor<4> {
 }
 
 fn top5(logits: Tensor<2>) -> Vec<(usize, f32)> {
-    let values: Vec<f32> = logits.into_data().to_vec().expect("f32 logits");
+    let values: Vec<f32> = logits.into_data().try_to_vec::<f32>().expect("f32 logits");
     let mut ranked: Vec<(usize, f32)> = values.into_iter().enumerate().collect();
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
     ranked.truncate(5);

@@ -5,3 +5,4 @@ pub mod demo;
 pub mod eval;
 pub mod experiment;
 pub mod forest;
+pub mod bench;

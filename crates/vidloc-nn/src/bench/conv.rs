@@ -2,7 +2,6 @@
 //! batch and at batch 1 (no autodiff), then a train step (train-mode BatchNorm, loss = mean of
 //! squared features, Adam lr 1e-4) at the full batch.
 
-use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Distribution, Tensor};
 
@@ -47,7 +46,7 @@ fn conv_workloads(
     }));
 
     let train = plain.clone().autodiff();
-    let mut model = Some(model.fork(&train));
+    let mut model = Some(Backbone::new(&cfg, &train));
     let xt = x.to_device(&train);
     let mut optimizer = AdamConfig::new().init();
     let mut step = || {

@@ -1,0 +1,153 @@
+//! `vidloc bench`: times the reference workloads (the shapes of peer-bench/bench.py) on burn's
+//! Flex CPU backend and, where PyTorch is available, runs bench.py in the same go and prints
+//! PyTorch-median / ours per workload (> 1 means vidloc is faster).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+use clap::{Args, ValueEnum};
+use vidloc_nn::bench::peer::{python_has_torch, run_peer_bench, speed_ratio};
+use vidloc_nn::bench::{BenchResult, BenchSettings, WorkloadGroup, run_group};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Group {
+    /// Small CNN: forward b32 and b1, train step b32, at 96×96.
+    Small,
+    /// GoogLeNet: forward b8 and b1, train step b8, at 224×224.
+    Googlenet,
+    /// Fused BiLSTM 1024/256 → 2×256, T = 20 and 200, batch 4: forward, forward+backward.
+    Lstm,
+}
+
+impl From<Group> for WorkloadGroup {
+    fn from(g: Group) -> Self {
+        match g {
+            Group::Small => WorkloadGroup::Small,
+            Group::Googlenet => WorkloadGroup::Googlenet,
+            Group::Lstm => WorkloadGroup::Lstm,
+        }
+    }
+}
+
+/// Time the reference workloads on the CPU, side by side with PyTorch when it is installed.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Run only this workload group; repeat the flag for several. Default: all groups.
+    #[arg(long = "workload", value_enum)]
+    workloads: Vec<Group>,
+    /// Timed repetitions per workload (bench.py's REPS; as there, the GoogLeNet train step
+    /// always takes 3).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    reps: u64,
+    /// Python interpreter with torch for the peer benchmark. Default: `python3`, used only if
+    /// it can import torch.
+    #[arg(long)]
+    python: Option<PathBuf>,
+    /// Directory holding the PyTorch peer benchmark (bench.py and models.py).
+    #[arg(long, default_value = "../shared/peer-bench")]
+    peer_bench: PathBuf,
+    /// Do not run the PyTorch peer benchmark.
+    #[arg(long)]
+    no_peer: bool,
+}
+
+fn print_json(value: &impl serde::Serialize) -> anyhow::Result<()> {
+    println!("{}", serde_json::to_string(value)?);
+    Ok(())
+}
+
+/// The interpreter to run bench.py with, or None (with the reason on stderr) to skip it.
+fn peer_python(args: &BenchArgs) -> anyhow::Result<Option<PathBuf>> {
+    if args.no_peer {
+        return Ok(None);
+    }
+    let script = args.peer_bench.join("bench.py");
+    match &args.python {
+        Some(python) => {
+            if !python_has_torch(python) {
+                bail!("{}: cannot import torch (needed by --python)", python.display());
+            }
+            if !script.is_file() {
+                bail!(
+                    "{}: peer benchmark not found (set --peer-bench)",
+                    script.display()
+                );
+            }
+            Ok(Some(python.clone()))
+        }
+        None => {
+            let python = PathBuf::from("python3");
+            if !python_has_torch(&python) {
+                eprintln!("note: peer benchmark skipped: python3 cannot import torch (use --python PATH)");
+                Ok(None)
+            } else if !script.is_file() {
+                eprintln!(
+                    "note: peer benchmark skipped: {} not found (use --peer-bench DIR)",
+                    script.display()
+                );
+                Ok(None)
+            } else {
+                Ok(Some(python))
+            }
+        }
+    }
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    let groups: Vec<WorkloadGroup> = if args.workloads.is_empty() {
+        WorkloadGroup::ALL.to_vec()
+    } else {
+        args.workloads.iter().map(|&g| g.into()).collect()
+    };
+    let settings = BenchSettings {
+        reps: args.reps as usize,
+        ..BenchSettings::default()
+    };
+    let python = peer_python(&args)?;
+
+    let mut ours: Vec<BenchResult> = Vec::new();
+    for &group in &groups {
+        let mut failure = None;
+        run_group(group, &settings, &mut |r| {
+            if let Err(e) = print_json(r) {
+                failure.get_or_insert(e);
+            }
+            ours.push(r.clone());
+        });
+        if let Some(e) = failure {
+            return Err(e);
+        }
+    }
+
+    let Some(python) = python else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    eprintln!("running the PyTorch peer benchmark with {} …", python.display());
+    let peer = run_peer_bench(&python, &args.peer_bench, &groups, &settings)
+        .with_context(|| "peer benchmark (our results are above)")?;
+    for p in &peer {
+        print_json(p)?;
+    }
+    eprintln!(
+        "{:<28} {:>12} {:>12} {:>8}",
+        "workload", "pytorch ms", "vidloc ms", "ratio"
+    );
+    for r in &ours {
+        let Some(ratio) = speed_ratio(r, &peer) else {
+            continue;
+        };
+        let torch_ms = ratio * r.med_ms;
+        eprintln!(
+            "{:<28} {:>12.2} {:>12.2} {:>8.2}",
+            r.wl, torch_ms, r.med_ms, ratio
+        );
+        print_json(&serde_json::json!({
+            "wl": r.wl,
+            "pytorch_med_ms": (torch_ms * 100.0).round() / 100.0,
+            "ours_med_ms": r.med_ms,
+            "ratio_pytorch_over_ours": (ratio * 1000.0).round() / 1000.0,
+        }))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
