@@ -19,25 +19,27 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    Synth(commands::synth::SynthArgs),
     Demo(commands::demo::DemoArgs),
     Eval(commands::eval::EvalArgs),
     Experiment(commands::experiment::ExperimentArgs),
-    Synth(commands::synth::SynthArgs),
     Dataset(commands::dataset::DatasetArgs),
     Forest(commands::forest::ForestArgs),
     Bench(commands::bench::BenchArgs),
+    Train(commands::train::TrainArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Synth(args) => commands::synth::run(args),
         Command::Demo(args) => commands::demo::run(args),
         Command::Eval(args) => commands::eval::run(args),
         Command::Experiment(args) => commands::experiment::run(args),
-        Command::Synth(args) => commands::synth::run(args),
         Command::Dataset(args) => commands::dataset::run(args),
         Command::Forest(args) => commands::forest::run(args),
         Command::Bench(args) => commands::bench::run(args),
+        Command::Train(args) => commands::train::run(args),
     }
 }
 
