@@ -130,23 +130,28 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         print_json(p)?;
     }
     eprintln!(
-        "{:<28} {:>12} {:>12} {:>8}",
-        "workload", "pytorch ms", "vidloc ms", "ratio"
+        "{:<28} {:>12} {:>12} {:>9} {:>12} {:>12} {:>9}",
+        "workload", "pytorch med", "vidloc med", "ratio med", "pytorch min", "vidloc min", "ratio min"
     );
     for r in &ours {
-        let Some(ratio) = speed_ratio(r, &peer) else {
+        let Some(p) = peer.iter().find(|p| p.wl == r.wl) else {
             continue;
         };
-        let torch_ms = ratio * r.med_ms;
+        let Some((ratio_med, ratio_min)) = speed_ratio(r, &peer) else {
+            continue;
+        };
         eprintln!(
-            "{:<28} {:>12.2} {:>12.2} {:>8.2}",
-            r.wl, torch_ms, r.med_ms, ratio
+            "{:<28} {:>12.2} {:>12.2} {:>9.2} {:>12.2} {:>12.2} {:>9.2}",
+            r.wl, p.med_ms, r.med_ms, ratio_med, p.min_ms, r.min_ms, ratio_min
         );
         print_json(&serde_json::json!({
             "wl": r.wl,
-            "pytorch_med_ms": (torch_ms * 100.0).round() / 100.0,
+            "pytorch_med_ms": p.med_ms,
             "ours_med_ms": r.med_ms,
-            "ratio_pytorch_over_ours": (ratio * 1000.0).round() / 1000.0,
+            "ratio_pytorch_over_ours": (ratio_med * 1000.0).round() / 1000.0,
+            "pytorch_min_ms": p.min_ms,
+            "ours_min_ms": r.min_ms,
+            "ratio_min_pytorch_over_ours": (ratio_min * 1000.0).round() / 1000.0,
         }))?;
     }
     Ok(ExitCode::SUCCESS)

@@ -33,7 +33,7 @@ pub fn bilstm(settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
                     let _ = lstm.forward(x.clone()).into_data();
                 },
             ));
-            let xg = x.to_device(&train).require_grad();
+            let xg = Tensor::<3>::from_data(x.to_data(), &train).require_grad();
             report(&time_workload(
                 &format!("{name}_fwdbwd"),
                 BATCH,

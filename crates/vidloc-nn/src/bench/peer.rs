@@ -89,11 +89,12 @@ pub fn parse_peer_output(script: &Path, stdout: &str) -> Result<Vec<BenchResult>
     Ok(results)
 }
 
-/// PyTorch median / ours for the workload of the same name (> 1: we are faster).
-pub fn speed_ratio(ours: &BenchResult, peer: &[BenchResult]) -> Option<f64> {
+/// PyTorch / ours for the workload of the same name (> 1: we are faster), as
+/// `(median ratio, min ratio)`; the min ratio is the steadier one on a loaded machine.
+pub fn speed_ratio(ours: &BenchResult, peer: &[BenchResult]) -> Option<(f64, f64)> {
     peer.iter()
         .find(|p| p.wl == ours.wl)
-        .map(|p| p.med_ms / ours.med_ms)
+        .map(|p| (p.med_ms / ours.med_ms, p.min_ms / ours.min_ms))
 }
 
 #[cfg(test)]
@@ -115,7 +116,7 @@ mod tests {
             med_ms: 5.0,
             thr_per_s: 0.0,
         };
-        assert_eq!(speed_ratio(&ours, &parsed), Some(2.5));
+        assert_eq!(speed_ratio(&ours, &parsed), Some((2.5, 2.0)));
     }
 
     #[test]
