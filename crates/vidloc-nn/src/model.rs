@@ -7,7 +7,7 @@
 //!   `[batch, time, C, H, W]`; PoseNet treats every frame independently (training uses `T = 1`).
 //!
 //! Network translations are in normalised units: [`PoseNormalizer`] maps metres to
-//! `(x − mean) / std` with the training split's statistics for targets and back for predictions.
+//! `(x − mean) / scale` with the training split's statistics for targets and back for predictions.
 
 use burn::module::Module;
 use burn::prelude::*;
@@ -45,6 +45,7 @@ pub enum SequenceHead {
 }
 
 /// What a sequence model outputs per time step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum SequenceOutput {
     /// `[batch, time, 7]`.
@@ -159,21 +160,34 @@ impl Network {
 }
 
 /// Maps poses between metres/quaternions and the network's normalised 7-vectors.
+///
+/// Translations are centred on the training mean and divided by **one isotropic scale**, the
+/// root mean square of the per-axis standard deviations of `pose_stats.json`. Dividing each axis
+/// by its own deviation would inflate an axis with little spread — the camera height of a
+/// hand-held walk varies by centimetres — until its unpredictable jitter dominated the
+/// Euclidean translation loss; one scale keeps the loss proportional to the error in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseNormalizer {
     pub stats: PoseStats,
 }
 
 impl PoseNormalizer {
-    /// The network target of a ground-truth pose: `(t − mean)/std` and the canonical (`w ≥ 0`)
+    /// Metres per normalised translation unit (1 if the positions have no spread).
+    pub fn scale(&self) -> f64 {
+        let s = (self.stats.std.iter().map(|v| v * v).sum::<f64>() / 3.0).sqrt();
+        if s > 0.0 && s.is_finite() { s } else { 1.0 }
+    }
+
+    /// The network target of a ground-truth pose: `(t − mean)/scale` and the canonical (`w ≥ 0`)
     /// unit quaternion `w, x, y, z`.
     pub fn target(&self, pose: &CamToWorld) -> [f32; POSE_DIM] {
-        let t = self.stats.normalize(pose.position());
+        let (p, m, s) = (pose.position(), self.stats.mean, self.scale());
         let q = pose.orientation().canonical().to_wxyz();
+        let t = |k: usize| ((p[k] - m[k]) / s) as f32;
         [
-            t[0] as f32,
-            t[1] as f32,
-            t[2] as f32,
+            t(0),
+            t(1),
+            t(2),
             q[0] as f32,
             q[1] as f32,
             q[2] as f32,
@@ -184,9 +198,8 @@ impl PoseNormalizer {
     /// The camera-to-world pose of a network output (translation de-normalised to metres,
     /// quaternion re-normalised; a degenerate quaternion becomes the identity rotation).
     pub fn pose(&self, output: &[f32]) -> CamToWorld {
-        let t = self
-            .stats
-            .denormalize([output[0] as f64, output[1] as f64, output[2] as f64]);
+        let (m, s) = (self.stats.mean, self.scale());
+        let t = std::array::from_fn(|k| output[k] as f64 * s + m[k]);
         CamToWorld(Pose::new(self.quaternion(&output[3..7]), t))
     }
 
@@ -196,10 +209,8 @@ impl PoseNormalizer {
             .unwrap_or(Quat::IDENTITY)
     }
 
-    /// Translation standard deviations (metres per normalised unit), for de-normalising σ.
+    /// Metres per normalised unit on each axis, for de-normalising σ.
     pub fn translation_scale(&self) -> [f64; 3] {
-        let origin = self.stats.denormalize([0.0; 3]);
-        let unit = self.stats.denormalize([1.0; 3]);
-        std::array::from_fn(|k| unit[k] - origin[k])
+        [self.scale(); 3]
     }
 }

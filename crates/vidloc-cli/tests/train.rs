@@ -1,0 +1,248 @@
+//! `vidloc train` end to end on a tiny synthetic room: the loss goes down, runs are reproducible
+//! from their seed, a killed run resumes to the same epochs (each exactly once) and the same
+//! losses as an uninterrupted one, and bad configurations fail with one line naming the problem.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use vidloc_synth::{Preset, SynthOptions, render_scene};
+
+fn vidloc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Three sequences (two train, one test) of 60 frames at 40×30.
+fn tiny_room(dir: &Path) -> PathBuf {
+    let data = dir.join("room");
+    let opts = SynthOptions {
+        seed: 5,
+        sequences: 3,
+        frames: 60,
+        width: 40,
+        height: 30,
+        ..SynthOptions::default()
+    };
+    render_scene(Preset::Room, &opts, &data, &|| {}).unwrap();
+    data
+}
+
+/// A config for the tiny room; `extra` is appended (TOML).
+fn config(dir: &Path, data: &Path, kind: &str, epochs: usize, extra: &str) -> PathBuf {
+    let path = dir.join(format!("{kind}.toml"));
+    let text = format!(
+        "seed = 7\n[model]\nkind = \"{kind}\"\nhidden_size = 32\ndropout = 0.1\n\
+         [data]\npath = \"{}\"\nresize = 30\ncrop = [36, 27]\n\
+         [clip]\nlength = 6\nstride = 3\n\
+         [train]\nbatch_size = 8\nlearning_rate = 2e-3\nepochs = {epochs}\nalpha_rotation = 3.0\n{extra}",
+        s(data)
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[derive(Debug, serde::Deserialize)]
+struct Line {
+    epoch: usize,
+    train_loss: f64,
+    val_median_rotation_deg: f64,
+}
+
+fn metrics(run: &Path) -> Vec<Line> {
+    std::fs::read_to_string(run.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+fn train(cfg: &Path, run: &Path, more: &[&str]) -> Output {
+    let mut args = vec!["train", "--config", s(cfg), "--out", s(run), "--quiet"];
+    args.extend_from_slice(more);
+    let out = vidloc(&args);
+    assert!(out.status.success(), "vidloc train failed: {}", text(&out.stderr));
+    out
+}
+
+#[test]
+fn posenet_loss_goes_down_and_runs_are_reproducible() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path());
+    let cfg = config(tmp.path(), &data, "posenet", 6, "");
+    let run_a = tmp.path().join("a");
+    train(&cfg, &run_a, &[]);
+    let a = metrics(&run_a);
+    assert_eq!(
+        a.iter().map(|m| m.epoch).collect::<Vec<_>>(),
+        vec![1, 2, 3, 4, 5, 6]
+    );
+    assert!(
+        a[5].train_loss < 0.8 * a[0].train_loss,
+        "loss went from {} to {}",
+        a[0].train_loss,
+        a[5].train_loss
+    );
+    // Two 60-frame walks are too little to learn positions that carry over to the unseen
+    // validation walk, but the orientation is learned: a network that learned nothing is off by
+    // tens of degrees (walls look alike only up to the posters on them).
+    let best = a
+        .iter()
+        .map(|m| m.val_median_rotation_deg)
+        .fold(f64::INFINITY, f64::min);
+    assert!(best < 20.0, "best validation median rotation {best}°");
+    for file in [
+        "config.toml",
+        "pose_stats.json",
+        "train.log",
+        "checkpoints/last/model.bpk",
+        "checkpoints/best/state.json",
+    ] {
+        assert!(run_a.join(file).is_file(), "{file} missing");
+    }
+
+    let run_b = tmp.path().join("b");
+    train(&cfg, &run_b, &[]);
+    let b = metrics(&run_b);
+    let losses = |m: &[Line]| m.iter().map(|l| l.train_loss).collect::<Vec<_>>();
+    assert_eq!(losses(&a), losses(&b), "same seed, same losses");
+}
+
+#[test]
+fn vidloc_and_mixture_models_train_on_clips() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path());
+    for kind in ["vidloc", "vidloc-mdn"] {
+        let cfg = config(tmp.path(), &data, kind, 3, "");
+        let run = tmp.path().join(kind);
+        train(&cfg, &run, &[]);
+        let m = metrics(&run);
+        assert_eq!(m.len(), 3);
+        assert!(
+            m[2].train_loss < m[0].train_loss,
+            "{kind}: loss {} → {}",
+            m[0].train_loss,
+            m[2].train_loss
+        );
+        let resolved = std::fs::read_to_string(run.join("config.toml")).unwrap();
+        assert!(resolved.contains(&format!("kind = \"{kind}\"")), "{resolved}");
+    }
+}
+
+#[test]
+fn killed_run_resumes_to_the_same_epochs_and_losses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path());
+    let epochs = 10;
+    let cfg = config(tmp.path(), &data, "posenet", epochs, "");
+    let run = tmp.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(["train", "--config", s(&cfg), "--out", s(&run), "--quiet"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while !run.join("checkpoints/last/state.json").is_file() {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no checkpoint after 2 minutes"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "training ended before its first checkpoint"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = metrics(&run).len();
+    assert!(
+        before < epochs,
+        "the run was killed before finishing ({before} epochs)"
+    );
+
+    train(&cfg, &run, &["--resume"]);
+    let resumed = metrics(&run);
+    assert_eq!(
+        resumed.iter().map(|m| m.epoch).collect::<Vec<_>>(),
+        (1..=epochs).collect::<Vec<_>>()
+    );
+
+    let straight = tmp.path().join("straight");
+    train(&cfg, &straight, &[]);
+    let reference = metrics(&straight);
+    for (r, s) in resumed.iter().zip(&reference) {
+        assert_eq!(
+            r.train_loss, s.train_loss,
+            "epoch {}: resumed loss differs from an uninterrupted run",
+            r.epoch
+        );
+    }
+}
+
+/// The only non-empty line of stderr, which must be an error.
+fn error_line(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
+    let err = text(&out.stderr);
+    let lines: Vec<_> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one error line: {err}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    lines[0].to_string()
+}
+
+#[test]
+fn bad_configurations_fail_with_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("nowhere");
+    let cfg = config(tmp.path(), &data, "posenet", 1, "[augment]\nbrightnes = 0.3\n");
+    let out = vidloc(&["train", "--config", s(&cfg), "--out", s(&tmp.path().join("r1"))]);
+    let line = error_line(&out);
+    assert!(
+        line.contains("posenet.toml") && line.contains("brightnes"),
+        "{line}"
+    );
+
+    let cfg = config(tmp.path(), &data, "vidloc", 1, "");
+    let out = vidloc(&[
+        "train",
+        "--config",
+        s(&cfg),
+        "--set",
+        "train.epoch=3",
+        "--out",
+        s(&tmp.path().join("r2")),
+    ]);
+    let line = error_line(&out);
+    assert!(line.contains("train.epoch=3") && line.contains("epoch"), "{line}");
+
+    let out = vidloc(&[
+        "train",
+        "--config",
+        s(&cfg),
+        "--set",
+        "model.kind=resnet",
+        "--out",
+        s(&tmp.path().join("r3")),
+    ]);
+    let line = error_line(&out);
+    assert!(line.contains("resnet"), "{line}");
+
+    let out = vidloc(&["train", "--config", s(&cfg), "--out", s(&tmp.path().join("r4"))]);
+    let line = error_line(&out);
+    assert!(line.contains("nowhere"), "missing dataset is named: {line}");
+
+    let out = vidloc(&["train", "--config", s(&tmp.path().join("absent.toml"))]);
+    let line = error_line(&out);
+    assert!(line.contains("absent.toml"), "{line}");
+}
