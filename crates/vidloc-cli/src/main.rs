@@ -19,13 +19,21 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Render a synthetic indoor scene in the 7-Scenes layout (colour, depth, poses, splits).
     Synth(commands::synth::SynthArgs),
+    /// The whole pipeline on built-in synthetic scenes: render, train, evaluate, report.
     Demo(commands::demo::DemoArgs),
+    /// Evaluate trained runs on a dataset: pose logs, error CSV, metrics.json, Table 1, plots.
     Eval(commands::eval::EvalArgs),
+    /// The paper's experiments (error against window length).
     Experiment(commands::experiment::ExperimentArgs),
+    /// Inspect and validate a dataset (7-Scenes, Cambridge Landmarks, TUM RGB-D).
     Dataset(commands::dataset::DatasetArgs),
+    /// SCoRe Forest baseline: scene-coordinate regression forest + preemptive RANSAC (RGB-D).
     Forest(commands::forest::ForestArgs),
+    /// Time the reference workloads and compare with PyTorch in the same run.
     Bench(commands::bench::BenchArgs),
+    /// Train PoseNet or VidLoc from a TOML config.
     Train(commands::train::TrainArgs),
 }
 
