@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use vidloc_nn::predict::TrainedModel;
 use vidloc_synth::{Preset, SynthOptions, render_scene};
 
 fn vidloc(args: &[&str]) -> Output {
@@ -136,6 +137,60 @@ fn vidloc_and_mixture_models_train_on_clips() {
         );
         let resolved = std::fs::read_to_string(run.join("config.toml")).unwrap();
         assert!(resolved.contains(&format!("kind = \"{kind}\"")), "{resolved}");
+        check_predictions(&run, &data, kind == "vidloc-mdn");
+    }
+}
+
+/// The inference API on a trained run: one pose per frame for any window, MC dropout spread,
+/// mixtures only from a mixture model.
+fn check_predictions(run: &Path, data: &Path, mixture: bool) {
+    let device = burn::prelude::Device::flex();
+    let model = TrainedModel::load(run, &device).unwrap();
+    let dataset = vidloc_data::Dataset::open(data).unwrap();
+    let seq = dataset.sequences(vidloc_data::Split::Test).next().unwrap();
+    let n = seq.frames.len();
+    let poses = model.predict_sequence(seq).unwrap();
+    assert_eq!(poses.len(), n);
+    assert!(poses.iter().all(|p| p.position().iter().all(|v| v.is_finite())));
+    // Windows of 7 over 60 frames: the last window overlaps its predecessor; still one pose each.
+    assert_eq!(model.predict_sequence_with_window(seq, 7).unwrap().len(), n);
+    assert_eq!(model.predict_sequence_with_window(seq, 500).unwrap().len(), n);
+    let mc = model.mc_dropout(seq, 4, 11).unwrap();
+    assert_eq!(mc.len(), n);
+    assert!(
+        mc.iter()
+            .all(|f| f.translation_variance.iter().all(|v| *v >= 0.0))
+    );
+    assert!(
+        mc.iter().any(|f| f.translation_variance.iter().any(|v| *v > 0.0)),
+        "dropout on: samples differ"
+    );
+    assert_eq!(
+        mc.iter().map(|f| f.translation_variance).collect::<Vec<_>>(),
+        model
+            .mc_dropout(seq, 4, 11)
+            .unwrap()
+            .iter()
+            .map(|f| f.translation_variance)
+            .collect::<Vec<_>>(),
+        "MC dropout is reproducible from its seed"
+    );
+    match model.mixture_sequence(seq) {
+        Ok(mixtures) => {
+            assert!(mixture, "only a mixture model has mixtures");
+            assert_eq!(mixtures.len(), n);
+            for m in &mixtures {
+                assert_eq!(m.components.len(), 3);
+                let total: f64 = m.components.iter().map(|c| c.weight).sum();
+                assert!((total - 1.0).abs() < 1e-5, "weights sum to {total}");
+                assert!(
+                    m.components
+                        .iter()
+                        .all(|c| c.sigma_translation_m.iter().all(|s| *s > 0.0))
+                );
+            }
+        }
+        Err(e) => assert!(!mixture, "mixture model failed: {e}"),
     }
 }
 
