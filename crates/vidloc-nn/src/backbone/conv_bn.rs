@@ -82,7 +82,13 @@ pub struct ConvBn {
 impl ConvBn {
     /// `x: [batch, in_channels, h, w]` → `[batch, out_channels, h', w']`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        let y = self.bn.forward(self.conv.forward(x));
+        self.normalize(self.conv.forward(x))
+    }
+
+    /// The BatchNorm and activation half of [`forward`](Self::forward), for a caller that ran the
+    /// convolution itself (fused with others sharing the same input).
+    pub fn normalize(&self, conv_output: Tensor<4>) -> Tensor<4> {
+        let y = self.bn.forward(conv_output);
         match self.activation {
             Activation::Relu => relu(y),
             Activation::Relu6 => relu6(y),

@@ -10,6 +10,8 @@
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
+use burn::tensor::module::conv2d;
+use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
 use super::conv_bn::{ConvBn, ConvBnSpec, global_average_pool};
@@ -80,10 +82,28 @@ impl Inception {
     }
 
     /// `x: [batch, c_in, h, w]` → `[batch, c1 + c3 + c5 + pp, h, w]`.
+    ///
+    /// The three 1×1 convolutions that read `x` (branch 1 and the two reductions) run as one
+    /// convolution with their filters stacked: one pass over `x` and one larger matrix product
+    /// instead of three; each branch then applies its own BatchNorm to its slice of channels.
     fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        let b1 = self.branch1.forward(x.clone());
-        let b2 = self.branch2[1].forward(self.branch2[0].forward(x.clone()));
-        let b3 = self.branch3[1].forward(self.branch3[0].forward(x.clone()));
+        let heads = [&self.branch1, &self.branch2[0], &self.branch3[0]];
+        let weight = Tensor::cat(heads.iter().map(|b| b.conv.weight.val()).collect(), 0);
+        let fused = conv2d(
+            x.clone(),
+            weight,
+            None,
+            ConvOptions::new([1, 1], [0, 0], [1, 1], 1),
+        );
+        let mut start = 0;
+        let [b1, r2, r3] = heads.map(|b| {
+            let width = b.out_channels();
+            let y = b.normalize(fused.clone().narrow(1, start, width));
+            start += width;
+            y
+        });
+        let b2 = self.branch2[1].forward(r2);
+        let b3 = self.branch3[1].forward(r3);
         let b4 = self.branch4_proj.forward(self.branch4_pool.forward(x));
         Tensor::cat(vec![b1, b2, b3, b4], 1)
     }
