@@ -148,7 +148,11 @@ fn depth_only_filters_are_the_rgb_mean() {
     let rgb = loaded(&googlenet_config(3), "googlenet_w0125.safetensors", &d);
     let x = input("googlenet_input", &d).narrow(1, 0, 1);
     let replicated = Tensor::cat(vec![x.clone(), x.clone(), x.clone()], 1).div_scalar(3.0);
-    let want: Vec<f32> = rgb.forward(replicated).into_data().try_to_vec::<f32>().expect("f32");
+    let want: Vec<f32> = rgb
+        .forward(replicated)
+        .into_data()
+        .try_to_vec::<f32>()
+        .expect("f32");
     let err = max_abs_diff(depth.forward(x), &want);
     assert!(
         err <= TOLERANCE,
