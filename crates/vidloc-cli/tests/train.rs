@@ -123,10 +123,16 @@ fn posenet_loss_goes_down_and_runs_are_reproducible() {
 fn vidloc_and_mixture_models_train_on_clips() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tiny_room(tmp.path());
+    // VidLoc fine-tunes the backbone of a PoseNet run (model.init_backbone_from).
+    let posenet = tmp.path().join("posenet-run");
+    train(&config(tmp.path(), &data, "posenet", 1, ""), &posenet, &[]);
+    let init = format!("model.init_backbone_from=\"{}\"", s(&posenet));
     for kind in ["vidloc", "vidloc-mdn"] {
         let cfg = config(tmp.path(), &data, kind, 3, "");
         let run = tmp.path().join(kind);
-        train(&cfg, &run, &[]);
+        train(&cfg, &run, &["--set", &init]);
+        let log = std::fs::read_to_string(run.join("train.log")).unwrap();
+        assert!(log.contains("backbone initialised from"), "{log}");
         let m = metrics(&run);
         assert_eq!(m.len(), 3);
         assert!(

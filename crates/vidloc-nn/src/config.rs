@@ -14,6 +14,7 @@
 //! backbone = "small"         # small | googlenet | efficientnet-lite0
 //! width_multiplier = 1.0     # GoogLeNet channel multiplier
 //! # weights = "weights/googlenet.safetensors"   # optional pretrained backbone
+//! # init_backbone_from = "runs/posenet-room"     # optional: backbone of a trained run
 //! hidden_size = 256          # BiLSTM hidden size per direction
 //! mixture_components = 3     # vidloc-mdn only
 //! dropout = 0.5
@@ -93,6 +94,9 @@ pub struct ModelConfig {
     pub width_multiplier: f64,
     /// Pretrained backbone weights (torchvision / lukemelas state dict), optional.
     pub weights: Option<PathBuf>,
+    /// Start the backbone from another run's trained backbone (a run directory of `vidloc
+    /// train`, any model kind with the same backbone and input): VidLoc fine-tuned from PoseNet.
+    pub init_backbone_from: Option<PathBuf>,
     /// BiLSTM hidden size per direction.
     pub hidden_size: usize,
     /// Mixture components (vidloc-mdn).
@@ -108,6 +112,7 @@ impl Default for ModelConfig {
             backbone: BackboneName::Small,
             width_multiplier: 1.0,
             weights: None,
+            init_backbone_from: None,
             hidden_size: 256,
             mixture_components: 3,
             dropout: 0.5,

@@ -152,6 +152,14 @@ pub fn train(
     let train_device = device.clone().autodiff();
     train_device.seed(config.seed);
     let mut network = initial_network(&config, &train_device)?;
+    if let Some(source) = config
+        .model
+        .weights
+        .as_ref()
+        .or(config.model.init_backbone_from.as_ref())
+    {
+        log.line(&format!("backbone initialised from {}", source.display()));
+    }
     let mut optimizer: ModuleOptimizer = AdamConfig::new().with_epsilon(1e-8).init();
     let mut state = CheckpointState {
         epochs_done: 0,
@@ -256,20 +264,54 @@ pub fn train(
 /// A fresh network, with pretrained backbone weights when the config names them.
 fn initial_network(config: &TrainConfig, device: &Device) -> Result<Network, TrainError> {
     let channels = config.data.input.channels();
-    match &config.model.weights {
-        None => Ok(Network::new(&config.model, channels, device)),
-        Some(path) => {
-            let backbone = Backbone::new(
-                &BackboneConfig {
-                    kind: config.model.backbone_kind(),
-                    in_channels: channels,
-                },
-                device,
-            );
-            let backbone = load_pretrained(backbone, path).map_err(|e| TrainError::Weights(e.to_string()))?;
-            Ok(Network::from_backbone(&config.model, backbone, device))
+    let fresh = || {
+        Backbone::new(
+            &BackboneConfig {
+                kind: config.model.backbone_kind(),
+                in_channels: channels,
+            },
+            device,
+        )
+    };
+    let backbone = match (&config.model.weights, &config.model.init_backbone_from) {
+        (Some(_), Some(_)) => {
+            return Err(TrainError::Weights(
+                "model.weights and model.init_backbone_from both name starting weights; keep one".into(),
+            ));
         }
+        (None, None) => return Ok(Network::new(&config.model, channels, device)),
+        (Some(path), None) => {
+            load_pretrained(fresh(), path).map_err(|e| TrainError::Weights(e.to_string()))?
+        }
+        (None, Some(run)) => backbone_of_run(config, run, device)?,
+    };
+    Ok(Network::from_backbone(&config.model, backbone, device))
+}
+
+/// The trained backbone of the run in `run_dir` (its best checkpoint, else its last).
+fn backbone_of_run(config: &TrainConfig, run_dir: &Path, device: &Device) -> Result<Backbone, TrainError> {
+    let source = TrainConfig::load(&run_dir.join(checkpoint::CONFIG_FILE), &[])?;
+    if source.model.backbone_kind() != config.model.backbone_kind() || source.data.input != config.data.input
+    {
+        return Err(run_error(
+            run_dir,
+            format!(
+                "model.init_backbone_from: that run's backbone is {:?} on {} input, this one is {:?} on {}",
+                source.model.backbone_kind(),
+                source.data.input,
+                config.model.backbone_kind(),
+                config.data.input
+            ),
+        ));
     }
+    let dir = checkpoint::existing(run_dir, checkpoint::BEST)
+        .or_else(|| checkpoint::existing(run_dir, checkpoint::LAST))
+        .ok_or_else(|| run_error(run_dir, "model.init_backbone_from: the run has no checkpoint"))?;
+    let network = Network::new(&source.model, source.data.input.channels(), device);
+    Ok(match checkpoint::load_network(&dir, network)? {
+        Network::PoseNet(net) => net.backbone,
+        Network::VidLoc(net) => net.backbone,
+    })
 }
 
 /// Median translation (m) and rotation (°) error over the validation frames.
