@@ -5,7 +5,8 @@
 //! paths whose values are parsed as TOML (`--set train.epochs=3`, `--set model.kind="posenet"`;
 //! a bare word that is not valid TOML is taken as a string, so `--set model.kind=posenet` works).
 //! The resolved configuration is written to the run directory as `config.toml`, and a run is
-//! reproduced from that file alone.
+//! reproduced from that file alone. An example for the small synthetic room (the defaults of
+//! each key are in the field docs; `configs/` in this crate holds ready-made files):
 //!
 //! ```toml
 //! seed = 0
@@ -30,10 +31,10 @@
 //! skip = 1                   # step between frames of a clip
 //! [train]
 //! batch_size = 8
-//! learning_rate = 1e-4
+//! learning_rate = 1e-3       # Adam (β 0.9/0.999, ε 1e-8)
 //! epochs = 30
-//! alpha_translation = 1.0    # α1
-//! alpha_rotation = 100.0     # α2
+//! alpha_translation = 1.0    # α1, per normalised translation unit (see model::PoseNormalizer)
+//! alpha_rotation = 3.0       # α2, per unit of quaternion distance
 //! [augment]
 //! enabled = true
 //! brightness = 0.2
@@ -211,10 +212,10 @@ impl Default for TrainSection {
     fn default() -> Self {
         TrainSection {
             batch_size: 8,
-            learning_rate: 1e-4,
+            learning_rate: 1e-3,
             epochs: 30,
             alpha_translation: 1.0,
-            alpha_rotation: 100.0,
+            alpha_rotation: 3.0,
         }
     }
 }

@@ -33,6 +33,7 @@ use std::path::{Path, PathBuf};
 
 use burn::module::Module;
 use burn::prelude::*;
+use rand::SeedableRng;
 use vidloc_data::image::{StoreSpec, View};
 use vidloc_data::{DataError, PoseStats, Sequence, clips};
 use vidloc_geometry::{CamToWorld, Pose, Quat, mean_quaternion, mean_translation};
@@ -339,8 +340,6 @@ impl FrameSource<'_> {
         }
     }
 }
-
-use rand::SeedableRng;
 
 /// One window's estimate for one frame.
 #[derive(Debug, Clone)]

@@ -1,0 +1,80 @@
+//! The training configuration: defaults, overrides, errors that name the key and the file, and
+//! the shipped example files.
+
+use std::path::Path;
+
+use vidloc_nn::config::{ModelKind, TrainConfig, ValidationRule};
+
+fn parse(text: &str, overrides: &[&str]) -> Result<TrainConfig, String> {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    TrainConfig::parse(text, Path::new("run.toml"), &overrides).map_err(|e| e.to_string())
+}
+
+#[test]
+fn empty_file_gives_the_defaults() {
+    assert_eq!(parse("", &[]).unwrap(), TrainConfig::default());
+}
+
+#[test]
+fn overrides_are_toml_values_and_bare_words_are_strings() {
+    let c = parse(
+        "[train]\nepochs = 5\n",
+        &[
+            "train.epochs=3",
+            "model.kind=posenet",
+            "train.learning_rate=2e-4",
+            "data.crop=[32, 24]",
+        ],
+    )
+    .unwrap();
+    assert_eq!(c.train.epochs, 3);
+    assert_eq!(c.model.kind, ModelKind::PoseNet);
+    assert_eq!(c.train.learning_rate, 2e-4);
+    assert_eq!(c.data.crop, [32, 24]);
+    let c = parse("", &["data.validation=\"test\"", "model.kind=\"vidloc-mdn\""]).unwrap();
+    assert_eq!(c.data.validation, ValidationRule::Test);
+    assert_eq!(c.model.kind, ModelKind::VidLocMdn);
+}
+
+#[test]
+fn resolved_config_round_trips() {
+    let c = parse(
+        "seed = 4\n[model]\nkind = \"vidloc-mdn\"\nmixture_components = 5\n",
+        &[],
+    )
+    .unwrap();
+    assert_eq!(parse(&c.to_toml(), &[]).unwrap(), c);
+}
+
+#[test]
+fn unknown_keys_and_bad_values_name_the_problem() {
+    let e = parse("[train]\nepochs = 2\nlearning_rat = 0.1\n", &[]).unwrap_err();
+    assert!(
+        e.contains("run.toml") && e.contains("learning_rat") && e.contains("line 3"),
+        "{e}"
+    );
+    let e = parse("colour = 1\n", &[]).unwrap_err();
+    assert!(e.contains("colour"), "{e}");
+    let e = parse("", &["train.epoch=3"]).unwrap_err();
+    assert!(e.contains("train.epoch=3") && e.contains("epoch"), "{e}");
+    let e = parse("", &["model.kind=resnet"]).unwrap_err();
+    assert!(e.contains("resnet"), "{e}");
+    let e = parse("", &["train.epochs"]).unwrap_err();
+    assert!(e.contains("key=value"), "{e}");
+    let e = parse("[model]\ndropout = 1.5\n", &[]).unwrap_err();
+    assert!(e.contains("run.toml") && e.contains("model.dropout"), "{e}");
+    let e = parse("[train]\nbatch_size = 0\n", &[]).unwrap_err();
+    assert!(e.contains("train.batch_size"), "{e}");
+}
+
+#[test]
+fn shipped_configs_parse() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/configs");
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        TrainConfig::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        count += 1;
+    }
+    assert!(count >= 2);
+}
