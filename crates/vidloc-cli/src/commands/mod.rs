@@ -1,9 +1,9 @@
 //! One module per subcommand.
+pub mod bench;
 pub mod dataset;
-pub mod forest;
 pub mod demo;
 pub mod eval;
 pub mod experiment;
+pub mod forest;
 pub mod synth;
-pub mod bench;
 pub mod train;
