@@ -9,3 +9,4 @@ pub mod train;
 pub mod backbone;
 pub mod weights;
 pub mod bench;
+pub mod device;

@@ -1,6 +1,7 @@
 //! `vidloc bench`: times the reference workloads (the shapes of peer-bench/bench.py) on burn's
-//! Flex CPU backend and, where PyTorch is available, runs bench.py in the same go and prints
-//! PyTorch-median / ours per workload (> 1 means vidloc is faster).
+//! Flex CPU backend (or the `--device` chosen) and, where PyTorch is available, runs bench.py in
+//! the same go and prints PyTorch-median / ours per workload (> 1 means vidloc is faster). Our
+//! JSON lines carry the device they ran on (`"device"`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,6 +10,9 @@ use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use vidloc_nn::bench::peer::{python_has_torch, run_peer_bench, speed_ratio};
 use vidloc_nn::bench::{BenchResult, BenchSettings, WorkloadGroup, run_group};
+use vidloc_nn::device::SelectedDevice;
+
+use super::device::DeviceArgs;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Group {
@@ -30,7 +34,8 @@ impl From<Group> for WorkloadGroup {
     }
 }
 
-/// Time the reference workloads on the CPU, side by side with PyTorch when it is installed.
+/// Time the reference workloads (on the CPU unless --device says otherwise), side by side with
+/// PyTorch when it is installed.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Run only this workload group; repeat the flag for several. Default: all groups.
@@ -50,11 +55,23 @@ pub struct BenchArgs {
     /// Do not run the PyTorch peer benchmark.
     #[arg(long)]
     no_peer: bool,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 fn print_json(value: &impl serde::Serialize) -> anyhow::Result<()> {
     println!("{}", serde_json::to_string(value)?);
     Ok(())
+}
+
+/// `fw` of our results on a GPU (bench.py's schema; Flex results keep the timing module's).
+const FRAMEWORK_WGPU: &str = "vidloc-burn-wgpu";
+
+/// One of our results as printed: bench.py's fields plus the device it ran on.
+fn print_ours(result: &BenchResult, device: &SelectedDevice) -> anyhow::Result<()> {
+    let mut value = serde_json::to_value(result)?;
+    value["device"] = device.description.clone().into();
+    print_json(&value)
 }
 
 /// The interpreter to run bench.py with, or None (with the reason on stderr) to skip it.
@@ -105,15 +122,20 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         ..BenchSettings::default()
     };
     let python = peer_python(&args)?;
+    let selected = args.device.select()?;
 
     let mut ours: Vec<BenchResult> = Vec::new();
     for &group in &groups {
         let mut failure = None;
-        run_group(group, &settings, &mut |r| {
-            if let Err(e) = print_json(r) {
+        run_group(group, &settings, &selected.device, &mut |r| {
+            let mut r = r.clone();
+            if selected.is_gpu() {
+                r.fw = FRAMEWORK_WGPU.to_string();
+            }
+            if let Err(e) = print_ours(&r, &selected) {
                 failure.get_or_insert(e);
             }
-            ours.push(r.clone());
+            ours.push(r);
         });
         if let Some(e) = failure {
             return Err(e);
@@ -152,6 +174,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             "pytorch_min_ms": p.min_ms,
             "ours_min_ms": r.min_ms,
             "ratio_min_pytorch_over_ours": (ratio_min * 1000.0).round() / 1000.0,
+            "device": selected.description,
         }))?;
     }
     Ok(ExitCode::SUCCESS)

@@ -2,6 +2,7 @@
 pub mod bench;
 pub mod dataset;
 pub mod demo;
+pub mod device;
 pub mod eval;
 pub mod experiment;
 pub mod forest;

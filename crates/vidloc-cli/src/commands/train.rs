@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use burn::prelude::Device;
 use clap::Args;
 use vidloc_nn::config::TrainConfig;
 use vidloc_nn::train::{TrainOptions, checkpoint, train};
+
+use super::device::DeviceArgs;
 
 /// Train a relocalisation network (posenet, vidloc or vidloc-mdn) with Adam; validation after
 /// every epoch, checkpoints written atomically, resumable.
@@ -39,6 +40,8 @@ pub struct TrainArgs {
     /// No progress bars or log echo on stderr (train.log is still written).
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
@@ -64,13 +67,14 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         (None, false) => anyhow::bail!("give --config FILE"),
     };
     let config = TrainConfig::load(&config_file, &overrides)?;
+    let selected = args.device.select()?;
     let options = TrainOptions {
         run_dir: run_dir.clone(),
         resume: args.resume,
         progress: !args.quiet,
         cache_dir: args.cache,
     };
-    let outcome = train(config, &options, &Device::flex())
+    let outcome = train(config, &options, &selected.device)
         .with_context(|| format!("training into {}", run_dir.display()))?;
     if let Some(last) = outcome.epochs.last() {
         println!(

@@ -22,13 +22,14 @@ fn conv_workloads(
     shape: [usize; 4],
     reps: usize,
     train_reps: usize,
+    device: &Device,
     report: &mut dyn FnMut(&BenchResult),
 ) {
     let cfg = BackboneConfig {
         kind,
         in_channels: shape[1],
     };
-    let plain = Device::flex();
+    let plain = device.clone();
     plain.seed(SEED);
     let x = Tensor::<4>::random(shape, Distribution::Normal(0.0, 1.0), &plain);
     let model = Backbone::new(&cfg, &plain);
@@ -54,6 +55,8 @@ fn conv_workloads(
         let loss = m.forward(xt.clone()).square().mean();
         let grads = GradientsParams::from_grads(loss.backward(), &m);
         model = Some(optimizer.step(LEARNING_RATE, m, grads));
+        // A no-op on eager Flex; on a GPU it waits for the queued step.
+        train.sync().expect("bench train step failed on the device");
     };
     report(&time_workload(
         &format!("{name}_train_b{batch}"),
@@ -65,19 +68,20 @@ fn conv_workloads(
 }
 
 /// `smallcnn_fwd_b32`, `smallcnn_fwd_b1`, `smallcnn_train_b32` at 3×96×96.
-pub fn small_cnn(settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
+pub fn small_cnn(settings: &BenchSettings, device: &Device, report: &mut dyn FnMut(&BenchResult)) {
     conv_workloads(
         "smallcnn",
         BackboneKind::Small,
         [32, 3, 96, 96],
         settings.reps,
         settings.reps,
+        device,
         report,
     );
 }
 
 /// `googlenet_fwd_b8`, `googlenet_fwd_b1`, `googlenet_train_b8` at 3×224×224.
-pub fn googlenet(settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
+pub fn googlenet(settings: &BenchSettings, device: &Device, report: &mut dyn FnMut(&BenchResult)) {
     conv_workloads(
         "googlenet",
         BackboneKind::GoogLeNet {
@@ -86,6 +90,7 @@ pub fn googlenet(settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult))
         [8, 3, 224, 224],
         settings.reps,
         settings.googlenet_train_reps,
+        device,
         report,
     );
 }

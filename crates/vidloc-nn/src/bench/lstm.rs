@@ -10,8 +10,8 @@ use crate::lstm::FusedBiLstmConfig;
 const BATCH: usize = 4;
 const HIDDEN: usize = 256;
 
-pub fn bilstm(settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
-    let plain = Device::flex();
+pub fn bilstm(settings: &BenchSettings, device: &Device, report: &mut dyn FnMut(&BenchResult)) {
+    let plain = device.clone();
     plain.seed(0);
     let train = plain.clone().autodiff();
     for d_input in [1024, 256] {
@@ -42,6 +42,8 @@ pub fn bilstm(settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
                 || {
                     let grads = lstm_ad.forward(xg.clone()).square().mean().backward();
                     drop(grads);
+                    // A no-op on eager Flex; on a GPU it waits for the backward pass.
+                    train.sync().expect("bench backward failed on the device");
                 },
             ));
         }

@@ -8,6 +8,7 @@ mod lstm;
 pub mod peer;
 mod timing;
 
+use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
 pub use timing::{BenchResult, time_workload};
@@ -58,11 +59,17 @@ impl Default for BenchSettings {
     }
 }
 
-/// Runs one group on the Flex CPU backend, calling `report` after each workload.
-pub fn run_group(group: WorkloadGroup, settings: &BenchSettings, report: &mut dyn FnMut(&BenchResult)) {
+/// Runs one group on `device` (see [`crate::device`]; Flex unless a GPU was chosen), calling
+/// `report` after each workload.
+pub fn run_group(
+    group: WorkloadGroup,
+    settings: &BenchSettings,
+    device: &Device,
+    report: &mut dyn FnMut(&BenchResult),
+) {
     match group {
-        WorkloadGroup::Small => conv::small_cnn(settings, report),
-        WorkloadGroup::Googlenet => conv::googlenet(settings, report),
-        WorkloadGroup::Lstm => lstm::bilstm(settings, report),
+        WorkloadGroup::Small => conv::small_cnn(settings, device, report),
+        WorkloadGroup::Googlenet => conv::googlenet(settings, device, report),
+        WorkloadGroup::Lstm => lstm::bilstm(settings, device, report),
     }
 }

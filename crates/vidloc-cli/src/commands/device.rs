@@ -1,0 +1,37 @@
+//! `--device cpu|gpu|auto`, shared by the commands that run networks (train, bench, eval, demo),
+//! so they choose and report the compute device the same way; the policy itself lives in
+//! `vidloc_nn::device`.
+
+use clap::Args;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use vidloc_nn::device::{DeviceChoice, SelectedDevice, select_device};
+
+#[derive(Args, Clone, Debug)]
+pub struct DeviceArgs {
+    /// Compute device. `cpu`: burn's pure-Rust Flex backend (the default). `gpu`: a physical GPU
+    /// through wgpu (Vulkan/OpenGL), an error when there is none or vidloc was built without
+    /// `--features gpu`. `auto`: a physical GPU when there is one, otherwise `cpu`. Software
+    /// adapters (llvmpipe, lavapipe, SwiftShader) never count as a GPU.
+    #[arg(
+        long = "device",
+        default_value_t = DeviceChoice::Cpu,
+        value_parser = PossibleValuesParser::new(DeviceChoice::NAMES)
+            .map(|name| name.parse::<DeviceChoice>().expect("clap checked the name")),
+    )]
+    pub choice: DeviceChoice,
+}
+
+impl DeviceArgs {
+    /// Selects the device. Notes (why `auto` fell back to the CPU) go to stderr, and so does the
+    /// device itself when it was not simply the default `cpu`.
+    pub fn select(&self) -> anyhow::Result<SelectedDevice> {
+        let selected = select_device(self.choice)?;
+        for note in &selected.notes {
+            eprintln!("note: {note}");
+        }
+        if self.choice != DeviceChoice::Cpu {
+            eprintln!("device: {}", selected.description);
+        }
+        Ok(selected)
+    }
+}
