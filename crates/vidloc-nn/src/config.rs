@@ -41,6 +41,7 @@
 //! contrast = 0.2
 //! saturation = 0.2
 //! random_crop = true
+//! channel_gain = 0.15        # per-channel colour gain (lighting colour cast)
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -231,6 +232,10 @@ pub struct AugmentConfig {
     pub saturation: f32,
     /// Random crop position (otherwise centre crop).
     pub random_crop: bool,
+    /// Per-channel colour gain amplitude: each clip's red, green and blue are scaled by factors
+    /// drawn from `[1−a, 1+a]`, so that a scene's colour cast under different lighting cannot
+    /// identify the recording (and with it the positions along that walk). 0 turns it off.
+    pub channel_gain: f32,
 }
 
 impl Default for AugmentConfig {
@@ -241,6 +246,7 @@ impl Default for AugmentConfig {
             contrast: 0.2,
             saturation: 0.2,
             random_crop: true,
+            channel_gain: 0.15,
         }
     }
 }

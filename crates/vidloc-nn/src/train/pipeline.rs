@@ -77,3 +77,16 @@ pub fn eval_view(config: &TrainConfig) -> View {
         norm: INPUT_NORMALIZATION,
     }
 }
+
+/// Scales the colour channels of `frames` (`[frames × C × plane]`, normalised as
+/// [`INPUT_NORMALIZATION`]) by `gains` in pixel space: `p' = p·g`, i.e. `x' = (x + 1)·g − 1`.
+/// Depth channels (index ≥ 3) are untouched.
+pub fn apply_channel_gains(frames: &mut [f32], channels: usize, plane: usize, gains: [f32; 3]) {
+    for frame in frames.chunks_exact_mut(channels * plane) {
+        for (c, gain) in gains.iter().enumerate().take(channels.min(3)) {
+            for x in &mut frame[c * plane..(c + 1) * plane] {
+                *x = (*x + 1.0) * gain - 1.0;
+            }
+        }
+    }
+}

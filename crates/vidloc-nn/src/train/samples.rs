@@ -10,7 +10,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use burn::prelude::*;
-use rand::RngCore;
+use rand::Rng;
 use vidloc_data::cache::{CacheStatus, FrameStore};
 use vidloc_data::clips::{self, ClipSpec};
 use vidloc_data::image::View;
@@ -50,6 +50,8 @@ pub struct EpochData {
     /// Store indices of each sample (a clip of `T` frames, or one frame).
     pub samples: Vec<Vec<usize>>,
     pub view: View,
+    /// Per-channel colour gain amplitude (`augment.channel_gain`, 0 when off or no colour).
+    pub channel_gain: f32,
     pub validation: ValidationSet,
     pub normalizer: PoseNormalizer,
     /// Whether the training store was decoded now or read from the cache.
@@ -152,6 +154,11 @@ pub fn prepare(
         targets,
         samples,
         view: pipeline::train_view(config),
+        channel_gain: if config.augment.enabled && config.data.input.uses_color() {
+            config.augment.channel_gain
+        } else {
+            0.0
+        },
         validation,
         normalizer,
         cache_status,
@@ -192,7 +199,7 @@ impl EpochData {
     ///
     /// - returns clips `[batch, T, C, H, W]` and targets `[batch, T, 7]`; every clip draws one crop
     ///   position and one colour jitter from `rng` for all its frames.
-    pub fn batch(&self, ids: &[usize], rng: &mut dyn RngCore, device: &Device) -> (Tensor<5>, Tensor<3>) {
+    pub fn batch(&self, ids: &[usize], rng: &mut impl Rng, device: &Device) -> (Tensor<5>, Tensor<3>) {
         let t = self.frames_per_sample();
         let mode = self.store.spec().mode;
         let (w, h) = (self.view.width as usize, self.view.height as usize);
@@ -200,7 +207,13 @@ impl EpochData {
         let mut targets = Vec::with_capacity(ids.len() * t * POSE_DIM);
         for &id in ids {
             let clip = &self.samples[id];
-            pixels.extend(self.store.clip_tensor(clip, &self.view, rng));
+            let mut clip_pixels = self.store.clip_tensor(clip, &self.view, rng);
+            if self.channel_gain > 0.0 {
+                let a = self.channel_gain;
+                let gains = std::array::from_fn(|_| rng.random_range(1.0 - a..=1.0 + a));
+                pipeline::apply_channel_gains(&mut clip_pixels, mode.channels(), w * h, gains);
+            }
+            pixels.extend(clip_pixels);
             for &frame in clip {
                 targets.extend_from_slice(&self.targets[frame]);
             }
