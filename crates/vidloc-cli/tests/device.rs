@@ -72,3 +72,26 @@ fn an_unknown_device_lists_the_choices() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("[possible values: cpu, gpu, auto]"), "{stderr}");
 }
+
+#[test]
+fn eval_with_gpu_without_the_feature_fails_before_loading_anything() {
+    let stairs = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/fixtures/7scenes-stairs-sample"
+    );
+    let out = vidloc(&[
+        "eval",
+        "--run",
+        "no-such-run",
+        "--data",
+        stairs,
+        "--device",
+        "gpu",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        stderr.trim(),
+        "error: vidloc was built without the `gpu` feature; rebuild with `--features vidloc-nn/gpu`"
+    );
+}

@@ -464,6 +464,30 @@ mod tests {
         );
     }
 
+    /// Whatever this machine has: `auto` never hands back a software adapter, and a fallback to
+    /// Flex always says why; `gpu` is a physical adapter or the error listing what was refused.
+    #[cfg(feature = "gpu")]
+    #[test]
+    fn with_the_feature_no_software_adapter_is_ever_selected() {
+        let auto = select_device(DeviceChoice::Auto).unwrap();
+        match &auto.adapter {
+            Some(adapter) => assert_eq!(adapter.software_reason(), None, "{}", auto.description),
+            None => {
+                assert_eq!(auto.device, Device::flex());
+                assert_eq!(auto.notes.len(), 1, "{:?}", auto.notes);
+                assert!(
+                    auto.notes[0].ends_with("; using the Flex CPU backend"),
+                    "{:?}",
+                    auto.notes
+                );
+            }
+        }
+        match select_device(DeviceChoice::Gpu) {
+            Ok(gpu) => assert!(gpu.adapter.is_some_and(|a| a.software_reason().is_none())),
+            Err(e) => assert!(matches!(e, DeviceError::NoPhysicalGpu(_)), "{e}"),
+        }
+    }
+
     #[test]
     fn choices_round_trip_through_text_and_serde() {
         for (choice, name) in DeviceChoice::ALL.into_iter().zip(DeviceChoice::NAMES) {

@@ -26,9 +26,10 @@ use vidloc_nn::config::{ModelKind, TrainConfig};
 use vidloc_nn::train::{TrainOptions, train};
 use vidloc_synth::{Preset, SynthOptions, render_scene};
 
+use super::device::DeviceArgs;
 use super::eval::{
-    EvalOptions, LoadedRun, POSENET, SCORE_FOREST, SMOOTHING, SceneEvaluation, VIDLOC, bar, device,
-    evaluate_scene, write_all,
+    EvalOptions, LoadedRun, POSENET, SCORE_FOREST, SMOOTHING, SceneEvaluation, VIDLOC, bar, evaluate_scene,
+    write_all,
 };
 use super::experiment::window_length_study;
 
@@ -46,6 +47,8 @@ pub struct DemoArgs {
     /// Seed of scene rendering, training and evaluation.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 /// Sizes of one demo run.
@@ -165,7 +168,7 @@ impl Timings {
 pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     let plan = Plan::new(args.quick, args.seed);
-    let device = device();
+    let device = args.device.select()?.device;
     let out = &args.out;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut timings = Timings::default();

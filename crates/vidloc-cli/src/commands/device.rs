@@ -8,10 +8,12 @@ use vidloc_nn::device::{DeviceChoice, SelectedDevice, select_device};
 
 #[derive(Args, Clone, Debug)]
 pub struct DeviceArgs {
-    /// Compute device. `cpu`: burn's pure-Rust Flex backend (the default). `gpu`: a physical GPU
-    /// through wgpu (Vulkan/OpenGL), an error when there is none or vidloc was built without
-    /// `--features gpu`. `auto`: a physical GPU when there is one, otherwise `cpu`. Software
-    /// adapters (llvmpipe, lavapipe, SwiftShader) never count as a GPU.
+    /// Compute device: `cpu` (burn's Flex backend), `gpu` or `auto` (GPU if present, else cpu).
+    ///
+    /// `cpu`: burn's pure-Rust Flex backend (the default). `gpu`: a physical GPU through wgpu
+    /// (Vulkan/OpenGL); an error when there is none or vidloc was built without `--features gpu`.
+    /// `auto`: a physical GPU when there is one, otherwise `cpu`, with a note saying why.
+    /// Software adapters (llvmpipe, lavapipe, SwiftShader) never count as a GPU.
     #[arg(
         long = "device",
         default_value_t = DeviceChoice::Cpu,

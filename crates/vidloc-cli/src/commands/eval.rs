@@ -36,6 +36,8 @@ use vidloc_geometry::CamToWorld;
 use vidloc_nn::config::{ModelKind, ValidationRule};
 use vidloc_nn::predict::TrainedModel;
 
+use super::device::DeviceArgs;
+
 /// Evaluate trained runs on a dataset's test split: pose logs, error CSV, metrics.json,
 /// table.md, figures and report.md.
 #[derive(Args)]
@@ -60,6 +62,8 @@ pub struct EvalArgs {
     /// sequence (e.g. from `vidloc forest eval`); frames missing from a log count as "no estimate".
     #[arg(long = "poses", value_name = "NAME=DIR")]
     poses: Vec<String>,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 /// Run `vidloc eval`.
@@ -74,7 +78,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         .collect::<anyhow::Result<Vec<_>>>()?;
     let dataset =
         Dataset::open(&args.data).with_context(|| format!("opening dataset {}", args.data.display()))?;
-    let device = device();
+    let device = args.device.select()?.device;
     let runs = args
         .runs
         .iter()
