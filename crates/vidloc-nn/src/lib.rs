@@ -1,4 +1,16 @@
-//! Networks and training on burn (being built).
+//! The networks of vidloc and their training, on burn (the only crate of the workspace that
+//! depends on it).
+//!
+//! * [`backbone`]: per-frame CNN features — a small CNN, torchvision-layout GoogLeNet (conv and
+//!   pool layers, no FC) and EfficientNet-Lite0 — for RGB, RGB-D or depth input; [`weights`]
+//!   loads torchvision / lukemelas state dicts into them.
+//! * [`lstm`]: our fused bidirectional LSTM (one input projection for all timesteps, one matmul
+//!   for all gates of both directions per step).
+//! * [`heads`], [`model`], [`loss`]: PoseNet (CNN + FC), VidLoc (CNN → BiLSTM → linear, or a
+//!   mixture density output) and the paper's pose loss / mixture NLL.
+//! * [`config`], [`train`]: TOML-configured training with checkpoints, resume and metrics.
+//! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation.
+//! * [`device`]: picks Flex (CPU) or a physical wgpu GPU; [`bench`]: the reference workloads.
 pub mod backbone;
 pub mod bench;
 pub mod config;
