@@ -1,31 +1,15 @@
 //! `vidloc dataset info|check|bench-load|pose-stats` on the real fixture and on broken datasets.
 
+mod common;
+
+use common::{fixture, text, vidloc};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use vidloc_data::sevenscenes::{
     color_file_name, depth_file_name, pose_file_name, sequence_dir_name, write_color_png, write_depth_png_mm,
     write_pose_txt, write_split_file,
 };
 use vidloc_geometry::{CamToWorld, Pose, Quat};
-
-fn fixture() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/fixtures/7scenes-stairs-sample"
-    ))
-}
-
-fn vidloc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vidloc"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 /// A 7-Scenes scene: train sequence 1, test sequence 2, three 8×6 frames each; camera centres
 /// (s, i/2, 1) so the spatial extent is 1m x 1m x 0m.

@@ -2,14 +2,9 @@
 //! rebuild, `auto` says it fell back to the CPU, and bench's JSON lines name the device.
 #![cfg(not(feature = "gpu"))]
 
-use std::process::Command;
+mod common;
 
-fn vidloc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vidloc"))
-        .args(args)
-        .output()
-        .expect("run vidloc")
-}
+use common::vidloc;
 
 #[test]
 fn gpu_without_the_feature_is_a_one_line_error_saying_how_to_rebuild() {

@@ -1,42 +1,12 @@
 //! `vidloc forest train|eval`: end to end on the synthetic distinctive room, and clear one-line
 //! errors on bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{error_line, fixture, s, text, vidloc};
+use std::path::Path;
 
 use vidloc_synth::{Preset, SynthOptions, render_scene};
-
-fn fixture() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/fixtures/7scenes-stairs-sample"
-    ))
-}
-
-fn vidloc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vidloc"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// The only line of stderr, which must be an error.
-fn error_line(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
-    let err = text(&out.stderr);
-    let lines: Vec<_> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(lines[0].starts_with("error: "), "{err}");
-    lines[0].to_string()
-}
 
 #[test]
 fn trains_and_relocalizes_the_synthetic_room() {

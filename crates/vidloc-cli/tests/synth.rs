@@ -1,14 +1,9 @@
 //! `vidloc synth` end to end: renders a scene that `vidloc dataset check` accepts, reports its
 //! rate, and refuses bad input with one-line errors.
 
-use std::process::Command;
+mod common;
 
-fn vidloc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vidloc"))
-        .args(args)
-        .output()
-        .expect("run vidloc")
-}
+use common::vidloc;
 
 #[test]
 fn synth_aliased_then_dataset_check_passes() {

@@ -2,27 +2,15 @@
 //! from their seed, a killed run resumes to the same epochs (each exactly once) and the same
 //! losses as an uninterrupted one, and bad configurations fail with one line naming the problem.
 
+mod common;
+
+use common::{error_line, s, text, vidloc};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use vidloc_nn::predict::TrainedModel;
 use vidloc_synth::{Preset, SynthOptions, render_scene};
-
-fn vidloc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vidloc"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Three sequences (two train, one test) of 60 frames at 40×30.
 fn tiny_room(dir: &Path) -> PathBuf {
@@ -250,16 +238,6 @@ fn killed_run_resumes_to_the_same_epochs_and_losses() {
             r.epoch
         );
     }
-}
-
-/// The only non-empty line of stderr, which must be an error.
-fn error_line(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
-    let err = text(&out.stderr);
-    let lines: Vec<_> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(lines[0].starts_with("error: "), "{err}");
-    lines[0].to_string()
 }
 
 #[test]

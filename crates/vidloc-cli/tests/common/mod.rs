@@ -1,0 +1,42 @@
+//! Helpers shared by the CLI integration tests: running the built binary and reading its
+//! output. Each test file uses a subset, hence `dead_code` is allowed here.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The real 7-Scenes sample in `../shared/fixtures` (read in place, never copied).
+pub fn fixture() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/fixtures/7scenes-stairs-sample"
+    ))
+}
+
+/// Runs the `vidloc` binary built for these tests.
+pub fn vidloc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(args)
+        .output()
+        .expect("run vidloc")
+}
+
+/// Lossy UTF-8 of captured output.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// A path as `&str` for an argument list.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The only non-empty line of stderr, which must be an error; the exit code must be 1.
+pub fn error_line(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
+    let err = text(&out.stderr);
+    let lines: Vec<_> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one error line: {err}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    lines[0].to_string()
+}
