@@ -43,9 +43,10 @@ fn quick_demo_writes_the_table_the_figures_and_the_report() {
 
     let metrics: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
-    for scene in ["room", "aliased"] {
+    // The mixture-density model is trained on the aliased scene only (the uncertainty experiment).
+    for (scene, methods) in [("room", 5), ("aliased", 6)] {
         let m = &metrics["scenes"][scene];
-        assert_eq!(m.as_object().unwrap().len(), 6, "{scene}: {m}");
+        assert_eq!(m.as_object().unwrap().len(), methods, "{scene}: {m}");
         let frames = m["VidLoc"]["frames"].as_u64().unwrap();
         assert!(frames > 0 && m["VidLoc"]["frames_without_estimate"] == 0);
         assert!(m["PoseNet"]["median_translation_m"].as_f64().unwrap().is_finite());

@@ -10,6 +10,7 @@
 //! runs), `<scene>/` (per-scene outputs, see `vidloc eval`), `metrics.json`, `table.md`,
 //! `report.md`. A second demo in the same directory replaces what the first wrote there.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -17,14 +18,17 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 use vidloc_data::{Dataset, Split};
+use vidloc_eval::pipeline::PoseRegressor;
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::window::window_markdown;
 use vidloc_eval::{MethodMetrics, MethodResult, Report, WindowRow, method_result, slug};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_forest::{ForestConfig, LocalizeConfig, TreeConfig};
+use vidloc_geometry::{frame_error, median};
 use vidloc_nn::config::{ModelKind, TrainConfig};
 use vidloc_nn::train::{TrainOptions, train};
-use vidloc_synth::{Preset, SynthOptions, render_scene};
+use vidloc_synth::aliasing::twin_view;
+use vidloc_synth::{Camera, Preset, Renderer, SynthOptions, render_scene};
 
 use super::device::DeviceArgs;
 use super::eval::{
@@ -47,6 +51,9 @@ pub struct DemoArgs {
     /// Seed of scene rendering, training and evaluation.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Scenes to run, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "room,aliased", value_parser = ["room", "aliased"])]
+    scenes: Vec<String>,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -59,9 +66,13 @@ struct Plan {
     crop: [u32; 2],
     clip_length: usize,
     clip_stride: usize,
+    /// Candidate VidLoc windows at evaluation; the one with the lowest median error on the
+    /// held-out training sequence is used (never chosen on the test split).
+    eval_windows: Vec<usize>,
     epochs: [(ModelKind, usize); 3],
     batch_size: usize,
     learning_rate: f64,
+    alpha_rotation: f64,
     mc_samples: usize,
     forest: ForestConfig,
     localize: LocalizeConfig,
@@ -70,19 +81,21 @@ struct Plan {
 
 impl Plan {
     fn new(quick: bool, seed: u64) -> Plan {
+        // Sized for about 8 minutes on two cores (2 minutes with --quick): a hand-held walk at
+        // 0.3 m/s needs long sequences to cover a 21 m scene, so data comes before epochs.
         let synth = SynthOptions {
             seed,
-            sequences: if quick { 3 } else { 4 },
-            frames: if quick { 60 } else { 240 },
-            width: if quick { 64 } else { 96 },
-            height: if quick { 48 } else { 72 },
+            sequences: if quick { 3 } else { 6 },
+            frames: if quick { 60 } else { 750 },
+            width: 64,
+            height: 48,
             sensor_noise: true,
             force: true,
         };
         let forest = ForestConfig {
             trees: if quick { 2 } else { 3 },
-            frames_per_tree: if quick { 40 } else { 150 },
-            pixels_per_frame: if quick { 300 } else { 800 },
+            frames_per_tree: if quick { 40 } else { 120 },
+            pixels_per_frame: if quick { 300 } else { 600 },
             tree: TreeConfig {
                 max_depth: if quick { 10 } else { 14 },
                 ..TreeConfig::default()
@@ -90,35 +103,64 @@ impl Plan {
             seed,
         };
         let localize = LocalizeConfig {
-            pixels: if quick { 300 } else { 1000 },
+            pixels: if quick { 300 } else { 500 },
             ..LocalizeConfig::default()
         };
+        let epochs = if quick { 2 } else { 6 };
+        let clip_epochs = if quick { 2 } else { 10 };
         Plan {
             synth,
-            resize: if quick { 48 } else { 64 },
-            crop: if quick { [48, 48] } else { [64, 64] },
-            clip_length: if quick { 10 } else { 40 },
+            resize: 48,
+            crop: [48, 48],
+            clip_length: 10,
             clip_stride: if quick { 5 } else { 10 },
-            epochs: if quick {
-                [
-                    (ModelKind::PoseNet, 2),
-                    (ModelKind::VidLoc, 2),
-                    (ModelKind::VidLocMdn, 2),
-                ]
+            eval_windows: if quick {
+                vec![10, 20]
             } else {
-                [
-                    (ModelKind::PoseNet, 12),
-                    (ModelKind::VidLoc, 12),
-                    (ModelKind::VidLocMdn, 12),
-                ]
+                vec![10, 20, 50, 100, 200]
             },
+            epochs: [
+                (ModelKind::PoseNet, epochs),
+                (ModelKind::VidLoc, clip_epochs),
+                (ModelKind::VidLocMdn, clip_epochs),
+            ],
+            // Eight clips per batch: BatchNorm statistics over two clips of consecutive, nearly
+            // identical frames wash out what tells places apart (VidLoc then trails PoseNet).
             batch_size: 8,
             learning_rate: 1e-3,
-            mc_samples: if quick { 4 } else { 10 },
+            alpha_rotation: 10.0,
+            mc_samples: if quick { 4 } else { 8 },
             forest,
             localize,
             window_lengths: vec![1, 2, 5, 10, 20, 50, 100, 200],
         }
+    }
+
+    /// The plan for one scene. The aliased scene is 21 m long and a hand-held walk covers it at
+    /// 0.3 m/s: its sequences are 2.5× longer so that the training walks pass where the test
+    /// walks go (with 750 frames they did not, and every method failed on unseen places), with
+    /// proportionally fewer PoseNet epochs and sparser VidLoc clips to keep the cost.
+    fn for_scene(&self, preset: Preset, quick: bool) -> Plan {
+        let mut p = self.clone();
+        if preset == Preset::Aliased && !quick {
+            p.synth.frames = 1500;
+            p.clip_stride = 20;
+            for (kind, epochs) in &mut p.epochs {
+                if *kind == ModelKind::PoseNet {
+                    *epochs = 3;
+                }
+            }
+        }
+        if preset == Preset::Room && !quick {
+            p.synth.frames = 600;
+        }
+        p
+    }
+
+    /// The mixture-density model is trained only where the uncertainty experiment is run (the
+    /// aliased scene, as the paper's Stairs figure), to keep the demo within its time budget.
+    fn trains(&self, kind: ModelKind, preset: Preset) -> bool {
+        kind != ModelKind::VidLocMdn || preset == Preset::Aliased
     }
 
     fn train_config(&self, kind: ModelKind, epochs: usize, data: &Path, seed: u64) -> TrainConfig {
@@ -139,6 +181,9 @@ impl Plan {
             self.batch_size
         };
         c.train.learning_rate = self.learning_rate;
+        // Translations are normalised by their training std here, so the paper's β ≈ 100 (for
+        // metres) would leave the position error almost unweighted next to the quaternion's.
+        c.train.alpha_rotation = self.alpha_rotation;
         c
     }
 }
@@ -177,15 +222,27 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
     let options = EvalOptions {
         mc_samples: plan.mc_samples,
         seed: args.seed,
+        window: None,
     };
-    for preset in [Preset::Room, Preset::Aliased] {
+    let mut aliased_views = None;
+    let mut window_notes = Vec::new();
+    let mut sizes = Vec::new();
+    for preset in Preset::ALL
+        .into_iter()
+        .filter(|p| args.scenes.iter().any(|s| s == p.name()))
+    {
         let name = preset.name();
+        let plan = plan.for_scene(preset, args.quick);
+        sizes.push(format!(
+            "{name}: {} sequences of {} frames, PoseNet {} epochs, VidLoc clips every {} frames",
+            plan.synth.sequences, plan.synth.frames, plan.epochs[0].1, plan.clip_stride
+        ));
         let data_dir = out.join("data").join(name);
         timings.time(format!("render {name}"), || render(preset, &plan, &data_dir))?;
         let dataset = Dataset::open(&data_dir)
             .with_context(|| format!("opening the rendered scene {}", data_dir.display()))?;
         let mut runs = Vec::new();
-        for (kind, epochs) in plan.epochs {
+        for (kind, epochs) in plan.epochs.into_iter().filter(|(k, _)| plan.trains(*k, preset)) {
             let run_dir = out.join("runs").join(name).join(kind_dir(kind));
             let config = plan.train_config(kind, epochs, &data_dir, args.seed);
             timings.time(format!("train {} on {name}", kind_dir(kind)), || {
@@ -196,9 +253,23 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
         let forest = timings.time(format!("SCoRe Forest on {name}"), || {
             score_forest(&dataset, &plan)
         })?;
+        let scene_options = match runs.iter().find(|r| r.kind() == ModelKind::VidLoc) {
+            Some(vidloc) => {
+                let (best, note) = choose_window(vidloc, &dataset, &plan.eval_windows)?;
+                window_notes.push(format!("{name}: {note}"));
+                EvalOptions {
+                    window: Some(best),
+                    ..options
+                }
+            }
+            None => options,
+        };
         let scene = timings.time(format!("evaluate {name}"), || {
-            evaluate_scene(&dataset, &runs, vec![forest], &options)
+            evaluate_scene(&dataset, &runs, vec![forest], &scene_options)
         })?;
+        if preset == Preset::Aliased {
+            aliased_views = Some(twin_room_frames(preset, &plan, &dataset)?);
+        }
         if preset == Preset::Aliased
             && let Some(vidloc) = runs.iter().find(|r| r.kind() == ModelKind::VidLoc)
         {
@@ -212,10 +283,19 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
     let style = PlotStyle::detect();
     let mut report = Report::new("vidloc demo: VidLoc and its baselines on synthetic scenes");
     report.paragraph(&intro(&plan, args.quick));
+    report.bullets(&sizes);
+    report.paragraph("VidLoc's evaluation window, chosen on the held-out training sequence:");
+    report.bullets(&window_notes);
     let (calibrations, table) = timings.time("write outputs".into(), || {
         write_all(out, &scenes, &mut report, &style)
     })?;
-    let claims = claims(&scenes, window.as_ref().map(|w| &w.0));
+    let mut claims = claims(&scenes, window.as_ref().map(|w| &w.0));
+    if let (Some(views), Some(aliased)) = (
+        &aliased_views,
+        scenes.iter().find(|s| s.info.name == Preset::Aliased.name()),
+    ) {
+        claims.extend(split_by_aliasing(aliased, views));
+    }
     report.heading("The paper's claims on the aliased scene");
     report.bullets(&claims);
     if let Some((rows, notes)) = &window {
@@ -265,22 +345,22 @@ fn intro(plan: &Plan, quick: bool) -> String {
     format!(
         "{}Two rendered scenes in the 7-Scenes layout: `room` (one distinctive room) and `aliased` \
          (five rooms in a row, two of them identical copies 7 m apart, so single frames there are \
-         ambiguous). Each has {} sequences of {} frames at {}×{} (the last third of the sequences \
-         is the test split). Networks: small CNN backbone on {}×{} crops; VidLoc trained on clips \
-         of {} frames and evaluated with windows of that length; {} MC-dropout samples for \
-         Bayesian PoseNet. Cells are median translation and rotation errors on the test split.",
+         ambiguous, 8.5 m apart). Frames are {}×{}; the last third of each scene's sequences is the \
+         test split, and the last training sequence is held out from training for validation and \
+         for choosing the smoothing λ and VidLoc's window. Networks: small CNN backbone on {}×{} crops; VidLoc trained on clips \
+         of {} frames, evaluated with the window (of {:?} frames) that is best on the held-out \
+         training sequence; {} MC-dropout samples for Bayesian PoseNet. Cells are median translation and rotation errors on the test split.",
         if quick {
             "**Quick mode** (smoke test; too little training for the paper's claims). "
         } else {
             ""
         },
-        s.sequences,
-        s.frames,
         s.width,
         s.height,
         plan.crop[0],
         plan.crop[1],
         plan.clip_length,
+        plan.eval_windows,
         plan.mc_samples,
     )
 }
@@ -316,7 +396,7 @@ fn score_forest(dataset: &Dataset, plan: &Plan) -> anyhow::Result<MethodResult> 
     let forest = train_on_dataset(dataset, &plan.forest).context("training the SCoRe Forest")?;
     let estimates = localize_split(&forest, dataset, Split::Test, &plan.localize, plan.forest.seed)
         .context("localizing with the SCoRe Forest")?;
-    Ok(method_result(SCORE_FOREST, dataset, Split::Test, |seq| {
+    method_result(SCORE_FOREST, dataset, Split::Test, |seq| {
         let est = estimates
             .iter()
             .find(|s| s.sequence == seq.name)
@@ -327,7 +407,7 @@ fn score_forest(dataset: &Dataset, plan: &Plan) -> anyhow::Result<MethodResult> 
                 .map(|f| f.result.as_ref().ok().map(|p| p.pose))
                 .collect(),
         )
-    })?)
+    })
 }
 
 /// The paper's claims checked on the aliased scene, one sentence each, stating the numbers.
@@ -375,4 +455,100 @@ fn claims(scenes: &[SceneEvaluation], window: Option<&Vec<WindowRow>>) -> Vec<St
         }
     }
     out
+}
+
+/// Test frames of the aliased scene whose view shows only a twin room (identical images exist
+/// 7 m away), as (sequence, frame index).
+fn twin_room_frames(
+    preset: Preset,
+    plan: &Plan,
+    dataset: &Dataset,
+) -> anyhow::Result<BTreeSet<(String, usize)>> {
+    let spec = preset.build();
+    let camera = Camera::seven_scenes(plan.synth.width, plan.synth.height).context("demo camera")?;
+    let renderer = Renderer::new(&spec.scene, camera);
+    Ok(dataset
+        .frames(Split::Test)
+        .filter(|f| twin_view(&renderer, &f.pose).is_some())
+        .map(|f| (f.sequence.clone(), f.index))
+        .collect())
+}
+
+/// Median translation error of each method on the twin-room (ambiguous) test frames and on the
+/// others: where the methods differ, and why.
+fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usize)>) -> Vec<String> {
+    let total = scene.methods.first().map(|m| m.frames().count()).unwrap_or(0);
+    let mut out = vec![format!(
+        "{} of {total} aliased-scene test frames show only a twin room (their image exists 7 m away as well).",
+        views.len()
+    )];
+    for m in &scene.methods {
+        let part = |ambiguous: bool| {
+            let e: Vec<f64> = m
+                .sequences
+                .iter()
+                .flat_map(|s| s.frames.iter().map(move |f| (s, f)))
+                .filter(|(s, f)| views.contains(&(s.sequence.clone(), f.index)) == ambiguous)
+                .filter_map(|(_, f)| f.error().map(|e| e.translation_m))
+                .collect();
+            if e.is_empty() {
+                "–".to_string()
+            } else {
+                format!("{:.3} m", vidloc_geometry::median(&e))
+            }
+        };
+        out.push(format!(
+            "{}: median {} on twin-room frames, {} on the others.",
+            m.method,
+            part(true),
+            part(false)
+        ));
+    }
+    out
+}
+
+/// The evaluation window of a VidLoc run: the candidate with the lowest median translation
+/// error on the training sequence(s) the run did not train on; returns it and a note.
+fn choose_window(
+    run: &LoadedRun,
+    dataset: &Dataset,
+    candidates: &[usize],
+) -> anyhow::Result<(usize, String)> {
+    let (seqs, held_out) = run.selection_sequences(dataset);
+    let mut scores = Vec::new();
+    for &t in candidates {
+        let mut errors = Vec::new();
+        for seq in &seqs {
+            let poses = run.predict(seq, Some(t))?;
+            errors.extend(
+                seq.frames
+                    .iter()
+                    .zip(&poses)
+                    .map(|(f, p)| frame_error(p, &f.pose).translation_m),
+            );
+        }
+        scores.push((t, median(&errors)));
+    }
+    let best = scores
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|s| s.0)
+        .context("no window candidates")?;
+    let listed: Vec<String> = scores.iter().map(|(t, e)| format!("T={t}: {e:.3} m")).collect();
+    Ok((
+        best,
+        format!(
+            "T = {best} (median error on {} {}: {})",
+            seqs.iter()
+                .map(|s| s.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            if held_out {
+                "(held out from training)"
+            } else {
+                "(training split)"
+            },
+            listed.join(", ")
+        ),
+    ))
 }

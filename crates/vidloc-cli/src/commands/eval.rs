@@ -58,6 +58,9 @@ pub struct EvalArgs {
     /// Seed of the MC-dropout passes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Window length T for VidLoc runs (default: each run's training clip length).
+    #[arg(long)]
+    window: Option<usize>,
     /// Another method's TUM pose logs, `NAME=DIR` with one `DIR/<sequence>.txt` per test
     /// sequence (e.g. from `vidloc forest eval`); frames missing from a log count as "no estimate".
     #[arg(long = "poses", value_name = "NAME=DIR")]
@@ -90,6 +93,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
     }
     let options = EvalOptions {
         mc_samples: args.mc_samples,
+        window: args.window,
         seed: args.seed,
     };
     let scene = evaluate_scene(&dataset, &runs, extra, &options)?;
@@ -124,6 +128,8 @@ pub fn bar(len: u64, message: &str) -> ProgressBar {
 pub struct EvalOptions {
     /// MC-dropout samples per frame (0: no Bayesian PoseNet).
     pub mc_samples: usize,
+    /// Window length for sequence models (`None`: the run's clip length).
+    pub window: Option<usize>,
     /// Seed of the MC-dropout passes.
     pub seed: u64,
 }
@@ -272,7 +278,12 @@ pub fn evaluate_scene(
     for run in runs {
         pb.set_message(format!("{} on {}", run.method_name(), dataset.name));
         let ctx = || format!("evaluating {} on {}", run.dir.display(), dataset.name);
-        let own = regress(run.method_name(), run, dataset, Split::Test, None).with_context(ctx)?;
+        let window = if run.model.is_sequence_model() {
+            options.window
+        } else {
+            None
+        };
+        let own = regress(run.method_name(), run, dataset, Split::Test, window).with_context(ctx)?;
         match run.kind() {
             ModelKind::PoseNet => {
                 if options.mc_samples > 0 {
