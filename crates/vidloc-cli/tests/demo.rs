@@ -1,21 +1,19 @@
 //! `vidloc demo --quick`: the README's main command end to end (render, train, evaluate,
 //! report), checked through the files it promises.
 
-use std::process::Command;
+mod common;
+use common::{s, text, vidloc};
 
 #[test]
 fn quick_demo_writes_the_table_the_figures_and_the_report() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
-    let result = Command::new(env!("CARGO_BIN_EXE_vidloc"))
-        .args(["demo", "--quick", "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&result.stdout);
+    let result = vidloc(&["demo", "--quick", "--out", s(&out)]);
+    let stdout = text(&result.stdout);
     assert!(
         result.status.success(),
         "demo failed: {}\n{stdout}",
-        String::from_utf8_lossy(&result.stderr)
+        text(&result.stderr)
     );
 
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
