@@ -344,8 +344,8 @@ fn intro(plan: &Plan, quick: bool) -> String {
     let s = &plan.synth;
     format!(
         "{}Two rendered scenes in the 7-Scenes layout: `room` (one distinctive room) and `aliased` \
-         (five rooms in a row, two of them identical copies 7 m apart, so single frames there are \
-         ambiguous, 8.5 m apart). Frames are {}×{}; the last third of each scene's sequences is the \
+         (five rooms in a row, two of them identical copies 8.5 m apart, so single frames there are \
+         ambiguous). Frames are {}×{}; the last third of each scene's sequences is the \
          test split, and the last training sequence is held out from training for validation and \
          for choosing the smoothing λ and VidLoc's window. Networks: small CNN backbone on {}×{} crops; VidLoc trained on clips \
          of {} frames, evaluated with the window (of {:?} frames) that is best on the held-out \
@@ -457,8 +457,8 @@ fn claims(scenes: &[SceneEvaluation], window: Option<&Vec<WindowRow>>) -> Vec<St
     out
 }
 
-/// Test frames of the aliased scene whose view shows only a twin room (identical images exist
-/// 7 m away), as (sequence, frame index).
+/// Test frames of the aliased scene whose view shows only a twin room (the same image exists in
+/// the other twin), as (sequence, frame index).
 fn twin_room_frames(
     preset: Preset,
     plan: &Plan,
@@ -479,7 +479,7 @@ fn twin_room_frames(
 fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usize)>) -> Vec<String> {
     let total = scene.methods.first().map(|m| m.frames().count()).unwrap_or(0);
     let mut out = vec![format!(
-        "{} of {total} aliased-scene test frames show only a twin room (their image exists 7 m away as well).",
+        "{} of {total} aliased-scene test frames show only a twin room (the same image exists in the other twin).",
         views.len()
     )];
     for m in &scene.methods {
