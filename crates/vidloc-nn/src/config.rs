@@ -16,6 +16,7 @@
 //! width_multiplier = 1.0     # GoogLeNet channel multiplier
 //! # weights = "weights/googlenet.safetensors"   # optional pretrained backbone
 //! # init_backbone_from = "runs/posenet-room"     # optional: backbone of a trained run
+//! freeze_backbone = false    # true: keep that backbone fixed, train the head on cached features
 //! hidden_size = 256          # BiLSTM hidden size per direction
 //! mixture_components = 3     # vidloc-mdn only
 //! dropout = 0.5
@@ -35,6 +36,7 @@
 //! epochs = 30
 //! alpha_translation = 1.0    # α1, per normalised translation unit (see model::PoseNormalizer)
 //! alpha_rotation = 3.0       # α2, per unit of quaternion distance
+//! feature_views = 1          # frozen backbone: cached views per frame (centre + augmented)
 //! [augment]
 //! enabled = true
 //! brightness = 0.2
@@ -99,6 +101,10 @@ pub struct ModelConfig {
     /// Start the backbone from another run's trained backbone (a run directory of `vidloc
     /// train`, any model kind with the same backbone and input): VidLoc fine-tuned from PoseNet.
     pub init_backbone_from: Option<PathBuf>,
+    /// Keep the backbone of `init_backbone_from` fixed and train only the sequence head, on
+    /// per-frame features computed once before the first epoch (VidLoc kinds only; see
+    /// [`crate::train::features`]). Cheap steps allow long clips and many epochs.
+    pub freeze_backbone: bool,
     /// BiLSTM hidden size per direction.
     pub hidden_size: usize,
     /// Mixture components (vidloc-mdn).
@@ -115,6 +121,7 @@ impl Default for ModelConfig {
             width_multiplier: 1.0,
             weights: None,
             init_backbone_from: None,
+            freeze_backbone: false,
             hidden_size: 256,
             mixture_components: 3,
             dropout: 0.5,
@@ -207,6 +214,10 @@ pub struct TrainSection {
     pub alpha_translation: f64,
     /// α2: weight of the quaternion error.
     pub alpha_rotation: f64,
+    /// With `model.freeze_backbone`: feature vectors cached per training frame — the centre
+    /// crop, plus `feature_views − 1` views augmented as `[augment]` says; each training clip
+    /// reads one of them at random.
+    pub feature_views: usize,
 }
 
 impl Default for TrainSection {
@@ -217,6 +228,7 @@ impl Default for TrainSection {
             epochs: 30,
             alpha_translation: 1.0,
             alpha_rotation: 3.0,
+            feature_views: 1,
         }
     }
 }
@@ -324,6 +336,7 @@ impl TrainConfig {
             ("clip.skip", self.clip.skip),
             ("model.hidden_size", self.model.hidden_size),
             ("model.mixture_components", self.model.mixture_components),
+            ("train.feature_views", self.train.feature_views),
             ("data.resize", self.data.resize as usize),
             ("data.crop width", self.data.crop[0] as usize),
             ("data.crop height", self.data.crop[1] as usize),
@@ -344,6 +357,22 @@ impl TrainConfig {
                 "train.learning_rate must be positive, got {}",
                 self.train.learning_rate
             ));
+        }
+        if self.model.freeze_backbone {
+            if !self.model.kind.is_sequence() {
+                return Err(
+                    "model.freeze_backbone trains a sequence head: model.kind must be vidloc or \
+                            vidloc-mdn"
+                        .into(),
+                );
+            }
+            if self.model.init_backbone_from.is_none() {
+                return Err(
+                    "model.freeze_backbone needs model.init_backbone_from (a trained run to take the \
+                     backbone from)"
+                        .into(),
+                );
+            }
         }
         if self.model.width_multiplier <= 0.0 {
             return Err(format!(

@@ -38,16 +38,19 @@ use vidloc_data::image::{StoreSpec, View};
 use vidloc_data::{DataError, PoseStats, Sequence, clips};
 use vidloc_geometry::{CamToWorld, Pose, Quat, mean_quaternion, mean_translation};
 
+use crate::backbone::Backbone;
 use crate::config::{ConfigError, TrainConfig};
 use crate::heads::{MixtureParams, POSE_DIM, Stochastic};
 use crate::model::{Network, PoseNormalizer, SequenceOutput};
 use crate::train::checkpoint::{self, CheckpointError};
-use crate::train::pipeline;
+use crate::train::{features, pipeline};
 
 /// Frames per forward pass of PoseNet (it has no temporal window).
 const POSENET_CHUNK: usize = 32;
 /// Upper bound on frames per forward pass (windows are batched up to this).
 const FRAMES_PER_PASS: usize = 64;
+/// Upper bound on feature vectors per pass of the VidLoc head (windows are batched up to this).
+const HEAD_FRAMES_PER_PASS: usize = 2048;
 
 /// Why a prediction failed.
 #[derive(Debug, thiserror::Error)]
@@ -264,28 +267,61 @@ impl TrainedModel {
             POSENET_CHUNK.min(n)
         };
         let windows = clips::covering_windows(n, window)?;
-        let per_pass = (FRAMES_PER_PASS / window).max(1);
-        let [width, height] = self.config.data.crop;
-        let channels = self.config.data.input.channels();
         let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
-        for group in windows.chunks(per_pass) {
-            let mut pixels = Vec::with_capacity(group.len() * window * channels * (width * height) as usize);
-            for win in group {
-                for &i in win {
-                    pixels.extend(source.chw(i)?);
+        if let Network::VidLoc(net) = &self.network {
+            // The CNN sees every frame once; only the head runs per window.
+            let per_frame_features = self.frame_features(source, &net.backbone)?;
+            let dim = net.backbone.out_dim();
+            for group in windows.chunks((HEAD_FRAMES_PER_PASS / window).max(1)) {
+                let mut values = Vec::with_capacity(group.len() * window * dim);
+                for &i in group.iter().flatten() {
+                    values.extend_from_slice(&per_frame_features[i * dim..(i + 1) * dim]);
                 }
+                let input =
+                    Tensor::<3>::from_data(TensorData::new(values, [group.len(), window, dim]), &self.device);
+                let output = features::head_forward(net, input, mode);
+                scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
             }
-            let clips = Tensor::<5>::from_data(
-                TensorData::new(
-                    pixels,
-                    [group.len(), window, channels, height as usize, width as usize],
-                ),
-                &self.device,
-            );
+            return Ok(per_frame);
+        }
+        let per_pass = (FRAMES_PER_PASS / window).max(1);
+        for group in windows.chunks(per_pass) {
+            let frames: Vec<usize> = group.iter().flatten().copied().collect();
+            let images = self.images(source, &frames)?;
+            let [_, channels, height, width] = images.dims();
+            let clips = images.reshape([group.len(), window, channels, height, width]);
             let output = self.network.forward(clips, mode);
             scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
         }
         Ok(per_frame)
+    }
+
+    /// Frames `frames` of `source` as one input batch `[frames, C, H, W]`.
+    fn images(&self, source: &FrameSource<'_>, frames: &[usize]) -> Result<Tensor<4>, PredictError> {
+        let [width, height] = self.config.data.crop;
+        let channels = self.config.data.input.channels();
+        let mut pixels = Vec::with_capacity(frames.len() * channels * (width * height) as usize);
+        for &i in frames {
+            pixels.extend(source.chw(i)?);
+        }
+        Ok(Tensor::<4>::from_data(
+            TensorData::new(pixels, [frames.len(), channels, height as usize, width as usize]),
+            &self.device,
+        ))
+    }
+
+    /// The backbone's feature vector of every frame of `source`, `[frames × dim]` row-major.
+    fn frame_features(
+        &self,
+        source: &FrameSource<'_>,
+        backbone: &Backbone,
+    ) -> Result<Vec<f32>, PredictError> {
+        let mut values = Vec::with_capacity(source.len() * backbone.out_dim());
+        let all: Vec<usize> = (0..source.len()).collect();
+        for chunk in all.chunks(FRAMES_PER_PASS) {
+            values.extend(to_vec(backbone.forward(self.images(source, chunk)?)));
+        }
+        Ok(values)
     }
 
     /// Averages each frame's window estimates into one pose.

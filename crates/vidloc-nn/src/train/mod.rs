@@ -2,6 +2,7 @@
 //! directory (layout in [`checkpoint`]): `vidloc train` is a thin wrapper around [`train`].
 
 pub mod checkpoint;
+pub mod features;
 pub mod metrics;
 pub mod pipeline;
 mod run;

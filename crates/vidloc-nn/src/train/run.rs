@@ -28,8 +28,8 @@ use crate::model::{Network, SequenceOutput};
 use crate::predict::{FrameSource, PredictError, TrainedModel};
 use crate::train::checkpoint::{self, CheckpointError, CheckpointState};
 use crate::train::metrics::{self, EpochMetrics, RunLog};
-use crate::train::pipeline;
 use crate::train::samples::{self, EpochData, ValidationSet};
+use crate::train::{features, pipeline};
 
 /// How to run a training.
 #[derive(Debug, Clone)]
@@ -185,6 +185,23 @@ pub fn train(
         translation: config.train.alpha_translation,
         rotation: config.train.alpha_rotation,
     };
+    let frozen = if config.model.freeze_backbone {
+        let started = Instant::now();
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        rng.set_stream(2);
+        let cache = features::training_features(&network, &data, &config, &mut rng, device)
+            .map_err(|reason| run_error(run_dir, reason))?;
+        log.line(&format!(
+            "backbone frozen: {} views × {} frames of {} features computed in {:.1} s; training the head only",
+            cache.views,
+            cache.frames,
+            cache.dim,
+            started.elapsed().as_secs_f64()
+        ));
+        Some(cache)
+    } else {
+        None
+    };
     for epoch in state.epochs_done..config.train.epochs {
         let started = Instant::now();
         let seed = epoch_seed(config.seed, epoch);
@@ -200,10 +217,15 @@ pub fn train(
         let batches = order.chunks(config.train.batch_size);
         let batch_count = batches.len();
         for ids in batches {
-            let (clips, targets) = data.batch(ids, &mut augment, &train_device);
-            let loss = match network.forward(clips, Stochastic::On) {
-                SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
-                SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),
+            let loss = if let Some(cache) = &frozen {
+                let (features, targets) = cache.batch(&data, ids, &mut augment, &train_device);
+                features::head_loss(&network, features, targets, weights)
+            } else {
+                let (clips, targets) = data.batch(ids, &mut augment, &train_device);
+                match network.forward(clips, Stochastic::On) {
+                    SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
+                    SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),
+                }
             };
             let value = loss.clone().into_scalar::<f32>() as f64;
             if !value.is_finite() {
