@@ -37,6 +37,7 @@
 //! alpha_translation = 1.0    # α1, per normalised translation unit (see model::PoseNormalizer)
 //! alpha_rotation = 3.0       # α2, per unit of quaternion distance
 //! feature_views = 1          # frozen backbone: cached views per frame (centre + augmented)
+//! feature_dropout = 0.0      # frozen backbone: dropout on the cached features in training
 //! [augment]
 //! enabled = true
 //! brightness = 0.2
@@ -218,6 +219,9 @@ pub struct TrainSection {
     /// crop, plus `feature_views − 1` views augmented as `[augment]` says; each training clip
     /// reads one of them at random.
     pub feature_views: usize,
+    /// With `model.freeze_backbone`: dropout probability on the cached feature vectors fed to
+    /// the head in training (regularises the head against the backbone's per-frame noise).
+    pub feature_dropout: f64,
 }
 
 impl Default for TrainSection {
@@ -229,6 +233,7 @@ impl Default for TrainSection {
             alpha_translation: 1.0,
             alpha_rotation: 3.0,
             feature_views: 1,
+            feature_dropout: 0.0,
         }
     }
 }
@@ -350,6 +355,12 @@ impl TrainConfig {
             return Err(format!(
                 "model.dropout must be in [0, 1), got {}",
                 self.model.dropout
+            ));
+        }
+        if !(0.0..1.0).contains(&self.train.feature_dropout) {
+            return Err(format!(
+                "train.feature_dropout must be in [0, 1), got {}",
+                self.train.feature_dropout
             ));
         }
         if !(self.train.learning_rate > 0.0 && self.train.learning_rate.is_finite()) {

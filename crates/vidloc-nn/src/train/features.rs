@@ -20,7 +20,7 @@ use vidloc_data::cache::FrameStore;
 use vidloc_data::image::View;
 
 use crate::backbone::Backbone;
-use crate::heads::{POSE_DIM, Stochastic};
+use crate::heads::{POSE_DIM, Stochastic, dropout};
 use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceHead, SequenceOutput, VidLoc};
 use crate::train::pipeline;
@@ -103,6 +103,21 @@ impl FeatureCache {
         }
     }
 
+    /// Mean over dimensions of the per-dimension mean and standard deviation of the features
+    /// (all views and frames): for the log, to show the input scale the head sees.
+    pub fn scale_summary(&self) -> (f64, f64) {
+        let rows = (self.values.len() / self.dim.max(1)).max(1) as f64;
+        let (mut mean_sum, mut std_sum) = (0.0, 0.0);
+        for d in 0..self.dim {
+            let column = self.values.iter().skip(d).step_by(self.dim).map(|&v| v as f64);
+            let (sum, sq) = column.fold((0.0, 0.0), |(s, q), v| (s + v, q + v * v));
+            let mean = sum / rows;
+            mean_sum += mean;
+            std_sum += (sq / rows - mean * mean).max(0.0).sqrt();
+        }
+        (mean_sum / self.dim as f64, std_sum / self.dim as f64)
+    }
+
     /// Feature vector of store frame `frame` in view `view`.
     pub fn row(&self, view: usize, frame: usize) -> &[f32] {
         let start = (view * self.frames + frame) * self.dim;
@@ -177,7 +192,8 @@ pub fn head_forward(net: &VidLoc, features: Tensor<3>, mode: Stochastic) -> Sequ
     }
 }
 
-/// The training loss of `network`'s head on a batch of features (dropout on).
+/// The training loss of `network`'s head on a batch of features (dropout on, also on the
+/// features themselves with probability `feature_dropout`).
 ///
 /// - `features`: `[batch, T, dim]`, `targets`: `[batch, T, 7]`
 /// - returns the scalar loss `[1]`; the backbone takes no part in it.
@@ -186,10 +202,12 @@ pub fn head_loss(
     features: Tensor<3>,
     targets: Tensor<3>,
     weights: LossWeights,
+    feature_dropout: f64,
 ) -> Tensor<1> {
     let Network::VidLoc(net) = network else {
         unreachable!("the config validation admits only sequence models with a frozen backbone")
     };
+    let features = dropout(features, feature_dropout, Stochastic::On);
     match head_forward(net, features, Stochastic::On) {
         SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
         SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),

@@ -191,8 +191,10 @@ pub fn train(
         rng.set_stream(2);
         let cache = features::training_features(&network, &data, &config, &mut rng, device)
             .map_err(|reason| run_error(run_dir, reason))?;
+        let (mean, std) = cache.scale_summary();
         log.line(&format!(
-            "backbone frozen: {} views × {} frames of {} features computed in {:.1} s; training the head only",
+            "backbone frozen: {} views × {} frames of {} features (mean {mean:.3}, std {std:.3} per \
+             dimension) computed in {:.1} s; training the head only",
             cache.views,
             cache.frames,
             cache.dim,
@@ -219,7 +221,7 @@ pub fn train(
         for ids in batches {
             let loss = if let Some(cache) = &frozen {
                 let (features, targets) = cache.batch(&data, ids, &mut augment, &train_device);
-                features::head_loss(&network, features, targets, weights)
+                features::head_loss(&network, features, targets, weights, config.train.feature_dropout)
             } else {
                 let (clips, targets) = data.batch(ids, &mut augment, &train_device);
                 match network.forward(clips, Stochastic::On) {
