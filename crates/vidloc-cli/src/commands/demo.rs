@@ -136,14 +136,16 @@ impl Plan {
         }
     }
 
-    /// The plan for one scene. The aliased scene is 21 m long and a hand-held walk covers it at
-    /// 0.3 m/s: its sequences are 2.5× longer so that the training walks pass where the test
-    /// walks go (with 750 frames they did not, and every method failed on unseen places), with
-    /// proportionally fewer PoseNet epochs and sparser VidLoc clips to keep the cost.
+    /// The plan for one scene. The aliased scene is 21 m long and a hand-held walk at 0.3 m/s
+    /// covers about 7 m of it per 750 frames, starting in a random room: with six sequences a
+    /// test walk went through rooms no training walk had visited, and every method failed there.
+    /// It therefore gets twelve sequences (eight for training, one of them held out), with
+    /// fewer PoseNet epochs and sparser VidLoc clips to keep the cost.
     fn for_scene(&self, preset: Preset, quick: bool) -> Plan {
         let mut p = self.clone();
         if preset == Preset::Aliased && !quick {
-            p.synth.frames = 1500;
+            p.synth.sequences = 12;
+            p.synth.frames = 750;
             p.clip_stride = 20;
             for (kind, epochs) in &mut p.epochs {
                 if *kind == ModelKind::PoseNet {
