@@ -14,13 +14,15 @@
 //!
 //! Rules:
 //! * **PoseNet** predicts every frame on its own (frames are batched for speed only).
-//! * **VidLoc** runs on windows of `T` consecutive frames (`clip.length` of the run, or the
-//!   length given to [`TrainedModel::predict_sequence_with_window`]) from
-//!   [`vidloc_data::clips::covering_windows`], which cover the sequence; the last window is
+//! * **VidLoc** runs on windows of `T` frames (`clip.length` of the run, or the length given to
+//!   [`TrainedModel::predict_sequence_with_window`]) spaced `clip.skip` frames apart as in
+//!   training: the sequence is split into `skip` interleaved subsequences (frames `o, o + skip,
+//!   …`) and each is covered by [`vidloc_data::clips::covering_windows`]; the last window is
 //!   aligned to the sequence end and may overlap its predecessor. **A frame seen by several
 //!   windows gets the average of their estimates**: arithmetic mean of the translations and the
-//!   eigenvector mean of the quaternions ([`vidloc_geometry::mean_quaternion`]). A sequence
-//!   shorter than `T` is one window of its own length.
+//!   eigenvector mean of the quaternions ([`vidloc_geometry::mean_quaternion`]). A (sub)sequence
+//!   shorter than `T` is one window of its own length. The CNN runs once per frame; only the
+//!   sequence head runs per window.
 //! * **Mixture** output per frame is taken from the first window containing the frame
 //!   (mixtures are not averaged).
 //! * Inputs are prepared as in training ([`crate::train::pipeline`], centre crop); translations
@@ -261,29 +263,37 @@ impl TrainedModel {
         if window == 0 {
             return Err(PredictError::Usage("window length must be at least 1".into()));
         }
-        let window = if self.is_sequence_model() {
-            window.min(n)
-        } else {
-            POSENET_CHUNK.min(n)
-        };
-        let windows = clips::covering_windows(n, window)?;
         let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
         if let Network::VidLoc(net) = &self.network {
             // The CNN sees every frame once; only the head runs per window.
             let per_frame_features = self.frame_features(source, &net.backbone)?;
             let dim = net.backbone.out_dim();
-            for group in windows.chunks((HEAD_FRAMES_PER_PASS / window).max(1)) {
-                let mut values = Vec::with_capacity(group.len() * window * dim);
-                for &i in group.iter().flatten() {
-                    values.extend_from_slice(&per_frame_features[i * dim..(i + 1) * dim]);
+            let skip = self.config.clip.skip.max(1).min(n);
+            for offset in 0..skip {
+                // Frames `offset, offset + skip, …`: the spacing the head was trained on.
+                let frames: Vec<usize> = (offset..n).step_by(skip).collect();
+                let length = window.min(frames.len());
+                let windows: Vec<Vec<usize>> = clips::covering_windows(frames.len(), length)?
+                    .into_iter()
+                    .map(|w| w.into_iter().map(|i| frames[i]).collect())
+                    .collect();
+                for group in windows.chunks((HEAD_FRAMES_PER_PASS / length).max(1)) {
+                    let mut values = Vec::with_capacity(group.len() * length * dim);
+                    for &i in group.iter().flatten() {
+                        values.extend_from_slice(&per_frame_features[i * dim..(i + 1) * dim]);
+                    }
+                    let input = Tensor::<3>::from_data(
+                        TensorData::new(values, [group.len(), length, dim]),
+                        &self.device,
+                    );
+                    let output = features::head_forward(net, input, mode);
+                    scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
                 }
-                let input =
-                    Tensor::<3>::from_data(TensorData::new(values, [group.len(), window, dim]), &self.device);
-                let output = features::head_forward(net, input, mode);
-                scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
             }
             return Ok(per_frame);
         }
+        let window = POSENET_CHUNK.min(n);
+        let windows = clips::covering_windows(n, window)?;
         let per_pass = (FRAMES_PER_PASS / window).max(1);
         for group in windows.chunks(per_pass) {
             let frames: Vec<usize> = group.iter().flatten().copied().collect();
