@@ -66,6 +66,14 @@ struct Plan {
     crop: [u32; 2],
     clip_length: usize,
     clip_stride: usize,
+    /// Step between the frames of a VidLoc clip (a clip spans `(length − 1)·skip + 1` frames).
+    clip_skip: usize,
+    /// VidLoc heads train on features of the frozen PoseNet backbone (see
+    /// `vidloc_nn::train::features`): many cheap steps over long clips, where end-to-end
+    /// training on two CPU cores gets a few hundred steps and never learns the temporal context.
+    /// Cached views per frame (centre crop + augmented ones) and dropout on those features.
+    feature_views: usize,
+    feature_dropout: f64,
     /// Candidate VidLoc windows at evaluation; the one with the lowest median error on the
     /// held-out training sequence is used (never chosen on the test split).
     eval_windows: Vec<usize>,
@@ -112,8 +120,11 @@ impl Plan {
             synth,
             resize: 48,
             crop: [48, 48],
-            clip_length: 10,
-            clip_stride: if quick { 5 } else { 10 },
+            clip_length: if quick { 10 } else { 100 },
+            clip_stride: 5,
+            clip_skip: if quick { 1 } else { 3 },
+            feature_views: if quick { 1 } else { 3 },
+            feature_dropout: 0.2,
             eval_windows: if quick {
                 vec![10, 20]
             } else {
@@ -124,8 +135,8 @@ impl Plan {
                 (ModelKind::VidLoc, clip_epochs),
                 (ModelKind::VidLocMdn, clip_epochs),
             ],
-            // Eight clips per batch: BatchNorm statistics over two clips of consecutive, nearly
-            // identical frames wash out what tells places apart (VidLoc then trails PoseNet).
+            // PoseNet batches of 32 frames, VidLoc heads batches of 16 clips (of cached
+            // features: the frozen backbone's batch norm uses its running statistics).
             batch_size: 8,
             learning_rate: 1e-3,
             alpha_rotation: 10.0,
@@ -140,13 +151,12 @@ impl Plan {
     /// covers about 7 m of it per 750 frames, starting in a random room: with six sequences a
     /// test walk went through rooms no training walk had visited, and every method failed there.
     /// It therefore gets twelve sequences (eight for training, one of them held out), with
-    /// fewer PoseNet epochs and sparser VidLoc clips to keep the cost.
+    /// fewer PoseNet epochs to keep the cost.
     fn for_scene(&self, preset: Preset, quick: bool) -> Plan {
         let mut p = self.clone();
         if preset == Preset::Aliased && !quick {
             p.synth.sequences = 12;
             p.synth.frames = 750;
-            p.clip_stride = 20;
             for (kind, epochs) in &mut p.epochs {
                 if *kind == ModelKind::PoseNet {
                     *epochs = 3;
@@ -165,7 +175,16 @@ impl Plan {
         kind != ModelKind::VidLocMdn || preset == Preset::Aliased
     }
 
-    fn train_config(&self, kind: ModelKind, epochs: usize, data: &Path, seed: u64) -> TrainConfig {
+    /// The training config of `kind`; sequence models start from (and freeze) the backbone of
+    /// the PoseNet run in `posenet_run`, which is trained first.
+    fn train_config(
+        &self,
+        kind: ModelKind,
+        epochs: usize,
+        data: &Path,
+        posenet_run: &Path,
+        seed: u64,
+    ) -> TrainConfig {
         let mut c = TrainConfig {
             seed,
             ..TrainConfig::default()
@@ -176,11 +195,19 @@ impl Plan {
         c.data.crop = self.crop;
         c.clip.length = self.clip_length;
         c.clip.stride = self.clip_stride;
+        c.clip.skip = self.clip_skip;
+        if kind != ModelKind::PoseNet {
+            c.model.init_backbone_from = Some(posenet_run.to_path_buf());
+            c.model.freeze_backbone = true;
+            c.model.dropout = 0.5;
+            c.train.feature_views = self.feature_views;
+            c.train.feature_dropout = self.feature_dropout;
+        }
         c.train.epochs = epochs;
         c.train.batch_size = if kind == ModelKind::PoseNet {
             self.batch_size * 4
         } else {
-            self.batch_size
+            self.batch_size * 2
         };
         c.train.learning_rate = self.learning_rate;
         // Translations are normalised by their training std here, so the paper's β ≈ 100 (for
@@ -246,7 +273,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
         let mut runs = Vec::new();
         for (kind, epochs) in plan.epochs.into_iter().filter(|(k, _)| plan.trains(*k, preset)) {
             let run_dir = out.join("runs").join(name).join(kind_dir(kind));
-            let config = plan.train_config(kind, epochs, &data_dir, args.seed);
+            let posenet_run = out.join("runs").join(name).join(kind_dir(ModelKind::PoseNet));
+            let config = plan.train_config(kind, epochs, &data_dir, &posenet_run, args.seed);
             timings.time(format!("train {} on {name}", kind_dir(kind)), || {
                 train_run(config, &run_dir, &device)
             })?;
