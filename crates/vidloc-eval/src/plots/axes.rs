@@ -7,6 +7,7 @@ use plotters::prelude::*;
 
 use super::{
     PlotStyle, chart_builder, draw_legend, draw_mesh, legend_line, method_color, padded_range, render,
+    sequence_of_each_method,
 };
 use crate::euler::{roll_pitch_yaw_deg, unwrap_deg};
 use crate::{EvalError, MethodResult, SequenceResult};
@@ -58,20 +59,8 @@ pub fn plot_pose_axes(
     methods: &[MethodResult],
     style: &PlotStyle,
 ) -> Result<(), EvalError> {
-    let seqs: Vec<_> = methods
-        .iter()
-        .filter_map(|m| {
-            m.sequences
-                .iter()
-                .find(|s| s.sequence == sequence)
-                .map(|s| (m, s))
-        })
-        .collect();
-    let Some((_, first)) = seqs.first() else {
-        return Err(EvalError::Invalid(format!(
-            "pose axes: no method has sequence {sequence}"
-        )));
-    };
+    let seqs = sequence_of_each_method(methods, sequence, "pose axes")?;
+    let first = seqs[0].1;
     let gt = coordinates(first, true);
     let est: Vec<_> = seqs
         .iter()

@@ -23,8 +23,8 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 
-use crate::EvalError;
 use crate::atomic::{finish_temp, temp_path_keep_ext};
+use crate::{EvalError, MethodResult, SequenceResult};
 
 /// Whether figures carry text (captions, tick labels, legends).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -184,4 +184,28 @@ pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>) -> std::ops::R
     }
     let pad = ((hi - lo) * 0.05).max(1e-3);
     (lo - pad)..(hi + pad)
+}
+
+/// Sequence `sequence` of every method that has it, paired with its method; an error naming the
+/// figure (`what`) when none has it.
+fn sequence_of_each_method<'a>(
+    methods: &'a [MethodResult],
+    sequence: &str,
+    what: &str,
+) -> Result<Vec<(&'a MethodResult, &'a SequenceResult)>, EvalError> {
+    let seqs: Vec<_> = methods
+        .iter()
+        .filter_map(|m| {
+            m.sequences
+                .iter()
+                .find(|s| s.sequence == sequence)
+                .map(|s| (m, s))
+        })
+        .collect();
+    if seqs.is_empty() {
+        return Err(EvalError::Invalid(format!(
+            "{what}: no method has sequence {sequence}"
+        )));
+    }
+    Ok(seqs)
 }

@@ -7,6 +7,7 @@ use plotters::prelude::*;
 
 use super::{
     PlotStyle, chart_builder, draw_legend, draw_mesh, legend_line, method_color, padded_range, render,
+    sequence_of_each_method,
 };
 use crate::{EvalError, MethodResult};
 
@@ -17,20 +18,8 @@ pub fn plot_top_view(
     methods: &[MethodResult],
     style: &PlotStyle,
 ) -> Result<(), EvalError> {
-    let seqs: Vec<_> = methods
-        .iter()
-        .filter_map(|m| {
-            m.sequences
-                .iter()
-                .find(|s| s.sequence == sequence)
-                .map(|s| (m, s))
-        })
-        .collect();
-    let Some((_, first)) = seqs.first() else {
-        return Err(EvalError::Invalid(format!(
-            "top view: no method has sequence {sequence}"
-        )));
-    };
+    let seqs = sequence_of_each_method(methods, sequence, "top view")?;
+    let first = seqs[0].1;
     let gt: Vec<[f64; 3]> = first.frames.iter().map(|f| f.truth.position()).collect();
     let spread = |a: usize| {
         let r = padded_range(gt.iter().map(|p| p[a]));
