@@ -4,28 +4,12 @@
 
 mod common;
 
-use common::{error_line, s, text, vidloc};
+use common::{error_line, s, text, tiny_room, vidloc};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use vidloc_nn::predict::TrainedModel;
-use vidloc_synth::{Preset, SynthOptions, render_scene};
-
-/// Three sequences (two train, one test) of 60 frames at 40×30.
-fn tiny_room(dir: &Path) -> PathBuf {
-    let data = dir.join("room");
-    let opts = SynthOptions {
-        seed: 5,
-        sequences: 3,
-        frames: 60,
-        width: 40,
-        height: 30,
-        ..SynthOptions::default()
-    };
-    render_scene(Preset::Room, &opts, &data, &|| {}).unwrap();
-    data
-}
 
 /// A config for the tiny room; `extra` is appended (TOML).
 fn config(dir: &Path, data: &Path, kind: &str, epochs: usize, extra: &str) -> PathBuf {
@@ -67,7 +51,7 @@ fn train(cfg: &Path, run: &Path, more: &[&str]) -> Output {
 #[test]
 fn posenet_loss_goes_down_and_runs_are_reproducible() {
     let tmp = tempfile::tempdir().unwrap();
-    let data = tiny_room(tmp.path());
+    let data = tiny_room(tmp.path(), 5);
     let cfg = config(tmp.path(), &data, "posenet", 6, "");
     let run_a = tmp.path().join("a");
     train(&cfg, &run_a, &[]);
@@ -110,7 +94,7 @@ fn posenet_loss_goes_down_and_runs_are_reproducible() {
 #[test]
 fn vidloc_and_mixture_models_train_on_clips() {
     let tmp = tempfile::tempdir().unwrap();
-    let data = tiny_room(tmp.path());
+    let data = tiny_room(tmp.path(), 5);
     // VidLoc fine-tunes the backbone of a PoseNet run (model.init_backbone_from).
     let posenet = tmp.path().join("posenet-run");
     train(&config(tmp.path(), &data, "posenet", 1, ""), &posenet, &[]);
@@ -191,7 +175,7 @@ fn check_predictions(run: &Path, data: &Path, mixture: bool) {
 #[test]
 fn killed_run_resumes_to_the_same_epochs_and_losses() {
     let tmp = tempfile::tempdir().unwrap();
-    let data = tiny_room(tmp.path());
+    let data = tiny_room(tmp.path(), 5);
     let epochs = 10;
     let cfg = config(tmp.path(), &data, "posenet", epochs, "");
     let run = tmp.path().join("killed");

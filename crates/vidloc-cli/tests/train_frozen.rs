@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{error_line, s, text, vidloc};
+use common::{error_line, s, text, tiny_room, vidloc};
 use std::path::{Path, PathBuf};
 
 use burn::module::{Module, ModuleVisitor, Param};
@@ -13,22 +13,6 @@ use burn::prelude::*;
 use vidloc_nn::backbone::Backbone;
 use vidloc_nn::model::Network;
 use vidloc_nn::predict::TrainedModel;
-use vidloc_synth::{Preset, SynthOptions, render_scene};
-
-/// Three sequences (two train, one test) of 60 frames at 40×30.
-fn tiny_room(dir: &Path) -> PathBuf {
-    let data = dir.join("room");
-    let opts = SynthOptions {
-        seed: 3,
-        sequences: 3,
-        frames: 60,
-        width: 40,
-        height: 30,
-        ..SynthOptions::default()
-    };
-    render_scene(Preset::Room, &opts, &data, &|| {}).unwrap();
-    data
-}
 
 fn config(dir: &Path, data: &Path, kind: &str, epochs: usize, extra: &str) -> PathBuf {
     let path = dir.join(format!("{kind}.toml"));
@@ -81,7 +65,7 @@ fn backbone(run: &Path) -> Backbone {
 #[test]
 fn frozen_backbone_vidloc_trains_its_head_only() {
     let tmp = tempfile::tempdir().unwrap();
-    let data = tiny_room(tmp.path());
+    let data = tiny_room(tmp.path(), 3);
     let posenet = tmp.path().join("posenet-run");
     train(&config(tmp.path(), &data, "posenet", 1, ""), &posenet);
 

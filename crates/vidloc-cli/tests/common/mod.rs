@@ -40,3 +40,19 @@ pub fn error_line(out: &Output) -> String {
     assert!(lines[0].starts_with("error: "), "{err}");
     lines[0].to_string()
 }
+
+/// A tiny synthetic room in `dir/room`: three sequences (two train, one test) of 60 frames at
+/// 40×30, rendered from `seed`.
+pub fn tiny_room(dir: &Path, seed: u64) -> PathBuf {
+    let data = dir.join("room");
+    let opts = vidloc_synth::SynthOptions {
+        seed,
+        sequences: 3,
+        frames: 60,
+        width: 40,
+        height: 30,
+        ..vidloc_synth::SynthOptions::default()
+    };
+    vidloc_synth::render_scene(vidloc_synth::Preset::Room, &opts, &data, &|| {}).unwrap();
+    data
+}
