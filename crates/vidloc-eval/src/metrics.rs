@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use vidloc_geometry::median;
+use vidloc_geometry::{ErrorSummary, pct_within};
 
 use crate::atomic::write_string_atomic;
 use crate::{EvalError, MethodResult};
@@ -38,37 +38,17 @@ impl MethodMetrics {
     pub fn of(result: &MethodResult) -> MethodMetrics {
         let frames = result.frames().count();
         let errors = result.errors();
-        let t: Vec<f64> = errors.iter().map(|e| e.translation_m).collect();
-        let r: Vec<f64> = errors.iter().map(|e| e.rotation_deg).collect();
+        let summary = ErrorSummary::from_errors(&errors);
         let opt = |v: f64| if v.is_finite() { Some(v) } else { None };
-        let mean = |v: &[f64]| {
-            if v.is_empty() {
-                None
-            } else {
-                Some(v.iter().sum::<f64>() / v.len() as f64)
-            }
-        };
-        let pct = |tm: f64, rd: f64| {
-            if frames == 0 {
-                0.0
-            } else {
-                100.0
-                    * errors
-                        .iter()
-                        .filter(|e| e.translation_m <= tm && e.rotation_deg <= rd)
-                        .count() as f64
-                    / frames as f64
-            }
-        };
         MethodMetrics {
             frames,
             frames_without_estimate: frames - errors.len(),
-            median_translation_m: opt(median(&t)),
-            mean_translation_m: mean(&t),
-            median_rotation_deg: opt(median(&r)),
-            mean_rotation_deg: mean(&r),
-            pct_5cm_5deg: pct(0.05, 5.0),
-            pct_2cm_2deg: pct(0.02, 2.0),
+            median_translation_m: opt(summary.median_translation_m),
+            mean_translation_m: opt(summary.mean_translation_m),
+            median_rotation_deg: opt(summary.median_rotation_deg),
+            mean_rotation_deg: opt(summary.mean_rotation_deg),
+            pct_5cm_5deg: pct_within(&errors, 0.05, 5.0, frames),
+            pct_2cm_2deg: pct_within(&errors, 0.02, 2.0, frames),
         }
     }
 }

@@ -27,7 +27,9 @@ mod quat;
 pub use error::GeometryError;
 pub use matrix::Mat4;
 pub use mean::{mean_quaternion, mean_translation};
-pub use metrics::{ErrorSummary, FrameError, frame_error, median, rotation_error_deg, translation_error};
+pub use metrics::{
+    ErrorSummary, FrameError, frame_error, median, pct_within, rotation_error_deg, translation_error,
+};
 pub use pose::{CamToWorld, Pose, WorldToCam};
 pub use quat::Quat;
 

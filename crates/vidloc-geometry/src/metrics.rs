@@ -52,6 +52,26 @@ pub fn median(values: &[f64]) -> f64 {
     }
 }
 
+/// Percentage of `of_frames` frames whose error is within `max_translation_m` and
+/// `max_rotation_deg`, counting the frames in `errors` as the only possible hits. Pass
+/// `errors.len()` for the share of estimated frames, or the number of test frames so that a
+/// frame without an estimate counts as a miss. 0 when `of_frames` is 0.
+pub fn pct_within(
+    errors: &[FrameError],
+    max_translation_m: f64,
+    max_rotation_deg: f64,
+    of_frames: usize,
+) -> f64 {
+    if of_frames == 0 {
+        return 0.0;
+    }
+    let hits = errors
+        .iter()
+        .filter(|e| e.translation_m <= max_translation_m && e.rotation_deg <= max_rotation_deg)
+        .count();
+    100.0 * hits as f64 / of_frames as f64
+}
+
 /// Summary statistics over a set of frames, as relocalization papers report them.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ErrorSummary {
@@ -90,12 +110,7 @@ impl ErrorSummary {
             if n == 0 {
                 f64::NAN
             } else {
-                100.0
-                    * errors
-                        .iter()
-                        .filter(|e| e.translation_m <= tm && e.rotation_deg <= rd)
-                        .count() as f64
-                    / n as f64
+                pct_within(errors, tm, rd, n)
             }
         };
         ErrorSummary {
