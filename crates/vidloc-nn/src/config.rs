@@ -20,6 +20,7 @@
 //! hidden_size = 256          # BiLSTM hidden size per direction
 //! mixture_components = 3     # vidloc-mdn only
 //! dropout = 0.5
+//! feature_grid = [1, 1]      # backbone feature map pooled to [columns, rows] cells
 //! [data]
 //! path = "data/room"
 //! input = "rgb"              # rgb | rgbd | depth
@@ -38,6 +39,7 @@
 //! alpha_rotation = 3.0       # α2, per unit of quaternion distance
 //! feature_views = 1          # frozen backbone: cached views per frame (centre + augmented)
 //! feature_dropout = 0.0      # frozen backbone: dropout on the cached features in training
+//! lr_schedule = "constant"   # constant | cosine (decay to 1/20 by the last step)
 //! [augment]
 //! enabled = true
 //! brightness = 0.2
@@ -112,6 +114,10 @@ pub struct ModelConfig {
     pub mixture_components: usize,
     /// Dropout probability before the regressor.
     pub dropout: f64,
+    /// Cells `[columns, rows]` the backbone's last feature map is average-pooled to before the
+    /// head (see [`crate::backbone::Backbone::with_grid`]): `[1, 1]` is PoseNet's global average
+    /// pool; a small CNN trained from scratch regresses positions better from a coarse grid.
+    pub feature_grid: [usize; 2],
 }
 
 impl Default for ModelConfig {
@@ -126,6 +132,7 @@ impl Default for ModelConfig {
             hidden_size: 256,
             mixture_components: 3,
             dropout: 0.5,
+            feature_grid: [1, 1],
         }
     }
 }
@@ -222,6 +229,33 @@ pub struct TrainSection {
     /// With `model.freeze_backbone`: dropout probability on the cached feature vectors fed to
     /// the head in training (regularises the head against the backbone's per-frame noise).
     pub feature_dropout: f64,
+    /// How the learning rate changes over the run.
+    pub lr_schedule: LrSchedule,
+}
+
+/// The learning rate of each Adam step, as a function of the run's progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LrSchedule {
+    /// `learning_rate` throughout.
+    Constant,
+    /// Cosine decay per step from `learning_rate` to 1/20 of it at the last step of the last
+    /// epoch (a function of the step's position in the run, so `--resume` continues it exactly).
+    Cosine,
+}
+
+impl LrSchedule {
+    /// The factor on the base learning rate at `progress` ∈ [0, 1] through the run.
+    pub fn factor(self, progress: f64) -> f64 {
+        const FLOOR: f64 = 0.05;
+        match self {
+            LrSchedule::Constant => 1.0,
+            LrSchedule::Cosine => {
+                let p = progress.clamp(0.0, 1.0);
+                FLOOR + (1.0 - FLOOR) * 0.5 * (1.0 + (std::f64::consts::PI * p).cos())
+            }
+        }
+    }
 }
 
 impl Default for TrainSection {
@@ -234,6 +268,7 @@ impl Default for TrainSection {
             alpha_rotation: 3.0,
             feature_views: 1,
             feature_dropout: 0.0,
+            lr_schedule: LrSchedule::Constant,
         }
     }
 }
@@ -345,6 +380,8 @@ impl TrainConfig {
             ("data.resize", self.data.resize as usize),
             ("data.crop width", self.data.crop[0] as usize),
             ("data.crop height", self.data.crop[1] as usize),
+            ("model.feature_grid columns", self.model.feature_grid[0]),
+            ("model.feature_grid rows", self.model.feature_grid[1]),
         ];
         for (key, value) in positive {
             if value == 0 {

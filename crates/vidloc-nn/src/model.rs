@@ -121,6 +121,7 @@ impl Network {
 
     /// A network with the given (possibly pretrained) backbone and a fresh head.
     pub fn from_backbone(config: &ModelConfig, backbone: Backbone, device: &Device) -> Network {
+        let backbone = backbone.with_grid(config.feature_grid);
         let features = backbone.out_dim();
         let (hidden, dropout) = (config.hidden_size, config.dropout);
         match config.kind {

@@ -18,6 +18,9 @@ pub struct SynthOptions {
     /// Image size in pixels.
     pub width: u32,
     pub height: u32,
+    /// Frames per second of the recording (the walker's speed is in metres per second, so a
+    /// lower rate covers more of the scene in the same number of frames).
+    pub frame_rate_hz: f64,
     /// Add per-frame sensor noise to the colour images.
     pub sensor_noise: bool,
     /// Replace an existing non-empty output directory (only one that holds a `scene.json`).
@@ -32,6 +35,7 @@ impl Default for SynthOptions {
             frames: 300,
             width: 160,
             height: 120,
+            frame_rate_hz: 30.0,
             sensor_noise: true,
             force: false,
         }
@@ -56,6 +60,12 @@ impl SynthOptions {
             return Err(SynthError::Options(format!(
                 "--frames must be between 1 and {MAX_FRAMES}, got {}",
                 self.frames
+            )));
+        }
+        if !(self.frame_rate_hz.is_finite() && (1.0..=1000.0).contains(&self.frame_rate_hz)) {
+            return Err(SynthError::Options(format!(
+                "--fps must be between 1 and 1000, got {}",
+                self.frame_rate_hz
             )));
         }
         Ok(())

@@ -50,7 +50,8 @@ pub fn render_scene(
 ) -> Result<SynthReport, SynthError> {
     opts.validate()?;
     check_destination(out, opts.force)?;
-    let spec = preset.build();
+    let mut spec = preset.build();
+    spec.trajectory.fps = opts.frame_rate_hz;
     let camera = Camera::seven_scenes(opts.width, opts.height)?;
     let renderer = Renderer::new(&spec.scene, camera);
     let plans = plan_sequences(&spec, opts, &renderer)?;

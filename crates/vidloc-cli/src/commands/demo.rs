@@ -97,6 +97,7 @@ impl Plan {
             frames: if quick { 60 } else { 750 },
             width: 64,
             height: 48,
+            frame_rate_hz: 30.0,
             sensor_noise: true,
             force: true,
         };

@@ -36,6 +36,10 @@ pub struct SynthArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = SynthOptions::default().height)]
     height: u32,
+    /// Frames per second (the walk is at about 0.3 m/s, so a lower rate covers more of the
+    /// scene per frame); recorded in scene.json, whose readers take timestamps from it.
+    #[arg(long, default_value_t = SynthOptions::default().frame_rate_hz)]
+    fps: f64,
     /// Render clean images, without the per-frame sensor noise.
     #[arg(long)]
     no_noise: bool,
@@ -85,6 +89,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         frames: args.frames,
         width: args.width,
         height: args.height,
+        frame_rate_hz: args.fps,
         sensor_noise: !args.no_noise,
         force: args.force,
     };

@@ -18,7 +18,8 @@ pub const TEST_SPLIT: &str = "TestSplit.txt";
 /// Optional scene description written by the synthetic generator.
 pub const SCENE_JSON: &str = "scene.json";
 
-/// 7-Scenes records at 30 Hz without timestamps.
+/// 7-Scenes records at 30 Hz without timestamps; a synthetic scene's `scene.json` may name
+/// another rate (`"frame_rate_hz"`).
 const FRAME_RATE_HZ: f64 = 30.0;
 
 /// The sequence numbers of a split file, with the line each is on. Bad lines are errors.
@@ -55,6 +56,29 @@ pub fn read_intrinsics_json(path: &Path) -> Result<Intrinsics, DataError> {
         ));
     }
     Ok(k)
+}
+
+/// The frame rate of a scene: `"frame_rate_hz"` of its `scene.json` when it has one, else 30 Hz.
+fn frame_rate_hz(root: &Path) -> Result<f64, DataError> {
+    #[derive(serde::Deserialize)]
+    struct SceneJson {
+        frame_rate_hz: Option<f64>,
+    }
+    let path = root.join(SCENE_JSON);
+    if !path.is_file() {
+        return Ok(FRAME_RATE_HZ);
+    }
+    let text = read_to_string(&path)?;
+    let scene: SceneJson = serde_json::from_str(&text)
+        .map_err(|e| DataError::line(&path, e.line().max(1), format!("bad scene description: {e}")))?;
+    match scene.frame_rate_hz {
+        None => Ok(FRAME_RATE_HZ),
+        Some(hz) if hz.is_finite() && hz > 0.0 => Ok(hz),
+        Some(hz) => Err(DataError::file(
+            &path,
+            format!("frame_rate_hz must be positive, got {hz}"),
+        )),
+    }
 }
 
 /// Reads a scene directory. Missing split files are fatal; per-sequence and per-frame problems
@@ -95,10 +119,11 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
         }
     }
     wanted.sort_by_key(|&(n, split)| (split, n));
+    let hz = frame_rate_hz(root)?;
 
     let read: Vec<(Option<Sequence>, Vec<DataError>)> = wanted
         .par_iter()
-        .map(|&(n, split)| read_sequence(root, n, split))
+        .map(|&(n, split)| read_sequence(root, n, split, hz))
         .collect();
     let mut sequences = Vec::new();
     for (seq, mut errs) in read {
@@ -128,8 +153,9 @@ struct FrameFiles {
     pose: Option<PathBuf>,
 }
 
-/// Reads `seq-NN`. Returns the sequence (unless it has no usable frame) and its problems.
-fn read_sequence(root: &Path, n: u32, split: Split) -> (Option<Sequence>, Vec<DataError>) {
+/// Reads `seq-NN` recorded at `hz` frames per second. Returns the sequence (unless it has no
+/// usable frame) and its problems.
+fn read_sequence(root: &Path, n: u32, split: Split, hz: f64) -> (Option<Sequence>, Vec<DataError>) {
     let name = sequence_dir_name(n);
     let dir = root.join(&name);
     let mut problems = Vec::new();
@@ -189,7 +215,7 @@ fn read_sequence(root: &Path, n: u32, split: Split) -> (Option<Sequence>, Vec<Da
                 depth: files.depth,
                 pose,
                 index,
-                timestamp: index as f64 / FRAME_RATE_HZ,
+                timestamp: index as f64 / hz,
                 sequence: name.clone(),
                 split,
             })

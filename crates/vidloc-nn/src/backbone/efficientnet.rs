@@ -116,9 +116,15 @@ impl EfficientNetLite0 {
 
     /// `x: [batch, in_channels, h, w]` → `[batch, 1280]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
+        global_average_pool(self.feature_map(x))
+    }
+
+    /// The head convolution's output before the average pool: `[batch, in_channels, h, w]` →
+    /// `[batch, 1280, ⌈h/32⌉, ⌈w/32⌉]`.
+    pub fn feature_map(&self, x: Tensor<4>) -> Tensor<4> {
         let x = self.stem.forward(x);
         let x = self.blocks.iter().fold(x, |x, block| block.forward(x));
-        global_average_pool(self.head.forward(x))
+        self.head.forward(x)
     }
 
     pub fn out_dim(&self) -> usize {

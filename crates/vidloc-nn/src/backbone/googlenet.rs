@@ -162,6 +162,12 @@ impl GoogLeNet {
 
     /// `x: [batch, in_channels, h, w]` → `[batch, out_dim]` (1024 at full width).
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
+        global_average_pool(self.feature_map(x))
+    }
+
+    /// Inception 5b's output before the average pool: `[batch, in_channels, h, w]` →
+    /// `[batch, out_dim, ⌈h/32⌉, ⌈w/32⌉]` (7×7 at 224²).
+    pub fn feature_map(&self, x: Tensor<4>) -> Tensor<4> {
         let x = self.pool_3x3_s2.forward(self.conv1.forward(x));
         let x = self
             .pool_3x3_s2
@@ -178,8 +184,7 @@ impl GoogLeNet {
         .iter()
         .fold(x, |x, block| block.forward(x));
         let x = self.pool_2x2_s2.forward(x);
-        let x = self.inception5b.forward(self.inception5a.forward(x));
-        global_average_pool(x)
+        self.inception5b.forward(self.inception5a.forward(x))
     }
 
     pub fn out_dim(&self) -> usize {

@@ -14,6 +14,7 @@ pub mod input;
 pub mod small;
 
 use burn::module::Module;
+use burn::tensor::module::adaptive_avg_pool2d;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
@@ -56,10 +57,16 @@ enum Network {
     EfficientNetLite0(EfficientNetLite0),
 }
 
-/// A feature extractor; see [`BackboneKind`].
+/// A feature extractor; see [`BackboneKind`]. Its feature vector pools the network's last
+/// feature map over a grid of `[columns, rows]` cells (default `[1, 1]`: the global average pool
+/// of PoseNet and the paper) and concatenates the cells, channel-major: a grid keeps where in the
+/// image each feature fired, which a small network trained from scratch needs to tell positions
+/// apart (see [`with_grid`](Self::with_grid)).
 #[derive(Module, Debug)]
 pub struct Backbone {
     network: Network,
+    #[module(skip)]
+    grid: [usize; 2],
 }
 
 impl Backbone {
@@ -74,25 +81,50 @@ impl Backbone {
                 Network::EfficientNetLite0(EfficientNetLite0::new(cfg.in_channels, device))
             }
         };
-        Backbone { network }
+        Backbone {
+            network,
+            grid: [1, 1],
+        }
+    }
+
+    /// The same network with its feature map average-pooled to `[columns, rows]` cells
+    /// (adaptive pooling: any input size works; a cell count above the map's size repeats
+    /// values). `[1, 1]` is the global average pool.
+    pub fn with_grid(self, grid: [usize; 2]) -> Backbone {
+        Backbone {
+            grid: [grid[0].max(1), grid[1].max(1)],
+            ..self
+        }
+    }
+
+    /// The pooling grid `[columns, rows]`.
+    pub fn grid(&self) -> [usize; 2] {
+        self.grid
     }
 
     /// `x: [batch, in_channels, height, width]` → features `[batch, out_dim]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
-        match &self.network {
-            Network::Small(net) => net.forward(x),
-            Network::GoogLeNet(net) => net.forward(x),
-            Network::EfficientNetLite0(net) => net.forward(x),
+        let map = match &self.network {
+            Network::Small(net) => net.feature_map(x),
+            Network::GoogLeNet(net) => net.feature_map(x),
+            Network::EfficientNetLite0(net) => net.feature_map(x),
+        };
+        if self.grid == [1, 1] {
+            return global_average_pool(map);
         }
+        let [columns, rows] = self.grid;
+        let [n, c, _, _] = map.dims();
+        adaptive_avg_pool2d(map, [rows, columns]).reshape([n, c * rows * columns])
     }
 
     /// Length of the feature vector [`forward`](Self::forward) returns.
     pub fn out_dim(&self) -> usize {
-        match &self.network {
+        let channels = match &self.network {
             Network::Small(net) => net.out_dim(),
             Network::GoogLeNet(net) => net.out_dim(),
             Network::EfficientNetLite0(net) => net.out_dim(),
-        }
+        };
+        channels * self.grid[0] * self.grid[1]
     }
 
     /// Number of input channels the first layer takes.
@@ -122,7 +154,10 @@ impl Backbone {
             Network::GoogLeNet(net) => Network::GoogLeNet(net.load_state(dict)),
             Network::EfficientNetLite0(net) => Network::EfficientNetLite0(net.load_state(dict)),
         };
-        Backbone { network }
+        Backbone {
+            network,
+            grid: self.grid,
+        }
     }
 }
 

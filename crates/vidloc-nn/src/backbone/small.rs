@@ -29,8 +29,13 @@ impl SmallCnn {
 
     /// `x: [batch, in_channels, h, w]` → `[batch, 256]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<2> {
-        let x = self.layers.iter().fold(x, |x, layer| layer.forward(x));
-        global_average_pool(x)
+        global_average_pool(self.feature_map(x))
+    }
+
+    /// The last stage's output before pooling: `[batch, in_channels, h, w]` →
+    /// `[batch, 256, ⌈h/32⌉, ⌈w/32⌉]`.
+    pub fn feature_map(&self, x: Tensor<4>) -> Tensor<4> {
+        self.layers.iter().fold(x, |x, layer| layer.forward(x))
     }
 
     pub fn out_dim(&self) -> usize {

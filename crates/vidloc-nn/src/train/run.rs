@@ -218,7 +218,10 @@ pub fn train(
         let mut loss_sum = 0.0;
         let batches = order.chunks(config.train.batch_size);
         let batch_count = batches.len();
-        for ids in batches {
+        for (step, ids) in batches.enumerate() {
+            let progress = (epoch * batch_count + step) as f64
+                / (config.train.epochs * batch_count).saturating_sub(1).max(1) as f64;
+            let learning_rate = config.train.learning_rate * config.train.lr_schedule.factor(progress);
             let loss = if let Some(cache) = &frozen {
                 let (features, targets) = cache.batch(&data, ids, &mut augment, &train_device);
                 features::head_loss(&network, features, targets, weights, config.train.feature_dropout)
@@ -238,7 +241,7 @@ pub fn train(
             }
             loss_sum += value;
             let grads = GradientsParams::from_grads(loss.backward(), &network);
-            network = optimizer.step(config.train.learning_rate, network, grads);
+            network = optimizer.step(learning_rate, network, grads);
             bar.inc((ids.len() * data.frames_per_sample()) as u64);
             bar.set_message(format!("loss {value:.4}"));
         }
