@@ -205,3 +205,35 @@ fn check_lists_every_problem() {
     assert_eq!(report.summary.frames(Split::Train), 2);
     assert_eq!(report.summary.frames(Split::Test), 2);
 }
+
+#[test]
+fn scene_json_frame_rate_sets_timestamps_and_a_bad_one_is_refused() {
+    let (_t, root) = small_scene();
+    let intrinsics =
+        r#""intrinsics": {"fx": 58.5, "fy": 58.5, "cx": 31.5, "cy": 23.5, "width": 64, "height": 48}"#;
+    std::fs::write(
+        root.join("scene.json"),
+        format!("{{{intrinsics}, \"frame_rate_hz\": 4.0}}"),
+    )
+    .unwrap();
+    let ds = Dataset::open(&root).unwrap();
+    let times: Vec<f64> = ds.sequences[0]
+        .frames
+        .iter()
+        .take(2)
+        .map(|f| f.timestamp)
+        .collect();
+    assert_eq!(times, [0.0, 0.25]);
+
+    std::fs::write(
+        root.join("scene.json"),
+        format!("{{{intrinsics}, \"frame_rate_hz\": -1}}"),
+    )
+    .unwrap();
+    let e = open_err(&root);
+    assert!(
+        e.starts_with(&root.join("scene.json").display().to_string()),
+        "{e}"
+    );
+    assert!(e.contains("frame_rate_hz must be positive"), "{e}");
+}

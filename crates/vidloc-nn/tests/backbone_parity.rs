@@ -212,3 +212,34 @@ fn unreadable_files_name_the_path() {
         assert!(err.to_string().starts_with(&path.display().to_string()), "{err}");
     }
 }
+
+#[test]
+fn grid_features_are_cells_whose_mean_is_the_global_average() {
+    let device = Device::flex();
+    device.seed(3);
+    let gap = Backbone::new(&small_config(), &device);
+    assert_eq!(gap.out_dim(), 256);
+    let grid = gap.clone().with_grid([2, 3]);
+    assert_eq!((grid.grid(), grid.out_dim()), ([2, 3], 256 * 6));
+    // 64 wide, 96 high: five stride-2 stages leave a map of 2 columns × 3 rows, one per cell.
+    let x = Tensor::<4>::random(
+        [2, 3, 96, 64],
+        burn::tensor::Distribution::Normal(0.0, 1.0),
+        &device,
+    );
+    let pooled: Vec<f32> = gap.forward(x.clone()).into_data().try_to_vec().unwrap();
+    let cells: Vec<f32> = grid.forward(x).into_data().try_to_vec().unwrap();
+    assert_eq!(cells.len(), 2 * 256 * 6);
+    let mut spread = 0.0f32;
+    for (i, chunk) in cells.chunks_exact(6).enumerate() {
+        // Channel-major: six consecutive values are one channel's cells.
+        let mean = chunk.iter().sum::<f32>() / 6.0;
+        assert!(
+            (mean - pooled[i]).abs() < 1e-5,
+            "channel {i}: {mean} vs {}",
+            pooled[i]
+        );
+        spread += chunk.iter().map(|v| (v - mean).abs()).sum::<f32>();
+    }
+    assert!(spread > 1.0, "cells differ: the grid keeps where features fired");
+}

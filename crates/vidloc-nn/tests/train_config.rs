@@ -78,3 +78,19 @@ fn shipped_configs_parse() {
     }
     assert!(count >= 2);
 }
+
+#[test]
+fn cosine_schedule_decays_from_the_rate_to_a_twentieth() {
+    use vidloc_nn::config::LrSchedule;
+    assert_eq!(LrSchedule::Constant.factor(0.7), 1.0);
+    let f = |p: f64| LrSchedule::Cosine.factor(p);
+    assert!((f(0.0) - 1.0).abs() < 1e-12);
+    // Halfway: 0.05 + 0.95 · ½(1 + cos π/2) = 0.525.
+    assert!((f(0.5) - 0.525).abs() < 1e-12);
+    assert!((f(1.0) - 0.05).abs() < 1e-12);
+    let c = parse("[train]\nlr_schedule = \"cosine\"\n", &[]).unwrap();
+    assert_eq!(c.train.lr_schedule, LrSchedule::Cosine);
+    assert!(parse("[train]\nlr_schedule = \"linear\"\n", &[]).is_err());
+    let e = parse("[model]\nfeature_grid = [0, 2]\n", &[]).unwrap_err();
+    assert!(e.contains("model.feature_grid columns"), "{e}");
+}

@@ -96,6 +96,46 @@ fn intrinsics_are_recorded_and_read_back() {
     assert!(json["spec"]["scene"]["primitives"].as_array().unwrap().len() > 10);
 }
 
+/// Mean distance the camera moves between consecutive frames of a dataset.
+fn mean_step_m(ds: &Dataset) -> f64 {
+    let mut total = 0.0;
+    let mut steps = 0;
+    for s in &ds.sequences {
+        for w in s.frames.windows(2) {
+            total += vidloc_geometry::translation_error(w[0].pose.position(), w[1].pose.position());
+            steps += 1;
+        }
+    }
+    total / steps as f64
+}
+
+#[test]
+fn a_lower_frame_rate_spaces_frames_out_in_time_and_in_space() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = |hz: f64, name: &str| {
+        let out = dir.path().join(name);
+        let opts = SynthOptions {
+            frames: 60,
+            frame_rate_hz: hz,
+            ..small(4)
+        };
+        render_scene(Preset::Room, &opts, &out, &|| {}).unwrap();
+        Dataset::open(&out).unwrap()
+    };
+    let (fast, slow) = (frames(30.0, "hz30"), frames(10.0, "hz10"));
+    let times: Vec<f64> = slow.sequences[0]
+        .frames
+        .iter()
+        .take(3)
+        .map(|f| f.timestamp)
+        .collect();
+    assert_eq!(times, [0.0, 0.1, 0.2]);
+    assert_eq!(fast.sequences[0].frames[3].timestamp, 0.1);
+    // The walk is in metres per second: three times the distance per frame at a third of the rate.
+    let ratio = mean_step_m(&slow) / mean_step_m(&fast);
+    assert!((2.0..4.0).contains(&ratio), "step ratio {ratio}");
+}
+
 #[test]
 fn same_seed_same_bytes_other_seed_other_bytes() {
     let dir = tempfile::tempdir().unwrap();
@@ -196,6 +236,13 @@ fn bad_options_are_refused_before_anything_is_written() {
             "--frames",
         ),
         (SynthOptions { width: 2, ..small(1) }, "image size"),
+        (
+            SynthOptions {
+                frame_rate_hz: 0.0,
+                ..small(1)
+            },
+            "--fps",
+        ),
     ];
     for (opts, needle) in cases {
         let err = render_scene(Preset::Room, &opts, &out, &|| {}).unwrap_err();
