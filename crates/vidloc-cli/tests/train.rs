@@ -135,22 +135,14 @@ fn check_predictions(run: &Path, data: &Path, mixture: bool) {
     assert_eq!(model.predict_sequence_with_window(seq, 500).unwrap().len(), n);
     let mc = model.mc_dropout(seq, 4, 11).unwrap();
     assert_eq!(mc.len(), n);
+    assert!(mc.iter().all(|samples| samples.len() == 4));
     assert!(
-        mc.iter()
-            .all(|f| f.translation_variance.iter().all(|v| *v >= 0.0))
-    );
-    assert!(
-        mc.iter().any(|f| f.translation_variance.iter().any(|v| *v > 0.0)),
+        mc.iter().any(|samples| samples.windows(2).any(|w| w[0] != w[1])),
         "dropout on: samples differ"
     );
     assert_eq!(
-        mc.iter().map(|f| f.translation_variance).collect::<Vec<_>>(),
-        model
-            .mc_dropout(seq, 4, 11)
-            .unwrap()
-            .iter()
-            .map(|f| f.translation_variance)
-            .collect::<Vec<_>>(),
+        mc,
+        model.mc_dropout(seq, 4, 11).unwrap(),
         "MC dropout is reproducible from its seed"
     );
     match model.mixture_sequence(seq) {

@@ -7,7 +7,7 @@
 //! let model = TrainedModel::load("runs/room".as_ref(), &Device::flex())?;
 //! let poses = model.predict_sequence(seq)?;            // one CamToWorld per frame
 //! let study = model.predict_sequence_with_window(seq, 50)?;
-//! let bayes = model.mc_dropout(seq, 20, 7)?;           // mean pose + translation variance
+//! let samples = model.mc_dropout(seq, 20, 7)?;         // 20 sampled poses per frame
 //! let mixtures = model.mixture_sequence(seq)?;          // vidloc-mdn runs only
 //! # Ok(()) }
 //! ```
@@ -67,15 +67,6 @@ pub enum PredictError {
     Run { path: PathBuf, reason: String },
     #[error("{0}")]
     Usage(String),
-}
-
-/// MC-dropout estimate of one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct McDropoutFrame {
-    /// Mean of the sampled poses.
-    pub pose: CamToWorld,
-    /// Per-axis variance of the sampled camera positions, m².
-    pub translation_variance: [f64; 3],
 }
 
 /// One component of a frame's pose mixture, in metres.
@@ -195,13 +186,15 @@ impl TrainedModel {
         Ok(self.average_poses(&outputs))
     }
 
-    /// Bayesian PoseNet: `n_samples` stochastic passes with dropout on.
+    /// Bayesian PoseNet: `n_samples` stochastic passes with dropout on (pass `k` seeded with
+    /// `seed + k`); per frame, its `n_samples` sampled poses. Their mean and spread are
+    /// `vidloc_eval::bayesian::aggregate_samples`'s job.
     pub fn mc_dropout(
         &self,
         seq: &Sequence,
         n_samples: usize,
         seed: u64,
-    ) -> Result<Vec<McDropoutFrame>, PredictError> {
+    ) -> Result<Vec<Vec<CamToWorld>>, PredictError> {
         if n_samples == 0 {
             return Err(PredictError::Usage("MC dropout needs at least one sample".into()));
         }
@@ -214,7 +207,7 @@ impl TrainedModel {
                 samples[frame].push(pose);
             }
         }
-        Ok(samples.iter().map(|poses| mc_summary(poses)).collect())
+        Ok(samples)
     }
 
     /// Per-frame mixture parameters in metres (vidloc-mdn runs only).
@@ -481,21 +474,4 @@ pub(crate) fn average(poses: &[CamToWorld]) -> CamToWorld {
     let t = mean_translation(&positions).expect("every frame has at least one estimate");
     let q = mean_quaternion(&rotations).expect("every frame has at least one estimate");
     CamToWorld(Pose::new(q, t))
-}
-
-fn mc_summary(poses: &[CamToWorld]) -> McDropoutFrame {
-    let pose = average(poses);
-    let mean = pose.position();
-    let n = poses.len() as f64;
-    let translation_variance = std::array::from_fn(|k| {
-        poses
-            .iter()
-            .map(|p| (p.position()[k] - mean[k]).powi(2))
-            .sum::<f64>()
-            / n
-    });
-    McDropoutFrame {
-        pose,
-        translation_variance,
-    }
 }

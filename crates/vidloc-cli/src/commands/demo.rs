@@ -25,7 +25,7 @@ use vidloc_eval::{MethodMetrics, MethodResult, Report, WindowRow, method_result,
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_forest::{ForestConfig, LocalizeConfig, TreeConfig};
 use vidloc_geometry::{frame_error, median};
-use vidloc_nn::config::{ModelKind, TrainConfig};
+use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig};
 use vidloc_nn::train::{TrainOptions, train};
 use vidloc_synth::aliasing::twin_view;
 use vidloc_synth::{Camera, Preset, Renderer, SynthOptions, render_scene};
@@ -64,6 +64,8 @@ struct Plan {
     synth: SynthOptions,
     resize: u32,
     crop: [u32; 2],
+    /// Cells the backbone's feature map is pooled to (see `model.feature_grid`).
+    feature_grid: [usize; 2],
     clip_length: usize,
     clip_stride: usize,
     /// Step between the frames of a VidLoc clip (a clip spans `(length − 1)·skip + 1` frames).
@@ -78,7 +80,9 @@ struct Plan {
     /// held-out training sequence is used (never chosen on the test split).
     eval_windows: Vec<usize>,
     epochs: [(ModelKind, usize); 3],
-    batch_size: usize,
+    /// Frames per PoseNet step and clips per VidLoc head step.
+    posenet_batch: usize,
+    clip_batch: usize,
     learning_rate: f64,
     alpha_rotation: f64,
     mc_samples: usize,
@@ -89,15 +93,17 @@ struct Plan {
 
 impl Plan {
     fn new(quick: bool, seed: u64) -> Plan {
-        // Sized for about 8 minutes on two cores (2 minutes with --quick): a hand-held walk at
-        // 0.3 m/s needs long sequences to cover a 21 m scene, so data comes before epochs.
+        // Sized for about 8 minutes on two cores (2 minutes with --quick). Frames are 0.1 s apart
+        // (10 Hz): the walk is at about 0.3 m/s, and at 30 Hz consecutive frames are near
+        // duplicates that cost training time without showing anything new, while each walk
+        // would cover a third of the ground.
         let synth = SynthOptions {
             seed,
-            sequences: if quick { 3 } else { 6 },
-            frames: if quick { 60 } else { 750 },
+            sequences: if quick { 3 } else { 9 },
+            frames: if quick { 60 } else { 400 },
             width: 64,
             height: 48,
-            frame_rate_hz: 30.0,
+            frame_rate_hz: 10.0,
             sensor_noise: true,
             force: true,
         };
@@ -116,16 +122,19 @@ impl Plan {
             ..LocalizeConfig::default()
         };
         let epochs = if quick { 2 } else { 6 };
-        let clip_epochs = if quick { 2 } else { 10 };
+        let clip_epochs = if quick { 2 } else { 6 };
         Plan {
             synth,
+            // The whole 64×48 frame: a random crop of it would shift the view by up to 15°
+            // while the label stays the same.
             resize: 48,
-            crop: [48, 48],
+            crop: [64, 48],
+            feature_grid: [2, 2],
             clip_length: if quick { 10 } else { 100 },
-            clip_stride: 5,
-            clip_skip: if quick { 1 } else { 3 },
+            clip_stride: if quick { 5 } else { 10 },
+            clip_skip: 1,
             feature_views: if quick { 1 } else { 3 },
-            feature_dropout: 0.2,
+            feature_dropout: 0.0,
             eval_windows: if quick {
                 vec![10, 20]
             } else {
@@ -136,9 +145,9 @@ impl Plan {
                 (ModelKind::VidLoc, clip_epochs),
                 (ModelKind::VidLocMdn, clip_epochs),
             ],
-            // PoseNet batches of 32 frames, VidLoc heads batches of 16 clips (of cached
-            // features: the frozen backbone's batch norm uses its running statistics).
-            batch_size: 8,
+            posenet_batch: 32,
+            // Small batches of clips: the heads need many steps more than large batches.
+            clip_batch: 4,
             learning_rate: 1e-3,
             alpha_rotation: 10.0,
             mc_samples: if quick { 4 } else { 8 },
@@ -148,24 +157,21 @@ impl Plan {
         }
     }
 
-    /// The plan for one scene. The aliased scene is 21 m long and a hand-held walk at 0.3 m/s
-    /// covers about 7 m of it per 750 frames, starting in a random room: with six sequences a
-    /// test walk went through rooms no training walk had visited, and every method failed there.
-    /// It therefore gets twelve sequences (eight for training, one of them held out), with
-    /// fewer PoseNet epochs to keep the cost.
+    /// The plan for one scene. The aliased scene is 21 m long and a walk starts in a random room:
+    /// with few sequences a test walk goes through rooms that few training walks visited, and the
+    /// VidLoc head sees too few passages between the twin rooms and their neighbours to learn
+    /// which twin it is in. It therefore gets 24 longer sequences (16 for training, one of them
+    /// held out), with fewer PoseNet epochs to keep the cost.
     fn for_scene(&self, preset: Preset, quick: bool) -> Plan {
         let mut p = self.clone();
         if preset == Preset::Aliased && !quick {
-            p.synth.sequences = 12;
-            p.synth.frames = 750;
+            p.synth.sequences = 24;
+            p.synth.frames = 600;
             for (kind, epochs) in &mut p.epochs {
                 if *kind == ModelKind::PoseNet {
-                    *epochs = 3;
+                    *epochs = 4;
                 }
             }
-        }
-        if preset == Preset::Room && !quick {
-            p.synth.frames = 600;
         }
         p
     }
@@ -197,19 +203,21 @@ impl Plan {
         c.clip.length = self.clip_length;
         c.clip.stride = self.clip_stride;
         c.clip.skip = self.clip_skip;
-        if kind != ModelKind::PoseNet {
+        c.model.feature_grid = self.feature_grid;
+        c.augment.random_crop = false;
+        c.train.lr_schedule = LrSchedule::Cosine;
+        if kind == ModelKind::PoseNet {
+            c.model.dropout = 0.2;
+            c.train.batch_size = self.posenet_batch;
+        } else {
             c.model.init_backbone_from = Some(posenet_run.to_path_buf());
             c.model.freeze_backbone = true;
-            c.model.dropout = 0.5;
+            c.model.dropout = 0.1;
             c.train.feature_views = self.feature_views;
             c.train.feature_dropout = self.feature_dropout;
+            c.train.batch_size = self.clip_batch;
         }
         c.train.epochs = epochs;
-        c.train.batch_size = if kind == ModelKind::PoseNet {
-            self.batch_size * 4
-        } else {
-            self.batch_size * 2
-        };
         c.train.learning_rate = self.learning_rate;
         // Translations are normalised by their training std here, so the paper's β ≈ 100 (for
         // metres) would leave the position error almost unweighted next to the quaternion's.
@@ -378,8 +386,9 @@ fn intro(plan: &Plan, quick: bool) -> String {
          (five rooms in a row, two of them identical copies 8.5 m apart, so single frames there are \
          ambiguous). Frames are {}×{}; the last third of each scene's sequences is the \
          test split, and the last training sequence is held out from training for validation and \
-         for choosing the smoothing λ and VidLoc's window. Networks: small CNN backbone on {}×{} crops; VidLoc trained on clips \
-         of {} frames, evaluated with the window (of {:?} frames) that is best on the held-out \
+         for choosing the smoothing λ and VidLoc's window. Frames are {} Hz. Networks: small CNN backbone on the whole {}×{} frame, its last \
+         feature map pooled to {}×{} cells; VidLoc heads trained on the frozen PoseNet backbone's \
+         features over clips of {} frames, evaluated with the window (of {:?} frames) that is best on the held-out \
          training sequence; {} MC-dropout samples for Bayesian PoseNet. Cells are median translation and rotation errors on the test split.",
         if quick {
             "**Quick mode** (smoke test; too little training for the paper's claims). "
@@ -388,8 +397,11 @@ fn intro(plan: &Plan, quick: bool) -> String {
         },
         s.width,
         s.height,
+        s.frame_rate_hz,
         plan.crop[0],
         plan.crop[1],
+        plan.feature_grid[0],
+        plan.feature_grid[1],
         plan.clip_length,
         plan.eval_windows,
         plan.mc_samples,

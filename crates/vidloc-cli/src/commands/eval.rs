@@ -17,7 +17,7 @@ use burn::prelude::Device;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use vidloc_data::{Dataset, Sequence, Split};
-use vidloc_eval::bayesian::McEstimate;
+use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
 use vidloc_eval::pipeline::{
     McSampler, MixtureModel, PoseRegressor, bayesian, mixtures, regress, smoothing_baseline,
 };
@@ -196,16 +196,19 @@ impl PoseRegressor for LoadedRun {
 
 impl McSampler for LoadedRun {
     fn mc_dropout(&self, seq: &Sequence, n: usize, seed: u64) -> Result<Vec<McEstimate>, EvalError> {
-        let frames = self.model.mc_dropout(seq, n, seed).map_err(nn_error)?;
-        Ok(frames
-            .into_iter()
-            .map(|f| McEstimate {
-                pose: f.pose,
-                translation_var: f.translation_variance,
-                rotation_std_deg: None,
-                samples: n,
+        let samples = self.model.mc_dropout(seq, n, seed).map_err(nn_error)?;
+        samples
+            .iter()
+            .zip(&seq.frames)
+            .map(|(poses, frame)| {
+                aggregate_samples(poses).ok_or_else(|| {
+                    EvalError::Invalid(format!(
+                        "no MC-dropout sample for {} frame {}",
+                        seq.name, frame.index
+                    ))
+                })
             })
-            .collect())
+            .collect()
     }
 }
 
@@ -402,11 +405,12 @@ pub fn write_scene(
         ));
     }
     if !scene.bayesian_spread.is_empty() {
-        let mut csv = String::from("sequence,frame,var_x_m2,var_y_m2,var_z_m2\n");
+        let mut csv = String::from("sequence,frame,var_x_m2,var_y_m2,var_z_m2,rotation_std_deg\n");
         for (seq, est) in &scene.bayesian_spread {
             for (i, e) in est.iter().enumerate() {
                 let v = e.translation_var;
-                csv += &format!("{seq},{i},{:.6e},{:.6e},{:.6e}\n", v[0], v[1], v[2]);
+                let r = e.rotation_std_deg.map_or(String::new(), |r| format!("{r:.4}"));
+                csv += &format!("{seq},{i},{:.6e},{:.6e},{:.6e},{r}\n", v[0], v[1], v[2]);
             }
         }
         write_string_atomic(&dir.join("bayesian_variance.csv"), &csv)?;
