@@ -2,24 +2,31 @@
 //!
 //! burn's stock `BiLstm` runs eight small `Linear` layers per time step and direction, and on a
 //! CPU the per-operation overhead of those tiny matmuls dominates. This module does the same
-//! arithmetic with far fewer operations:
+//! arithmetic with far fewer operations. The input projection of **all time steps and both
+//! directions** is one `[B·T, D] × [D, 8H]` matmul plus bias, done before the recurrence. The
+//! recurrence then runs one of two ways, chosen at run time by [`FusedBiLstm::forward`]:
 //!
-//! * the input projection of **all time steps and both directions** is one `[B·T, D] × [D, 8H]`
-//!   matmul, done before the recurrence;
-//! * the two directions advance together: their hidden states are stacked into `[2, B, H]` and
-//!   multiplied by the stacked recurrent weights `[2, H, 4H]` in **one batched matmul per step**
-//!   (all four gates at once);
-//! * the backward direction's projected inputs are time-reversed once up front, so step `k` of
-//!   the recurrence reads one contiguous slice holding forward time `k` and backward time
-//!   `T-1-k`; outputs are stacked once and the backward half flipped back once;
-//! * the per-step slices are cut by recursive halving ([`split_steps`]), which keeps the
-//!   backward pass `O(T log T)` rather than `O(T²)` in slice-gradient traffic.
+//! * on the Flex (CPU) backend, with or without autodiff, as **one operation** with a
+//!   hand-written forward and backward kernel ([`kernel`], wired into burn by [`flex_op`]): even a
+//!   few ops per step leave a CPU waiting on per-op and autodiff-node overhead;
+//! * anywhere else (e.g. wgpu), from ordinary tensor operations
+//!   ([`FusedBiLstm::forward_tensor_ops`]), so autodiff gives back-propagation through time:
+//!   - the two directions advance together: their hidden states are stacked into `[2, B, H]` and
+//!     multiplied by the stacked recurrent weights `[2, H, 4H]` in one batched matmul per step
+//!     (all four gates at once);
+//!   - the backward direction's projected inputs are time-reversed once up front, so step `k`
+//!     reads one contiguous slice holding forward time `k` and backward time `T-1-k`; outputs
+//!     are stacked once and the backward half flipped back once;
+//!   - the per-step slices are cut by recursive halving ([`split_steps`]), which keeps the
+//!     backward pass `O(T log T)` rather than `O(T²)` in slice-gradient traffic.
 //!
-//! Gate order is PyTorch's `i, f, g, o`; `c' = f⊙c + i⊙g`, `h' = o⊙tanh(c')`, zero initial
-//! state. The bias is the sum of PyTorch's `bias_ih` and `bias_hh`
-//! ([`FusedBiLstm::from_pytorch`] maps a PyTorch state dict). Everything is ordinary tensor
-//! operations, so autodiff gives back-propagation through time for free and the module runs on
-//! any burn device.
+//! Both paths compute the same function (a test checks outputs and all gradients agree). Gate
+//! order is PyTorch's `i, f, g, o`; `c' = f⊙c + i⊙g`, `h' = o⊙tanh(c')`, zero initial state. The
+//! bias is the sum of PyTorch's `bias_ih` and `bias_hh` ([`FusedBiLstm::from_pytorch`] maps a
+//! PyTorch state dict).
+
+mod flex_op;
+mod kernel;
 
 use burn::module::{Module, Param};
 use burn::prelude::*;
@@ -120,27 +127,61 @@ impl FusedBiLstm {
         2 * self.d_hidden
     }
 
-    /// Runs both directions over the sequence from a zero state.
+    /// Runs both directions over the sequence from a zero state, with the fast recurrence
+    /// kernel on Flex and [`forward_tensor_ops`](Self::forward_tensor_ops)' recurrence elsewhere.
     ///
     /// - `x`: `[batch, time, d_input]`
     /// - returns `[batch, time, 2H]`: features `0..H` are the forward direction's hidden state
     ///   after reading frames `0..=t`, features `H..2H` the backward direction's after reading
     ///   frames `t..T` (PyTorch's `bidirectional=True` output layout).
     pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
+        let projected = self.project(x);
+        let weights = self.hidden_weight.val();
+        match flex_op::recurrence(&projected, &weights) {
+            Some(output) => output,
+            None => self.recurrence_tensor_ops(projected, weights),
+        }
+    }
+
+    /// The same function as [`forward`](Self::forward), always built from ordinary tensor
+    /// operations (the path for non-Flex devices, and the reference the kernel is tested against).
+    ///
+    /// - `x`: `[batch, time, d_input]`
+    /// - returns `[batch, time, 2H]`, laid out as [`forward`](Self::forward)'s
+    pub fn forward_tensor_ops(&self, x: Tensor<3>) -> Tensor<3> {
+        let projected = self.project(x);
+        self.recurrence_tensor_ops(projected, self.hidden_weight.val())
+    }
+
+    /// The input projection of every step and both directions, one matmul.
+    ///
+    /// - `x`: `[batch, time, d_input]`
+    /// - returns `[batch, time, 8H]`: columns `0..4H` the forward direction's gate inputs
+    ///   `i, f, g, o` (bias included), `4H..8H` the backward direction's
+    fn project(&self, x: Tensor<3>) -> Tensor<3> {
         let [batch, time, d_input] = x.dims();
+        let projected = x.reshape([batch * time, d_input]).matmul(self.input_weight.val())
+            + self.bias.val().unsqueeze::<2>();
+        projected.reshape([batch, time, 8 * self.d_hidden])
+    }
+
+    /// The recurrence from tensor operations (see the module docs).
+    ///
+    /// - `projected`: `[batch, time, 8H]`, from [`project`](Self::project)
+    /// - `w_hh`: `[2, H, 4H]`, the recurrent weights
+    /// - returns `[batch, time, 2H]`
+    fn recurrence_tensor_ops(&self, projected: Tensor<3>, w_hh: Tensor<3>) -> Tensor<3> {
+        let [batch, time, _] = projected.dims();
         let h = self.d_hidden;
         let gates = 4 * h;
 
-        // One matmul for every step and both directions: [B·T, D] × [D, 8H] → [T, 2, B, 4H].
-        let projected = x.reshape([batch * time, d_input]).matmul(self.input_weight.val())
-            + self.bias.val().unsqueeze::<2>();
+        // [B, T, 8H] → [T, 2, B, 4H].
         let projected = projected.reshape([batch, time, 2, gates]).permute([1, 2, 0, 3]);
         // Time-reverse the backward direction once so that step k reads row k for both.
         let forward_in = projected.clone().slice(s![.., 0..1]);
         let backward_in = projected.slice(s![.., 1..2]).flip([0]);
         let steps_in = Tensor::cat(vec![forward_in, backward_in], 1); // [T, 2, B, 4H]
 
-        let w_hh = self.hidden_weight.val(); // [2, H, 4H]
         let mut hidden: Option<Tensor<3>> = None; // [2, B, H]
         let mut cell: Option<Tensor<3>> = None; // [2, B, H]
         let mut outputs = Vec::with_capacity(time);

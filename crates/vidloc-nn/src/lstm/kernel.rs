@@ -1,0 +1,326 @@
+//! The BiLSTM recurrence as one hand-written CPU kernel over contiguous `f32` buffers, with its
+//! hand-written backward pass (back-propagation through time).
+//!
+//! Why: built from burn tensor operations, one time step costs about a dozen small operations
+//! (plus as many autodiff graph nodes), and on a CPU their fixed overhead, not the arithmetic,
+//! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, burn-flex's gemm) and a
+//! single loop over the four gates; the two directions run on two threads. The forward pass keeps
+//! what the backward pass needs (activated gates, cell states, their `tanh`, hidden states) in a
+//! [`Tape`].
+//!
+//! Layout. `projected` is the input projection plus bias, `[B, T, 8H]`: columns `0..4H` feed the
+//! forward direction, `4H..8H` the backward one, each in PyTorch's gate order `i, f, g, o`.
+//! `weights` are the recurrent weights `[2, H, 4H]`. The output is `[B, T, 2H]` (forward hidden
+//! state in `0..H`, backward in `H..2H`). Tapes are step-major, `[T, B, ·]`, where step `s` is time
+//! `s` for the forward direction and time `T-1-s` for the backward one.
+
+use burn::backend::flex::FlexTensor;
+use burn::backend::flex::ops::matmul::matmul;
+use burn::tensor::{Shape, TensorData};
+
+/// Sizes of one recurrence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Dims {
+    pub batch: usize,
+    pub time: usize,
+    pub hidden: usize,
+}
+
+impl Dims {
+    /// Reads `B, T, H` from `projected` `[B, T, 8H]` and `weights` `[2, H, 4H]`; `None` when the
+    /// shapes do not fit together (the caller then takes the tensor-op path, which reports it).
+    pub fn of(projected: &FlexTensor, weights: &FlexTensor) -> Option<Dims> {
+        let p = projected.layout().shape();
+        let w = weights.layout().shape();
+        if p.num_dims() != 3 || w.num_dims() != 3 {
+            return None;
+        }
+        let (batch, time, hidden) = (p[0], p[1], w[1]);
+        let fits = w[0] == 2 && w[2] == 4 * hidden && p[2] == 8 * hidden && batch * time * hidden > 0;
+        fits.then_some(Dims { batch, time, hidden })
+    }
+
+    fn gates(&self) -> usize {
+        4 * self.hidden
+    }
+
+    /// Elements of one step of hidden state, `B·H`.
+    fn step_hidden(&self) -> usize {
+        self.batch * self.hidden
+    }
+
+    /// Elements of one step of gates, `B·4H`.
+    fn step_gates(&self) -> usize {
+        self.batch * self.gates()
+    }
+
+    /// The time index that `direction` reads at `step`.
+    fn time_of(&self, direction: usize, step: usize) -> usize {
+        if direction == 0 {
+            step
+        } else {
+            self.time - 1 - step
+        }
+    }
+}
+
+/// What one direction's forward pass leaves for its backward pass; all step-major.
+#[derive(Clone)]
+struct DirectionTape {
+    /// Activated gates `[T, B, 4H]`: `σ(i), σ(f), tanh(g), σ(o)`.
+    gates: Vec<f32>,
+    /// Cell states `c_s`, `[T, B, H]`.
+    cells: Vec<f32>,
+    /// `tanh(c_s)`, `[T, B, H]`.
+    cells_tanh: Vec<f32>,
+    /// Hidden states `h_s`, `[T, B, H]`.
+    hidden: Vec<f32>,
+}
+
+/// The forward pass's saved values, consumed by [`backward`].
+#[derive(Clone)]
+pub(crate) struct Tape {
+    dims: Dims,
+    /// Recurrent weights `[2, H, 4H]`.
+    weights: FlexTensor,
+    directions: [DirectionTape; 2],
+}
+
+impl std::fmt::Debug for Tape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The buffers are megabytes of floats; the sizes say enough.
+        f.debug_struct("Tape")
+            .field("dims", &self.dims)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Runs both directions from a zero state.
+///
+/// - `projected`: `[B, T, 8H]` f32; `weights`: `[2, H, 4H]` f32 (see the module docs)
+/// - returns the output `[B, T, 2H]` and the tape for [`backward`]
+pub(crate) fn forward(projected: &FlexTensor, weights: &FlexTensor, dims: Dims) -> (FlexTensor, Tape) {
+    let projected = contiguous(projected);
+    let projected = f32s(&projected);
+    let weights = weights.to_contiguous();
+    let (forward_tape, backward_tape) = rayon::join(
+        || forward_direction(0, projected, &direction_weights(&weights, 0, dims), dims),
+        || forward_direction(1, projected, &direction_weights(&weights, 1, dims), dims),
+    );
+    let directions = [forward_tape, backward_tape];
+
+    let Dims { batch, time, hidden } = dims;
+    let mut output = vec![0.0f32; batch * time * 2 * hidden];
+    for (direction, tape) in directions.iter().enumerate() {
+        for step in 0..time {
+            let t = dims.time_of(direction, step);
+            for b in 0..batch {
+                let src = (step * batch + b) * hidden;
+                let dst = (b * time + t) * 2 * hidden + direction * hidden;
+                output[dst..dst + hidden].copy_from_slice(&tape.hidden[src..src + hidden]);
+            }
+        }
+    }
+    let output = flex(output, [batch, time, 2 * hidden]);
+    (
+        output,
+        Tape {
+            dims,
+            weights,
+            directions,
+        },
+    )
+}
+
+/// Back-propagation through time.
+///
+/// - `grad_output`: `[B, T, 2H]`, the gradient of the loss with respect to [`forward`]'s output
+/// - returns the gradients with respect to `projected` `[B, T, 8H]` and, when `want_weights`, to
+///   `weights` `[2, H, 4H]`
+pub(crate) fn backward(
+    tape: &Tape,
+    grad_output: &FlexTensor,
+    want_weights: bool,
+) -> (FlexTensor, Option<FlexTensor>) {
+    let dims = tape.dims;
+    let grad_output = contiguous(grad_output);
+    let grad_output = f32s(&grad_output);
+    let run = |direction: usize| {
+        let weights_t = direction_weights(&tape.weights, direction, dims)
+            .transpose(0, 1)
+            .to_contiguous();
+        let tape_d = &tape.directions[direction];
+        let grad_pre = backward_direction(direction, tape_d, &weights_t, grad_output, dims);
+        let grad_weights = want_weights.then(|| recurrent_weight_grad(tape_d, &grad_pre, dims));
+        (grad_pre, grad_weights)
+    };
+    let ((pre_f, w_f), (pre_b, w_b)) = rayon::join(|| run(0), || run(1));
+
+    let Dims { batch, time, hidden } = dims;
+    let gates = dims.gates();
+    let mut grad_projected = vec![0.0f32; batch * time * 2 * gates];
+    for (direction, grad_pre) in [pre_f, pre_b].iter().enumerate() {
+        for step in 0..time {
+            let t = dims.time_of(direction, step);
+            for b in 0..batch {
+                let src = (step * batch + b) * gates;
+                let dst = (b * time + t) * 2 * gates + direction * gates;
+                grad_projected[dst..dst + gates].copy_from_slice(&grad_pre[src..src + gates]);
+            }
+        }
+    }
+    let grad_projected = flex(grad_projected, [batch, time, 2 * gates]);
+    let grad_weights = match (w_f, w_b) {
+        (Some(f), Some(b)) => Some(flex([f, b].concat(), [2, hidden, gates])),
+        _ => None,
+    };
+    (grad_projected, grad_weights)
+}
+
+/// One direction's forward recurrence; returns everything its backward pass needs.
+fn forward_direction(direction: usize, projected: &[f32], weights: &FlexTensor, dims: Dims) -> DirectionTape {
+    let Dims { batch, time, hidden } = dims;
+    let gates = dims.gates();
+    let (step_h, step_g) = (dims.step_hidden(), dims.step_gates());
+    let mut tape = DirectionTape {
+        gates: vec![0.0; time * step_g],
+        cells: vec![0.0; time * step_h],
+        cells_tanh: vec![0.0; time * step_h],
+        hidden: vec![0.0; time * step_h],
+    };
+    for step in 0..time {
+        let t = dims.time_of(direction, step);
+        let pre = &mut tape.gates[step * step_g..(step + 1) * step_g];
+        for b in 0..batch {
+            let src = (b * time + t) * 2 * gates + direction * gates;
+            pre[b * gates..(b + 1) * gates].copy_from_slice(&projected[src..src + gates]);
+        }
+        let (done_hidden, hidden_now) = tape.hidden.split_at_mut(step * step_h);
+        let (done_cells, cells_now) = tape.cells.split_at_mut(step * step_h);
+        let previous = step.checked_sub(1).map(|p| {
+            let h_prev = &done_hidden[p * step_h..];
+            let recurrent = matmul(flex(h_prev.to_vec(), [batch, hidden]), weights.clone());
+            for (x, r) in pre.iter_mut().zip(f32s(&recurrent)) {
+                *x += r;
+            }
+            &done_cells[p * step_h..]
+        });
+        let cell_tanh = &mut tape.cells_tanh[step * step_h..(step + 1) * step_h];
+        for b in 0..batch {
+            let g = &mut pre[b * gates..(b + 1) * gates];
+            let range = b * hidden..(b + 1) * hidden;
+            let c_prev = previous.map(|c| &c[range.clone()]);
+            let c = &mut cells_now[range.clone()];
+            let (c_tanh, h) = (&mut cell_tanh[range.clone()], &mut hidden_now[range]);
+            for j in 0..hidden {
+                let i = sigmoid(g[j]);
+                let f = sigmoid(g[hidden + j]);
+                let cand = g[2 * hidden + j].tanh();
+                let o = sigmoid(g[3 * hidden + j]);
+                let cell = i * cand + c_prev.map_or(0.0, |c| f * c[j]);
+                let ct = cell.tanh();
+                (g[j], g[hidden + j], g[2 * hidden + j], g[3 * hidden + j]) = (i, f, cand, o);
+                (c[j], c_tanh[j], h[j]) = (cell, ct, o * ct);
+            }
+        }
+    }
+    tape
+}
+
+/// One direction's BPTT; returns the gradient with respect to its gate pre-activations
+/// `[T, B, 4H]` (step-major), which is also the gradient of its slice of `projected`.
+fn backward_direction(
+    direction: usize,
+    tape: &DirectionTape,
+    weights_t: &FlexTensor,
+    grad_output: &[f32],
+    dims: Dims,
+) -> Vec<f32> {
+    let Dims { batch, time, hidden } = dims;
+    let gates = dims.gates();
+    let (step_h, step_g) = (dims.step_hidden(), dims.step_gates());
+    let mut grad_pre = vec![0.0f32; time * step_g];
+    // Gradients flowing from step s+1 into h_s (through the recurrent matmul) and into c_s.
+    let mut grad_h_next = vec![0.0f32; step_h];
+    let mut grad_c_next = vec![0.0f32; step_h];
+    for step in (0..time).rev() {
+        let t = dims.time_of(direction, step);
+        let g_all = &tape.gates[step * step_g..(step + 1) * step_g];
+        let ct_all = &tape.cells_tanh[step * step_h..(step + 1) * step_h];
+        let c_prev_all = step
+            .checked_sub(1)
+            .map(|p| &tape.cells[p * step_h..step * step_h]);
+        let dpre_all = &mut grad_pre[step * step_g..(step + 1) * step_g];
+        for b in 0..batch {
+            let g = &g_all[b * gates..(b + 1) * gates];
+            let dpre = &mut dpre_all[b * gates..(b + 1) * gates];
+            let range = b * hidden..(b + 1) * hidden;
+            let ct = &ct_all[range.clone()];
+            let c_prev = c_prev_all.map(|c| &c[range.clone()]);
+            let out = (b * time + t) * 2 * hidden + direction * hidden;
+            let dout = &grad_output[out..out + hidden];
+            let dh_next = &grad_h_next[range.clone()];
+            let dc_next = &mut grad_c_next[range];
+            for j in 0..hidden {
+                let (i, f, cand, o) = (g[j], g[hidden + j], g[2 * hidden + j], g[3 * hidden + j]);
+                let dh = dout[j] + dh_next[j];
+                let dc = dc_next[j] + dh * o * (1.0 - ct[j] * ct[j]);
+                dpre[j] = dc * cand * i * (1.0 - i);
+                dpre[hidden + j] = c_prev.map_or(0.0, |c| dc * c[j] * f * (1.0 - f));
+                dpre[2 * hidden + j] = dc * i * (1.0 - cand * cand);
+                dpre[3 * hidden + j] = dh * ct[j] * o * (1.0 - o);
+                dc_next[j] = dc * f;
+            }
+        }
+        if step > 0 {
+            let dh = matmul(flex(dpre_all.to_vec(), [batch, gates]), weights_t.clone());
+            grad_h_next.copy_from_slice(f32s(&dh));
+        }
+    }
+    grad_pre
+}
+
+/// `dL/dW = Σ_s h_{s-1}ᵀ · dpre_s` over steps `1..T` as one matmul, `[H, 4H]`.
+fn recurrent_weight_grad(tape: &DirectionTape, grad_pre: &[f32], dims: Dims) -> Vec<f32> {
+    let Dims { time, hidden, .. } = dims;
+    let gates = dims.gates();
+    if time < 2 {
+        return vec![0.0; hidden * gates];
+    }
+    let rows = (time - 1) * dims.batch;
+    let h_prev = flex(tape.hidden[..rows * hidden].to_vec(), [rows, hidden]).transpose(0, 1);
+    let dpre = flex(grad_pre[dims.step_gates()..].to_vec(), [rows, gates]);
+    f32s(&matmul(h_prev, dpre)).to_vec()
+}
+
+/// One direction's recurrent weights `[H, 4H]`, a view into `weights` `[2, H, 4H]`.
+fn direction_weights(weights: &FlexTensor, direction: usize, dims: Dims) -> FlexTensor {
+    weights
+        .narrow(0, direction, 1)
+        .reshape(Shape::new([dims.hidden, dims.gates()]))
+}
+
+fn sigmoid(x: f32) -> f32 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+/// A contiguous f32 Flex tensor holding `values`.
+fn flex<const D: usize>(values: Vec<f32>, shape: [usize; D]) -> FlexTensor {
+    FlexTensor::from_data(TensorData::new(values, shape))
+}
+
+/// `tensor` itself when its elements are one contiguous run, else a contiguous copy.
+fn contiguous(tensor: &FlexTensor) -> FlexTensor {
+    if tensor.as_slice::<f32>().is_some() {
+        tensor.clone()
+    } else {
+        tensor.to_contiguous()
+    }
+}
+
+/// The elements of a contiguous f32 tensor, in row-major order.
+fn f32s(tensor: &FlexTensor) -> &[f32] {
+    tensor
+        .as_slice::<f32>()
+        .expect("the LSTM kernel only sees contiguous f32 tensors")
+}
