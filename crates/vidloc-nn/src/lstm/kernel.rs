@@ -188,6 +188,7 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &FlexTensor, 
         cells_tanh: vec![0.0; time * step_h],
         hidden: vec![0.0; time * step_h],
     };
+    let zeros = vec![0.0f32; step_h]; // the initial cell state
     for step in 0..time {
         let t = dims.time_of(direction, step);
         let pre = &mut tape.gates[step * step_g..(step + 1) * step_g];
@@ -197,30 +198,33 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &FlexTensor, 
         }
         let (done_hidden, hidden_now) = tape.hidden.split_at_mut(step * step_h);
         let (done_cells, cells_now) = tape.cells.split_at_mut(step * step_h);
-        let previous = step.checked_sub(1).map(|p| {
-            let h_prev = &done_hidden[p * step_h..];
-            let recurrent = matmul(flex(h_prev.to_vec(), [batch, hidden]), weights.clone());
-            for (x, r) in pre.iter_mut().zip(f32s(&recurrent)) {
-                *x += r;
+        let cells_prev = match step.checked_sub(1) {
+            Some(p) => {
+                let h_prev = &done_hidden[p * step_h..];
+                let recurrent = matmul(flex(h_prev.to_vec(), [batch, hidden]), weights.clone());
+                for (x, r) in pre.iter_mut().zip(f32s(&recurrent)) {
+                    *x += r;
+                }
+                &done_cells[p * step_h..]
             }
-            &done_cells[p * step_h..]
-        });
-        let cell_tanh = &mut tape.cells_tanh[step * step_h..(step + 1) * step_h];
+            None => &zeros[..],
+        };
+        let cells_tanh = &mut tape.cells_tanh[step * step_h..(step + 1) * step_h];
         for b in 0..batch {
-            let g = &mut pre[b * gates..(b + 1) * gates];
+            let (ifg, o) = pre[b * gates..(b + 1) * gates].split_at_mut(3 * hidden);
+            let (i_f, g) = ifg.split_at_mut(2 * hidden);
+            sigmoid_in_place(i_f);
+            tanh_in_place(g);
+            sigmoid_in_place(o);
+            let (i, f) = i_f.split_at(hidden);
             let range = b * hidden..(b + 1) * hidden;
-            let c_prev = previous.map(|c| &c[range.clone()]);
+            let c_prev = &cells_prev[range.clone()];
             let c = &mut cells_now[range.clone()];
-            let (c_tanh, h) = (&mut cell_tanh[range.clone()], &mut hidden_now[range]);
+            let (c_tanh, h) = (&mut cells_tanh[range.clone()], &mut hidden_now[range]);
             for j in 0..hidden {
-                let i = sigmoid(g[j]);
-                let f = sigmoid(g[hidden + j]);
-                let cand = g[2 * hidden + j].tanh();
-                let o = sigmoid(g[3 * hidden + j]);
-                let cell = i * cand + c_prev.map_or(0.0, |c| f * c[j]);
-                let ct = cell.tanh();
-                (g[j], g[hidden + j], g[2 * hidden + j], g[3 * hidden + j]) = (i, f, cand, o);
-                (c[j], c_tanh[j], h[j]) = (cell, ct, o * ct);
+                c[j] = i[j] * g[j] + f[j] * c_prev[j];
+                c_tanh[j] = tanh(c[j]);
+                h[j] = o[j] * c_tanh[j];
             }
         }
     }
@@ -243,33 +247,40 @@ fn backward_direction(
     // Gradients flowing from step s+1 into h_s (through the recurrent matmul) and into c_s.
     let mut grad_h_next = vec![0.0f32; step_h];
     let mut grad_c_next = vec![0.0f32; step_h];
+    let zeros = vec![0.0f32; step_h]; // the initial cell state
     for step in (0..time).rev() {
         let t = dims.time_of(direction, step);
         let g_all = &tape.gates[step * step_g..(step + 1) * step_g];
         let ct_all = &tape.cells_tanh[step * step_h..(step + 1) * step_h];
-        let c_prev_all = step
-            .checked_sub(1)
-            .map(|p| &tape.cells[p * step_h..step * step_h]);
+        let c_prev_all = match step.checked_sub(1) {
+            Some(p) => &tape.cells[p * step_h..step * step_h],
+            None => &zeros[..],
+        };
         let dpre_all = &mut grad_pre[step * step_g..(step + 1) * step_g];
         for b in 0..batch {
             let g = &g_all[b * gates..(b + 1) * gates];
-            let dpre = &mut dpre_all[b * gates..(b + 1) * gates];
+            let (i, f, cand, o) = (
+                &g[..hidden],
+                &g[hidden..2 * hidden],
+                &g[2 * hidden..3 * hidden],
+                &g[3 * hidden..],
+            );
+            let (di_df, dg_do) = dpre_all[b * gates..(b + 1) * gates].split_at_mut(2 * hidden);
+            let ((di, df), (dg, d_o)) = (di_df.split_at_mut(hidden), dg_do.split_at_mut(hidden));
             let range = b * hidden..(b + 1) * hidden;
-            let ct = &ct_all[range.clone()];
-            let c_prev = c_prev_all.map(|c| &c[range.clone()]);
+            let (ct, c_prev) = (&ct_all[range.clone()], &c_prev_all[range.clone()]);
             let out = (b * time + t) * 2 * hidden + direction * hidden;
             let dout = &grad_output[out..out + hidden];
             let dh_next = &grad_h_next[range.clone()];
             let dc_next = &mut grad_c_next[range];
             for j in 0..hidden {
-                let (i, f, cand, o) = (g[j], g[hidden + j], g[2 * hidden + j], g[3 * hidden + j]);
                 let dh = dout[j] + dh_next[j];
-                let dc = dc_next[j] + dh * o * (1.0 - ct[j] * ct[j]);
-                dpre[j] = dc * cand * i * (1.0 - i);
-                dpre[hidden + j] = c_prev.map_or(0.0, |c| dc * c[j] * f * (1.0 - f));
-                dpre[2 * hidden + j] = dc * i * (1.0 - cand * cand);
-                dpre[3 * hidden + j] = dh * ct[j] * o * (1.0 - o);
-                dc_next[j] = dc * f;
+                let dc = dc_next[j] + dh * o[j] * (1.0 - ct[j] * ct[j]);
+                di[j] = dc * cand[j] * i[j] * (1.0 - i[j]);
+                df[j] = dc * c_prev[j] * f[j] * (1.0 - f[j]);
+                dg[j] = dc * i[j] * (1.0 - cand[j] * cand[j]);
+                d_o[j] = dh * ct[j] * o[j] * (1.0 - o[j]);
+                dc_next[j] = dc * f[j];
             }
         }
         if step > 0 {
@@ -300,8 +311,43 @@ fn direction_weights(weights: &FlexTensor, direction: usize, dims: Dims) -> Flex
         .reshape(Shape::new([dims.hidden, dims.gates()]))
 }
 
-fn sigmoid(x: f32) -> f32 {
-    1.0 / (1.0 + (-x).exp())
+fn sigmoid_in_place(values: &mut [f32]) {
+    for v in values {
+        *v = 1.0 / (1.0 + exp(-*v));
+    }
+}
+
+fn tanh_in_place(values: &mut [f32]) {
+    for v in values {
+        *v = tanh(*v);
+    }
+}
+
+/// `tanh x = 1 - 2 / (e^{2x} + 1)`; absolute error about 1e-7.
+#[inline(always)]
+fn tanh(x: f32) -> f32 {
+    1.0 - 2.0 / (exp(2.0 * x) + 1.0)
+}
+
+/// `e^x` to about 1e-7 relative error, as straight-line arithmetic so that the gate loops
+/// vectorise (libm's `expf`/`tanhf` are calls, and were half the forward pass's time).
+///
+/// `e^x = 2^n · e^r` with `n = round(x·log₂e)` and `|r| ≤ ln2 / 2`; `e^r` is its degree-6 Taylor
+/// polynomial (truncation error below 1.2e-7 on that range), `2^n` is built from its exponent bits.
+/// Inputs are clamped to `[-87, 88]`, where `2^n` stays a normal float.
+#[inline(always)]
+fn exp(x: f32) -> f32 {
+    const LOG2_E: f32 = std::f32::consts::LOG2_E;
+    // ln 2 split in two so that n·LN2_HI is exact (Cody and Waite).
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    // Adding and subtracting 1.5·2²³ rounds to the nearest integer.
+    const ROUND: f32 = 12_582_912.0;
+    let x = x.clamp(-87.0, 88.0);
+    let n = (x * LOG2_E + ROUND) - ROUND;
+    let r = x - n * LN2_HI - n * LN2_LO;
+    let p = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r / 720.0)))));
+    p * f32::from_bits(((n as i32 + 127) as u32) << 23)
 }
 
 /// A contiguous f32 Flex tensor holding `values`.
