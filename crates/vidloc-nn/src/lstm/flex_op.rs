@@ -94,7 +94,8 @@ impl Backward<Flex, 2> for RecurrenceBackward {
 
 #[cfg(test)]
 mod tests {
-    use burn::tensor::Device;
+    use burn::backend::GradientCheckpointingStrategy;
+    use burn::tensor::{Device, Distribution};
 
     use super::*;
 
@@ -109,6 +110,33 @@ mod tests {
             let output = recurrence(&projected, &weights).expect("the kernel applies");
             assert_eq!(output.dims(), [2, 3, 8]);
         }
+    }
+
+    /// The op must also be a graph node under balanced gradient checkpointing: its gradient
+    /// there equals the one without checkpointing.
+    #[test]
+    fn balanced_checkpointing_gives_the_same_gradient() {
+        let device = Device::flex().autodiff();
+        let weight_grad = |strategy: Option<GradientCheckpointingStrategy>| {
+            let projected = Tensor::<3>::random([2, 3, 32], Distribution::Normal(0.0, 1.0), &device);
+            let weights = Tensor::<3>::random([2, 4, 16], Distribution::Normal(0.0, 1.0), &device);
+            let (projected, weights) = match strategy {
+                Some(s) => (
+                    projected.with_gradient_checkpointing_strategy(s),
+                    weights.with_gradient_checkpointing_strategy(s),
+                ),
+                None => (projected, weights),
+            };
+            let weights = weights.require_grad();
+            let output = recurrence(&projected.require_grad(), &weights).expect("the kernel applies");
+            let grads = output.sum().backward();
+            weights.grad(&grads).expect("weight gradient").into_data()
+        };
+        device.seed(7);
+        let plain = weight_grad(None);
+        device.seed(7);
+        let balanced = weight_grad(Some(GradientCheckpointingStrategy::Balanced));
+        plain.assert_eq(&balanced, true);
     }
 
     #[test]
