@@ -168,8 +168,12 @@ impl Plan {
             p.synth.sequences = 24;
             p.synth.frames = 600;
             for (kind, epochs) in &mut p.epochs {
-                if *kind == ModelKind::PoseNet {
-                    *epochs = 4;
+                match kind {
+                    ModelKind::PoseNet => *epochs = 4,
+                    // Only the uncertainty experiment reads the mixture head: fewer epochs keep
+                    // the demo within its time budget.
+                    ModelKind::VidLocMdn => *epochs = 4,
+                    ModelKind::VidLoc => {}
                 }
             }
         }
