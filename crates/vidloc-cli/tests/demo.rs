@@ -70,6 +70,16 @@ fn quick_demo_writes_the_table_the_figures_and_the_report() {
     assert!(figures >= 8, "only {figures} figures in report.md");
     assert!(out.join("aliased/window_length.csv").is_file());
     assert!(out.join("aliased/uncertainty/calibration.json").is_file());
+    let scaled: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("aliased/uncertainty/calibration_scaled.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(scaled["sigma_scale"].as_f64().unwrap() > 0.0, "{scaled}");
+    assert_eq!(
+        scaled["fitted_on"].as_array().unwrap().len(),
+        1,
+        "the held-out training sequence"
+    );
     assert!(out.join("aliased/uncertainty/mixtures.csv").is_file());
     assert!(out.join("room/poses/posenet").is_dir() && out.join("room/errors.csv").is_file());
 }

@@ -124,8 +124,16 @@ pub fn window_lengths(
 
 /// Per-frame mixtures of the test split with their ground truth.
 pub fn mixtures(model: &dyn MixtureModel, dataset: &Dataset) -> Result<Vec<FrameMixture>, EvalError> {
+    mixtures_of(model, dataset.sequences(Split::Test))
+}
+
+/// Per-frame mixtures of `sequences` (e.g. held-out training sequences, to fit a σ scale on).
+pub fn mixtures_of<'a>(
+    model: &dyn MixtureModel,
+    sequences: impl IntoIterator<Item = &'a Sequence>,
+) -> Result<Vec<FrameMixture>, EvalError> {
     let mut out = Vec::new();
-    for seq in dataset.sequences(Split::Test) {
+    for seq in sequences {
         let m = model.mixtures(seq)?;
         check_len(seq, &m, "mixture")?;
         for (f, components) in seq.frames.iter().zip(m) {

@@ -156,6 +156,58 @@ pub fn calibration(frames: &[FrameMixture]) -> Result<Calibration, EvalError> {
     })
 }
 
+/// The factor on every σ that puts 68.27 % of `frames` inside their top component's 68.27 %
+/// Mahalanobis ball: scaling σ by `s` divides each squared distance d² by s², so
+/// `s = √(q / 3.527)` with `q` the 68.27 % quantile of the frames' d² (a one-parameter post-hoc
+/// recalibration, like temperature scaling of a classifier). Fit it on held-out training frames,
+/// never on the test split, and apply it with [`scale_sigmas`].
+pub fn fit_sigma_scale(frames: &[FrameMixture]) -> Result<f64, EvalError> {
+    let mut d2: Vec<f64> = frames
+        .iter()
+        .filter_map(|f| {
+            f.top().map(|c| {
+                (0..3)
+                    .map(|a| ((f.truth[a] - c.mean[a]) / c.sigma[a]).powi(2))
+                    .sum::<f64>()
+            })
+        })
+        .collect();
+    if d2.is_empty() || d2.iter().any(|v| !v.is_finite()) {
+        return Err(EvalError::Invalid(
+            "σ scale: no frames with finite mixture components".into(),
+        ));
+    }
+    d2.sort_by(f64::total_cmp);
+    // Smallest d² that at least 68.27 % of the frames do not exceed.
+    let k = ((ONE_SIGMA * d2.len() as f64).ceil() as usize).clamp(1, d2.len()) - 1;
+    let scale = (d2[k] / CHI2_3_ONE_SIGMA).sqrt();
+    if scale > 0.0 {
+        Ok(scale)
+    } else {
+        Err(EvalError::Invalid(
+            "σ scale: the ground truth sits on the mixture means, nothing to fit".into(),
+        ))
+    }
+}
+
+/// `frames` with every component's σ multiplied by `scale` (means and weights unchanged).
+pub fn scale_sigmas(frames: &[FrameMixture], scale: f64) -> Vec<FrameMixture> {
+    frames
+        .iter()
+        .map(|f| FrameMixture {
+            components: f
+                .components
+                .iter()
+                .map(|c| MixtureComponent {
+                    sigma: c.sigma.map(|s| s * scale),
+                    ..*c
+                })
+                .collect(),
+            ..f.clone()
+        })
+        .collect()
+}
+
 /// The calibration as a Markdown table, with what a calibrated model would give.
 pub fn calibration_markdown(c: &Calibration) -> String {
     let ax = |v: [f64; 3]| format!("{:.1} / {:.1} / {:.1} %", v[0], v[1], v[2]);

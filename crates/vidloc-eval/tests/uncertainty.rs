@@ -1,7 +1,8 @@
 //! Calibration numbers of the mixture output against hand-derived values.
 
 use vidloc_eval::uncertainty::{
-    FrameMixture, MixtureComponent, calibration, log_density, write_mixtures_csv,
+    CHI2_3_ONE_SIGMA, FrameMixture, MixtureComponent, calibration, fit_sigma_scale, log_density,
+    scale_sigmas, write_mixtures_csv,
 };
 
 fn frame(index: usize, truth: [f64; 3], components: Vec<MixtureComponent>) -> FrameMixture {
@@ -92,4 +93,39 @@ fn invalid_sigma_is_refused_and_parameters_are_saved_one_row_per_component() {
             .unwrap()
             .starts_with("s,3,0.100000,1,0.750000,1.000000")
     );
+}
+
+#[test]
+fn a_fitted_sigma_scale_puts_the_one_sigma_share_inside_the_ball() {
+    // 1000 frames with unit σ whose truth lies i/100 m along x from the mean: squared
+    // distances d²_i = (i / 100)², i = 1..1000. The 68.27 % quantile is frame 683 (d² = 6.83²),
+    // so s = 6.83 / √3.527; after scaling, frames 1..682 are inside the ball and frame 683 lies on
+    // its surface (in or out by rounding).
+    let frames: Vec<FrameMixture> = (1..=1000)
+        .map(|i| frame(i, [i as f64 / 100.0, 0.0, 0.0], vec![unit([0.0; 3], 1.0)]))
+        .collect();
+    let s = fit_sigma_scale(&frames).unwrap();
+    assert!((s - 6.83 / CHI2_3_ONE_SIGMA.sqrt()).abs() < 1e-12, "{s}");
+    let c = calibration(&scale_sigmas(&frames, s)).unwrap();
+    let inside = c.ball_within_1sigma_pct;
+    assert!(inside == 68.2 || inside == 68.3, "{inside}");
+    // Over-confident by a factor 2 (every σ half what it should be): the fit doubles them back.
+    let truth_sigma: Vec<FrameMixture> = frames
+        .iter()
+        .map(|f| FrameMixture {
+            components: vec![MixtureComponent {
+                sigma: [0.5; 3],
+                ..f.components[0]
+            }],
+            ..f.clone()
+        })
+        .collect();
+    assert!((fit_sigma_scale(&truth_sigma).unwrap() - 2.0 * s).abs() < 1e-12);
+    // Means and weights are untouched.
+    let scaled = scale_sigmas(&frames, 3.0);
+    assert_eq!(scaled[5].components[0].mean, frames[5].components[0].mean);
+    assert_eq!(scaled[5].components[0].sigma, [3.0; 3]);
+    // Nothing to fit on.
+    assert!(fit_sigma_scale(&[]).is_err());
+    assert!(fit_sigma_scale(&[frame(0, [0.0; 3], vec![unit([0.0; 3], 1.0)])]).is_err());
 }

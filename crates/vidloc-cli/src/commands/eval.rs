@@ -19,14 +19,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 use vidloc_data::{Dataset, Sequence, Split};
 use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
 use vidloc_eval::pipeline::{
-    McSampler, MixtureModel, PoseRegressor, bayesian, mixtures, regress, smoothing_baseline,
+    McSampler, MixtureModel, PoseRegressor, bayesian, mixtures, mixtures_of, regress, smoothing_baseline,
 };
 use vidloc_eval::plots::{PlotStyle, plot_density};
 use vidloc_eval::smoothing::{LambdaSearch, default_lambda_grid};
 use vidloc_eval::tum::read_tum;
 use vidloc_eval::uncertainty::{
-    Calibration, FrameMixture, MixtureComponent, calibration, calibration_markdown, write_mixtures_csv,
-    write_mixtures_json,
+    Calibration, FrameMixture, MixtureComponent, calibration, calibration_markdown, fit_sigma_scale,
+    scale_sigmas, write_mixtures_csv, write_mixtures_json,
 };
 use vidloc_eval::{
     EvalError, MethodResult, Report, SceneInfo, SequenceResult, method_result, scene_info, slug,
@@ -262,6 +262,9 @@ pub struct SceneEvaluation {
     pub smoothing: Option<(LambdaSearch, Vec<String>, bool)>,
     /// Per-frame mixtures of the mixture-density run.
     pub mixtures: Option<Vec<FrameMixture>>,
+    /// The σ scale fitted on the mixture run's held-out (or training) sequences, see
+    /// [`fit_sigma_scale`], and their names.
+    pub sigma_scale: Option<(f64, Vec<String>)>,
     /// Bayesian PoseNet's per-frame translation variance.
     pub bayesian_spread: Vec<(String, Vec<McEstimate>)>,
 }
@@ -276,6 +279,7 @@ pub fn evaluate_scene(
     let mut methods = extra;
     let mut smoothing = None;
     let mut mixture_frames = None;
+    let mut sigma_scale = None;
     let mut bayesian_spread = Vec::new();
     let pb = bar(runs.len() as u64, "evaluating runs");
     for run in runs {
@@ -316,6 +320,10 @@ pub fn evaluate_scene(
             ModelKind::VidLoc => {}
             ModelKind::VidLocMdn => {
                 mixture_frames = Some(mixtures(run, dataset).with_context(ctx)?);
+                let (seqs, _) = run.selection_sequences(dataset);
+                let held = mixtures_of(run, seqs.iter().copied()).with_context(ctx)?;
+                let scale = fit_sigma_scale(&held).with_context(ctx)?;
+                sigma_scale = Some((scale, seqs.iter().map(|s| s.name.clone()).collect()));
             }
         }
         methods.push(own);
@@ -329,6 +337,7 @@ pub fn evaluate_scene(
         methods,
         smoothing,
         mixtures: mixture_frames,
+        sigma_scale,
         bayesian_spread,
     })
 }
@@ -371,7 +380,7 @@ pub fn write_scene(
     scene: &SceneEvaluation,
     report: &mut Report,
     style: &PlotStyle,
-) -> anyhow::Result<Option<Calibration>> {
+) -> anyhow::Result<Vec<(String, Calibration)>> {
     let outputs = write_scene_outputs(dir, &scene.methods, style)?;
     let rel = |p: &Path| {
         dir.join(p)
@@ -418,7 +427,7 @@ pub fn write_scene(
     for (p, caption) in &outputs.plots {
         report.image(&rel(p), caption);
     }
-    let mut cal = None;
+    let mut cals = Vec::new();
     if let Some(frames) = &scene.mixtures {
         let udir = dir.join("uncertainty");
         write_mixtures_json(&udir.join("mixtures.json"), frames)?;
@@ -430,6 +439,27 @@ pub fn write_scene(
             "Uncertainty of {VIDLOC_MIXTURE} (camera position, test split):"
         ));
         report.paragraph(&calibration_markdown(&c));
+        cals.push((scene.info.name.clone(), c));
+        if let Some((scale, fitted_on)) = &scene.sigma_scale {
+            let scaled = calibration(&scale_sigmas(frames, *scale))?;
+            let json = serde_json::json!({
+                "sigma_scale": scale,
+                "fitted_on": fitted_on,
+                "calibration": scaled,
+            });
+            let text = serde_json::to_string_pretty(&json).context("serialising the calibration")?;
+            write_string_atomic(&udir.join("calibration_scaled.json"), &(text + "\n"))?;
+            let label = format!(
+                "{}, every σ × {scale:.2}, the factor that puts 68.3 % of {} inside the 1σ ball",
+                scene.info.name,
+                fitted_on.join(", ")
+            );
+            report.paragraph(&format!(
+                "Recalibrated ({label}; never fitted on the test split):"
+            ));
+            report.paragraph(&calibration_markdown(&scaled));
+            cals.push((label, scaled));
+        }
         let mut seqs: Vec<&str> = frames.iter().map(|f| f.sequence.as_str()).collect();
         seqs.dedup();
         for seq in seqs {
@@ -443,9 +473,8 @@ pub fn write_scene(
             );
             report.image(p.strip_prefix(report_root).unwrap_or(&p), &caption);
         }
-        cal = Some(c);
     }
-    Ok(cal)
+    Ok(cals)
 }
 
 /// The position axis along which the ground truth moves most.
@@ -485,9 +514,7 @@ pub fn write_all(
     report.paragraph(&table);
     let mut cals = Vec::new();
     for s in scenes {
-        if let Some(c) = write_scene(&out.join(slug(&s.info.name)), out, s, report, style)? {
-            cals.push((s.info.name.clone(), c));
-        }
+        cals.extend(write_scene(&out.join(slug(&s.info.name)), out, s, report, style)?);
     }
     Ok((cals, table))
 }
