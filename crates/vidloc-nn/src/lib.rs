@@ -15,6 +15,7 @@ pub mod backbone;
 pub mod bench;
 pub mod config;
 pub mod device;
+mod flex_buffers;
 pub mod heads;
 pub mod loss;
 pub mod lstm;

@@ -8,6 +8,8 @@ use burn::nn::{BatchNorm, BatchNormConfig, PaddingConfig2d};
 use burn::tensor::activation::{relu, relu6};
 use burn::tensor::{Device, Tensor};
 
+use super::batch_norm;
+
 /// The nonlinearity applied after the BatchNorm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Activation {
@@ -86,9 +88,23 @@ impl ConvBn {
     }
 
     /// The BatchNorm and activation half of [`forward`](Self::forward), for a caller that ran the
-    /// convolution itself (fused with others sharing the same input).
+    /// convolution itself (fused with others sharing the same input). On Flex this is one fused
+    /// op ([`batch_norm`]), ReLU included; elsewhere burn's `BatchNorm` and activation.
+    ///
+    /// `conv_output: [batch, out_channels, h, w]` → same shape.
     pub fn normalize(&self, conv_output: Tensor<4>) -> Tensor<4> {
-        let y = self.bn.forward(conv_output);
+        let fuse_relu = self.activation == Activation::Relu;
+        if let Some(y) = batch_norm::forward(&self.bn, &conv_output, fuse_relu) {
+            return match self.activation {
+                Activation::Relu6 => relu6(y),
+                Activation::Relu | Activation::Identity => y,
+            };
+        }
+        self.activate(self.bn.forward(conv_output))
+    }
+
+    /// burn's activation after burn's `BatchNorm`, the path every non-Flex device takes.
+    fn activate(&self, y: Tensor<4>) -> Tensor<4> {
         match self.activation {
             Activation::Relu => relu(y),
             Activation::Relu6 => relu6(y),

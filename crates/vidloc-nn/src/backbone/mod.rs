@@ -7,6 +7,7 @@
 //! weight sets expect (torchvision GoogLeNet with `transform_input`, TF EfficientNet-Lite's
 //! `(x - 127) / 128`); see [`input`].
 
+mod batch_norm;
 mod conv_bn;
 pub mod efficientnet;
 pub mod googlenet;

@@ -16,7 +16,9 @@
 
 use burn::backend::flex::FlexTensor;
 use burn::backend::flex::ops::matmul::matmul;
-use burn::tensor::{Shape, TensorData};
+use burn::tensor::Shape;
+
+use crate::flex_buffers::{contiguous, f32s, flex};
 
 /// Sizes of one recurrence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -348,25 +350,4 @@ fn exp(x: f32) -> f32 {
     let r = x - n * LN2_HI - n * LN2_LO;
     let p = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r / 720.0)))));
     p * f32::from_bits(((n as i32 + 127) as u32) << 23)
-}
-
-/// A contiguous f32 Flex tensor holding `values`.
-fn flex<const D: usize>(values: Vec<f32>, shape: [usize; D]) -> FlexTensor {
-    FlexTensor::from_data(TensorData::new(values, shape))
-}
-
-/// `tensor` itself when its elements are one contiguous run, else a contiguous copy.
-fn contiguous(tensor: &FlexTensor) -> FlexTensor {
-    if tensor.as_slice::<f32>().is_some() {
-        tensor.clone()
-    } else {
-        tensor.to_contiguous()
-    }
-}
-
-/// The elements of a contiguous f32 tensor, in row-major order.
-fn f32s(tensor: &FlexTensor) -> &[f32] {
-    tensor
-        .as_slice::<f32>()
-        .expect("the LSTM kernel only sees contiguous f32 tensors")
 }
