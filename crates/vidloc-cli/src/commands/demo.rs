@@ -164,6 +164,12 @@ impl Plan {
     /// held out), with fewer PoseNet epochs to keep the cost.
     fn for_scene(&self, preset: Preset, quick: bool) -> Plan {
         let mut p = self.clone();
+        // The room: with nine sequences the VidLoc head had 150 training clips and did worse than
+        // PoseNet; eighteen shorter walks give it twice the passages at the same cost per epoch.
+        if preset == Preset::Room && !quick {
+            p.synth.sequences = 18;
+            p.synth.frames = 300;
+        }
         if preset == Preset::Aliased && !quick {
             p.synth.sequences = 24;
             p.synth.frames = 600;
