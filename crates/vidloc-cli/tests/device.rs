@@ -5,10 +5,11 @@
 mod common;
 
 use common::vidloc;
+use std::process::Output;
 
-#[test]
-fn gpu_without_the_feature_is_a_one_line_error_saying_how_to_rebuild() {
-    let out = vidloc(&[
+/// One quick LSTM benchmark repetition (no PyTorch side) on `device`.
+fn bench_lstm_on(device: &str) -> Output {
+    vidloc(&[
         "bench",
         "--workload",
         "lstm",
@@ -16,8 +17,13 @@ fn gpu_without_the_feature_is_a_one_line_error_saying_how_to_rebuild() {
         "1",
         "--no-peer",
         "--device",
-        "gpu",
-    ]);
+        device,
+    ])
+}
+
+#[test]
+fn gpu_without_the_feature_is_a_one_line_error_saying_how_to_rebuild() {
+    let out = bench_lstm_on("gpu");
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(
@@ -29,16 +35,7 @@ fn gpu_without_the_feature_is_a_one_line_error_saying_how_to_rebuild() {
 
 #[test]
 fn auto_falls_back_to_flex_says_so_and_bench_lines_name_the_device() {
-    let out = vidloc(&[
-        "bench",
-        "--workload",
-        "lstm",
-        "--reps",
-        "1",
-        "--no-peer",
-        "--device",
-        "auto",
-    ]);
+    let out = bench_lstm_on("auto");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(
