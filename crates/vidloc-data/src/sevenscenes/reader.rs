@@ -44,10 +44,7 @@ pub fn read_intrinsics_json(path: &Path) -> Result<Intrinsics, DataError> {
     struct SceneJson {
         intrinsics: Intrinsics,
     }
-    let text = read_to_string(path)?;
-    let scene: SceneJson = serde_json::from_str(&text)
-        .map_err(|e| DataError::line(path, e.line().max(1), format!("bad scene description: {e}")))?;
-    let k = scene.intrinsics;
+    let k = parse_scene_json::<SceneJson>(path)?.intrinsics;
     let finite = [k.fx, k.fy, k.cx, k.cy].iter().all(|v| v.is_finite());
     if !finite || k.fx <= 0.0 || k.fy <= 0.0 || k.width == 0 || k.height == 0 {
         return Err(DataError::file(
@@ -56,6 +53,14 @@ pub fn read_intrinsics_json(path: &Path) -> Result<Intrinsics, DataError> {
         ));
     }
     Ok(k)
+}
+
+/// The keys of a `scene.json` that `T` names (others are ignored); a malformed file is an error
+/// naming its line.
+fn parse_scene_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, DataError> {
+    let text = read_to_string(path)?;
+    serde_json::from_str(&text)
+        .map_err(|e| DataError::line(path, e.line().max(1), format!("bad scene description: {e}")))
 }
 
 /// The frame rate of a scene: `"frame_rate_hz"` of its `scene.json` when it has one, else 30 Hz.
@@ -68,10 +73,7 @@ fn frame_rate_hz(root: &Path) -> Result<f64, DataError> {
     if !path.is_file() {
         return Ok(FRAME_RATE_HZ);
     }
-    let text = read_to_string(&path)?;
-    let scene: SceneJson = serde_json::from_str(&text)
-        .map_err(|e| DataError::line(&path, e.line().max(1), format!("bad scene description: {e}")))?;
-    match scene.frame_rate_hz {
+    match parse_scene_json::<SceneJson>(&path)?.frame_rate_hz {
         None => Ok(FRAME_RATE_HZ),
         Some(hz) if hz.is_finite() && hz > 0.0 => Ok(hz),
         Some(hz) => Err(DataError::file(
