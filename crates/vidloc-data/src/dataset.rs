@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::scan::Scan;
-use crate::{DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, sevenscenes, tum};
+use crate::{DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, robotcar, sevenscenes, tum};
 
 /// All sequences of one scene, with their frames and ground truth.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,12 +24,15 @@ pub struct Dataset {
 pub struct OpenOptions {
     /// TUM RGB-D association tolerance, seconds.
     pub tum_tolerance_s: f64,
+    /// Camera, pose source, origin, extrinsics and subsampling of a RobotCar root.
+    pub robotcar: robotcar::RobotCarOptions,
 }
 
 impl Default for OpenOptions {
     fn default() -> Self {
         OpenOptions {
             tum_tolerance_s: tum::DEFAULT_TOLERANCE_S,
+            robotcar: robotcar::RobotCarOptions::default(),
         }
     }
 }
@@ -57,6 +60,10 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     if has(cambridge::TRAIN_LIST) || has(cambridge::TEST_LIST) {
         return Ok(Layout::Cambridge);
     }
+    // Before 7-Scenes: a RobotCar root may hold TrainSplit.txt / TestSplit.txt too.
+    if robotcar::is_traversal_dir(root) || !robotcar::traversal_subdirs(root).is_empty() {
+        return Ok(Layout::RobotCar);
+    }
     if tum::is_sequence_dir(root) || !tum::sequence_subdirs(root).is_empty() {
         return Ok(Layout::Tum);
     }
@@ -70,7 +77,7 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     Err(DataError::Layout {
         path: root.to_path_buf(),
         reason: "no known dataset layout (expected 7-Scenes TrainSplit.txt/seq-NN, Cambridge \
-                 dataset_train.txt, or TUM rgb.txt + groundtruth.txt)"
+                 dataset_train.txt, TUM rgb.txt + groundtruth.txt, or RobotCar stereo.timestamps)"
             .into(),
     })
 }
@@ -103,6 +110,7 @@ impl Dataset {
             Layout::SevenScenes => sevenscenes::scan(root)?,
             Layout::Cambridge => cambridge::scan(root)?,
             Layout::Tum => tum::scan(root, options.tum_tolerance_s)?,
+            Layout::RobotCar => robotcar::scan(root, &options.robotcar)?,
         };
         if sequences.is_empty() && problems.is_empty() {
             problems.push(DataError::Layout {
@@ -144,7 +152,7 @@ impl Dataset {
     pub fn depth_units_per_metre(&self) -> f64 {
         match self.layout {
             Layout::Tum => tum::DEPTH_UNITS_PER_METRE,
-            Layout::SevenScenes | Layout::Cambridge => 1000.0,
+            Layout::SevenScenes | Layout::Cambridge | Layout::RobotCar => 1000.0,
         }
     }
 }

@@ -3,7 +3,8 @@
 //! network input.
 //!
 //! * Layouts, detected by [`Dataset::open`]: [`sevenscenes`] (Microsoft 7-Scenes and vidloc's
-//!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D).
+//!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D), [`robotcar`]
+//!   (Oxford RobotCar, and vidloc's synthetic street).
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
@@ -17,8 +18,10 @@ pub mod cache;
 pub mod cambridge;
 pub mod clips;
 mod dataset;
+mod dir_splits;
 mod error;
 pub mod image;
+pub mod robotcar;
 mod scan;
 pub mod sevenscenes;
 mod stats;

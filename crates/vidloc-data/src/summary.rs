@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use vidloc_geometry::Vec3;
 
+use crate::image::bayer::{BayerPattern, raw_header_problem};
 use crate::image::image_header;
 use crate::{DataError, Dataset, Frame, Intrinsics, Layout, OpenOptions, Split};
 
@@ -199,11 +200,19 @@ pub struct CheckReport {
 /// Width and height, pixels.
 type ImageSize = (u32, u32);
 
-/// Header checks of one frame: the colour image must decode as 8-bit, the depth image as 16-bit
-/// single channel.
+/// Header checks of one frame: the colour image must decode as 8-bit (a raw RobotCar image as
+/// 8-bit single channel of even size), the depth image as 16-bit single channel.
 fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataError>) {
     let mut problems = Vec::new();
+    let raw = BayerPattern::of_robotcar_path(&f.color).is_some();
     let color = match image_header(&f.color) {
+        Ok(h) if raw && raw_header_problem(&h).is_some() => {
+            problems.push(DataError::Image {
+                path: f.color.clone(),
+                reason: raw_header_problem(&h).unwrap_or_default(),
+            });
+            None
+        }
         Ok(h) if h.bits_per_channel != 8 => {
             problems.push(DataError::Image {
                 path: f.color.clone(),

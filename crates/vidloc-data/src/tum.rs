@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use vidloc_geometry::{CamToWorld, Pose, Quat};
 
+use crate::dir_splits;
 use crate::scan::{Scan, depth_intrinsics};
-use crate::sevenscenes::{TEST_SPLIT, TRAIN_SPLIT};
 use crate::text::{content_lines, parse_all_finite, parse_finite, read_to_string};
 use crate::{DataError, Frame, Intrinsics, Sequence, Split};
 
@@ -40,15 +40,7 @@ pub fn is_sequence_dir(dir: &Path) -> bool {
 
 /// The subdirectories of `root` that are TUM sequences, sorted by name.
 pub(crate) fn sequence_subdirs(root: &Path) -> Vec<PathBuf> {
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.is_dir() && is_sequence_dir(p))
-        .collect();
-    dirs.sort();
-    dirs
+    dir_splits::sequence_subdirs(root, is_sequence_dir)
 }
 
 /// A `timestamp path` list entry.
@@ -237,47 +229,6 @@ fn dir_name(dir: &Path) -> String {
         .unwrap_or_else(|| dir.display().to_string())
 }
 
-/// Which sequences are in which split, for a root of several sequence directories.
-fn assign_splits(root: &Path, dirs: &[PathBuf], problems: &mut Vec<DataError>) -> Vec<(PathBuf, Split)> {
-    let train = root.join(TRAIN_SPLIT);
-    let test = root.join(TEST_SPLIT);
-    if !train.is_file() && !test.is_file() {
-        return dirs.iter().map(|d| (d.clone(), Split::Test)).collect();
-    }
-    let mut out: Vec<(PathBuf, Split)> = Vec::new();
-    for (path, split) in [(train, Split::Train), (test, Split::Test)] {
-        if !path.is_file() {
-            continue;
-        }
-        let text = match read_to_string(&path) {
-            Ok(t) => t,
-            Err(e) => {
-                problems.push(e);
-                continue;
-            }
-        };
-        for (line, entry) in content_lines(&text, true) {
-            let dir = root.join(entry);
-            if !dirs.contains(&dir) {
-                problems.push(DataError::line(
-                    &path,
-                    line,
-                    format!(
-                        "split names '{entry}' but {} is not a TUM sequence directory",
-                        dir.display()
-                    ),
-                ));
-            } else if out.iter().any(|(d, _)| *d == dir) {
-                problems.push(DataError::line(&path, line, format!("'{entry}' is listed twice")));
-            } else {
-                out.push((dir, split));
-            }
-        }
-    }
-    out.sort_by(|a, b| (a.1, &a.0).cmp(&(b.1, &b.0)));
-    out
-}
-
 /// Reads a TUM root (one sequence directory, or a directory of them).
 pub(crate) fn scan(root: &Path, tolerance_s: f64) -> Result<Scan, DataError> {
     let mut problems = Vec::new();
@@ -285,7 +236,7 @@ pub(crate) fn scan(root: &Path, tolerance_s: f64) -> Result<Scan, DataError> {
         vec![(root.to_path_buf(), Split::Test)]
     } else {
         let dirs = sequence_subdirs(root);
-        assign_splits(root, &dirs, &mut problems)
+        dir_splits::assign_splits(root, &dirs, "TUM sequence directory", &mut problems)
     };
     let read: Vec<_> = assigned
         .par_iter()

@@ -45,7 +45,8 @@ impl std::str::FromStr for Split {
 /// One recorded frame with its ground-truth pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
-    /// Colour image (PNG or JPEG).
+    /// Colour image (PNG or JPEG), or a raw Bayer PNG of a RobotCar camera (demosaiced on load,
+    /// see [`crate::image::bayer`]).
     pub color: PathBuf,
     /// Depth image (16-bit PNG), where the dataset has one.
     pub depth: Option<PathBuf>,
@@ -53,7 +54,8 @@ pub struct Frame {
     pub pose: CamToWorld,
     /// Frame number within its sequence (as named by the dataset's files).
     pub index: usize,
-    /// Seconds. 7-Scenes, Cambridge and synthetic scenes carry no clock: `index / 30.0`.
+    /// Seconds (TUM RGB-D and RobotCar: UNIX time). 7-Scenes, Cambridge and synthetic scenes
+    /// carry no clock: `index / 30.0`.
     pub timestamp: f64,
     /// Name of the sequence, e.g. `seq-01`.
     pub sequence: String,
@@ -128,6 +130,8 @@ pub enum Layout {
     Cambridge,
     /// TUM RGB-D benchmark.
     Tum,
+    /// Oxford RobotCar (and vidloc's synthetic street, which copies it).
+    RobotCar,
 }
 
 impl fmt::Display for Layout {
@@ -136,6 +140,7 @@ impl fmt::Display for Layout {
             Layout::SevenScenes => "7-Scenes",
             Layout::Cambridge => "Cambridge Landmarks",
             Layout::Tum => "TUM RGB-D",
+            Layout::RobotCar => "Oxford RobotCar",
         })
     }
 }

@@ -124,6 +124,7 @@ fn no_association_within_tolerance_is_an_error() {
     sequence(&dir);
     let tight = vidloc_data::OpenOptions {
         tum_tolerance_s: 0.0001,
+        ..Default::default()
     };
     assert!(
         Dataset::open_with(&dir, &tight)

@@ -8,10 +8,14 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use vidloc_data::cache::bench_load;
 use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
+use vidloc_data::robotcar::euler::se3_from_xyzrpy;
+use vidloc_data::robotcar::{PoseSource, RobotCarCamera, RobotCarOptions};
 use vidloc_data::summary::{check, summarize};
 use vidloc_data::{Dataset, OpenOptions, PoseStats, Split};
+use vidloc_geometry::Pose;
 
-/// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, synthetic scenes).
+/// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, Oxford RobotCar,
+/// synthetic scenes).
 #[derive(Args)]
 pub struct DatasetArgs {
     #[command(subcommand)]
@@ -35,13 +39,42 @@ enum DatasetCommand {
 
 #[derive(Args)]
 struct DirArgs {
-    /// Dataset root: a 7-Scenes/synthetic scene directory, a Cambridge scene directory, or a TUM
-    /// sequence directory (or a directory of TUM sequences).
+    /// Dataset root: a 7-Scenes/synthetic scene directory, a Cambridge scene directory, a TUM
+    /// sequence directory (or a directory of TUM sequences), or a RobotCar traversal (or a
+    /// directory of traversals, e.g. `vidloc synth --scene street`).
     dir: PathBuf,
     /// TUM RGB-D only: largest time difference, seconds, for associating colour with depth and
     /// ground truth.
     #[arg(long, default_value_t = vidloc_data::tum::DEFAULT_TOLERANCE_S)]
     tum_tolerance: f64,
+    /// RobotCar only: camera (stereo_centre, stereo_left, stereo_right, mono_left, mono_right,
+    /// mono_rear).
+    #[arg(long, default_value = "stereo_centre")]
+    robotcar_camera: RobotCarCamera,
+    /// RobotCar only: pose source, `ins` (gps/ins.csv) or `vo` (vo/vo.csv chained).
+    #[arg(long, default_value = "ins", value_parser = parse_pose_source)]
+    robotcar_poses: PoseSource,
+    /// RobotCar only: camera pose in the vehicle frame as the SDK's `x,y,z,roll,pitch,yaw`
+    /// (metres, radians; default identity).
+    #[arg(long, value_delimiter = ',', num_args = 6)]
+    robotcar_extrinsics: Option<Vec<f64>>,
+    /// RobotCar only: local origin `northing,easting,down` (default: the first INS line).
+    #[arg(long, value_delimiter = ',', num_args = 3)]
+    robotcar_origin: Option<Vec<f64>>,
+    /// RobotCar only: keep every n-th image.
+    #[arg(long, default_value_t = 1)]
+    robotcar_every_nth: usize,
+    /// RobotCar only: drop images closer than this many metres to the last kept one.
+    #[arg(long, default_value_t = 0.0)]
+    robotcar_min_distance: f64,
+}
+
+fn parse_pose_source(s: &str) -> Result<PoseSource, String> {
+    match s {
+        "ins" => Ok(PoseSource::Ins),
+        "vo" => Ok(PoseSource::Vo),
+        other => Err(format!("unknown pose source '{other}' (expected ins or vo)")),
+    }
 }
 
 impl DirArgs {
@@ -49,8 +82,19 @@ impl DirArgs {
         if !(self.tum_tolerance.is_finite() && self.tum_tolerance >= 0.0) {
             anyhow::bail!("--tum-tolerance must be a non-negative number of seconds");
         }
+        let robotcar = RobotCarOptions {
+            camera: self.robotcar_camera,
+            poses: self.robotcar_poses,
+            origin: self.robotcar_origin.as_ref().map(|v| [v[0], v[1], v[2]]),
+            camera_to_vehicle: self.robotcar_extrinsics.as_ref().map_or(Pose::IDENTITY, |v| {
+                se3_from_xyzrpy([v[0], v[1], v[2], v[3], v[4], v[5]])
+            }),
+            every_nth: self.robotcar_every_nth,
+            min_distance_m: self.robotcar_min_distance,
+        };
         Ok(OpenOptions {
             tum_tolerance_s: self.tum_tolerance,
+            robotcar,
         })
     }
 }

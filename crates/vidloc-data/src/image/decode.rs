@@ -4,6 +4,7 @@ use std::path::Path;
 
 use ::image::{DynamicImage, ImageDecoder, ImageReader};
 
+use super::bayer::{BayerPattern, load_bayer};
 use crate::DataError;
 
 /// Largest depth sample meaning a reading; 65535 and 0 mean "no reading".
@@ -69,14 +70,18 @@ pub fn image_size(path: &Path) -> Result<(u32, u32), DataError> {
     image_header(path).map(|h| (h.width, h.height))
 }
 
-fn decode(path: &Path) -> Result<DynamicImage, DataError> {
+pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
     reader(path)?
         .decode()
         .map_err(|e| DataError::image(path, format!("cannot decode image: {e}")))
 }
 
-/// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB.
+/// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB. A raw image of a
+/// RobotCar camera (recognised by its directory, see [`super::bayer`]) is demosaiced.
 pub fn load_rgb(path: &Path) -> Result<RgbImage, DataError> {
+    if let Some(pattern) = BayerPattern::of_robotcar_path(path) {
+        return load_bayer(path, pattern);
+    }
     let img = decode(path)?.into_rgb8();
     Ok(RgbImage {
         width: img.width(),

@@ -2,12 +2,14 @@
 //!
 //! * [`load_rgb`], [`load_depth_m`]: PNG/JPEG colour into 8-bit RGB, 16-bit depth PNG into metres
 //!   (invalid → 0), with the file named in every error (an 8-bit PNG where 16-bit depth is
-//!   expected is an error, not a silent rescale).
+//!   expected is an error, not a silent rescale). Raw RobotCar camera images are demosaiced
+//!   ([`bayer`]).
 //! * [`resize_shorter_side`], [`crop_origin`] and the crops: geometry of the input.
 //! * [`Normalization`], [`ColorJitter`], [`to_chw`]: the float tensor a network reads, `C×H×W`,
 //!   channels `r g b` (+ `d`) in [`InputMode`] order.
 //! * [`Preprocess`]: the whole chain for one frame, used where frames are not cached.
 
+pub mod bayer;
 mod decode;
 mod geometry;
 mod jitter;

@@ -70,7 +70,8 @@ fn check_len(path: &Path, width: u32, height: u32, channels: usize, len: usize) 
     Ok(())
 }
 
-fn write_png(
+/// Writes `bytes` (samples in `color`'s layout) as a PNG.
+pub(crate) fn write_png(
     path: &Path,
     bytes: &[u8],
     width: u32,
