@@ -99,3 +99,62 @@ fn synth_refuses_a_non_empty_directory_and_bad_options_with_one_line() {
     assert_eq!(r.status.code(), Some(2), "clap usage error");
     assert!(String::from_utf8_lossy(&r.stderr).contains("room, aliased"));
 }
+
+#[test]
+fn synth_street_is_a_robotcar_dataset_that_check_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("street");
+    let out_s = out.to_str().unwrap();
+    let synth = vidloc(&[
+        "synth",
+        "--scene",
+        "street",
+        "--out",
+        out_s,
+        "--sequences",
+        "3",
+        "--frames",
+        "6",
+        "--fps",
+        "5",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--quiet",
+    ]);
+    assert!(
+        synth.status.success(),
+        "synth failed: {}",
+        String::from_utf8_lossy(&synth.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&synth.stdout);
+    assert!(
+        stdout.contains("rendered 18 frames of 'street'") && stdout.contains("frames/s"),
+        "{stdout}"
+    );
+    let check = vidloc(&["dataset", "check", out_s]);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    let info = vidloc(&["dataset", "info", out_s]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        text.contains("(Oxford RobotCar)") && text.contains("32x24"),
+        "{text}"
+    );
+    // Every other image, from the VO.
+    let sub = vidloc(&[
+        "dataset",
+        "info",
+        out_s,
+        "--robotcar-every-nth",
+        "2",
+        "--robotcar-poses",
+        "vo",
+    ]);
+    let text = String::from_utf8_lossy(&sub.stdout);
+    assert!(text.contains("train     2 sequence(s), 6 frame(s)"), "{text}");
+}

@@ -1,5 +1,6 @@
 //! Synthetic indoor scenes for training and testing camera relocalization, written in the
-//! Microsoft 7-Scenes layout so one reader serves real and synthetic data.
+//! Microsoft 7-Scenes layout so one reader serves real and synthetic data, and an outdoor
+//! driving route ([`street`]) written in the Oxford RobotCar layout.
 //!
 //! Real datasets cannot be downloaded where vidloc is developed and tested, so this crate renders
 //! stand-ins: ray-cast rooms of axis-aligned planes and boxes with procedural textures and
@@ -32,6 +33,7 @@ pub mod primitive;
 pub mod render;
 pub mod scene;
 mod seeds;
+pub mod street;
 pub mod texture;
 pub mod trajectory;
 
@@ -42,3 +44,4 @@ pub use options::{SynthOptions, SynthReport};
 pub use output::render_scene;
 pub use presets::{Preset, SceneSpec};
 pub use render::Renderer;
+pub use street::render_street;

@@ -44,6 +44,11 @@ pub struct Appearance {
     pub exposure: f32,
     /// Standard deviation of the additive sensor noise, in 8-bit grey levels (0 = none).
     pub noise_sigma: f32,
+    /// Fog extinction per metre of depth (0 = clear air): a surface at depth `d` keeps
+    /// `exp(−fog_density·d)` of its radiance and takes the rest from `fog_color`.
+    pub fog_density: f32,
+    /// Radiance of the fog (before exposure); also the sky's colour when there is fog.
+    pub fog_color: Rgb,
 }
 
 impl Appearance {
@@ -54,6 +59,8 @@ impl Appearance {
         ambient_scale: 1.0,
         exposure: 1.0,
         noise_sigma: 0.0,
+        fog_density: 0.0,
+        fog_color: Rgb::WHITE,
     };
 
     /// A random variation of the nominal appearance: brightness ±25 %, lamp colour within ±10 %
@@ -69,6 +76,7 @@ impl Appearance {
             ambient_scale: rng.random_range(0.75..1.25),
             exposure: rng.random_range(0.8..1.2),
             noise_sigma: rng.random_range(1.0..3.0),
+            ..Appearance::NEUTRAL
         }
     }
 

@@ -130,7 +130,7 @@ pub fn render_scene(
 }
 
 /// The data crate's intrinsics record of the camera.
-fn intrinsics(c: &Camera) -> Intrinsics {
+pub(crate) fn intrinsics(c: &Camera) -> Intrinsics {
     Intrinsics {
         fx: c.fx,
         fy: c.fy,
@@ -143,7 +143,7 @@ fn intrinsics(c: &Camera) -> Intrinsics {
 
 /// Refuses an output path that is a file, or a non-empty directory without `force`, or (even with
 /// `force`) a non-empty directory that is not a previous vidloc synth output.
-fn check_destination(out: &Path, force: bool) -> Result<(), SynthError> {
+pub(crate) fn check_destination(out: &Path, force: bool) -> Result<(), SynthError> {
     if !out.exists() {
         return Ok(());
     }
@@ -172,7 +172,7 @@ fn check_destination(out: &Path, force: bool) -> Result<(), SynthError> {
 }
 
 /// A fresh staging directory `<out>.tmp-XXXXXX` beside `out`.
-fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
+pub(crate) fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -192,7 +192,7 @@ fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
 
 /// Moves the finished staging directory to `out`, replacing an empty directory, or (with `force`,
 /// already checked to be a synthetic scene) a previous output.
-fn publish(tmp: tempfile::TempDir, out: &Path, force: bool) -> Result<(), SynthError> {
+pub(crate) fn publish(tmp: tempfile::TempDir, out: &Path, force: bool) -> Result<(), SynthError> {
     if out.exists() {
         check_destination(out, force)?;
         std::fs::remove_dir_all(out).map_err(|e| SynthError::io(out, e))?;

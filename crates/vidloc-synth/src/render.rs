@@ -16,9 +16,6 @@ use crate::lighting::{Appearance, LightRig};
 use crate::primitive::{Hit, Ray};
 use crate::scene::Scene;
 
-/// Colour written where a ray leaves the scene (never happens inside closed rooms).
-const BACKGROUND: [u8; 3] = [0, 0, 0];
-
 /// Mean and standard deviation of the sum of four uniform bytes (Irwin–Hall, n = 4), used to turn
 /// one random `u32` into an approximately normal sample.
 const BYTE_SUM_MEAN: f32 = 4.0 * 127.5;
@@ -97,6 +94,7 @@ impl<'a> Renderer<'a> {
         assert_eq!(rgb.len(), 3 * w * h, "colour buffer size");
         assert_eq!(depth.len(), w * h, "depth buffer size");
         let rig = LightRig::new(self.scene.ambient, &self.scene.lights, appearance);
+        let sky = self.background(appearance);
         let rays = PosedRays::new(pose);
         let mut noise = (appearance.noise_sigma > 0.0).then(|| ChaCha8Rng::seed_from_u64(noise_seed));
         let sigma = appearance.noise_sigma / BYTE_SUM_STD;
@@ -112,8 +110,8 @@ impl<'a> Renderer<'a> {
                 let ray = rays.ray((col as f32 - cx) / fx, y);
                 let i = row * w + col;
                 let (px, d) = match self.scene.cast(&ray) {
-                    Some(hit) => (self.shade(&rig, &ray, &hit), hit.t),
-                    None => (BACKGROUND.map(f32::from), 0.0),
+                    Some(hit) => (self.shade(&rig, appearance, &ray, &hit), hit.t),
+                    None => (sky, 0.0),
                 };
                 depth[i] = d;
                 for (c, &value) in px.iter().enumerate() {
@@ -141,14 +139,30 @@ impl<'a> Renderer<'a> {
         (rgb, depth)
     }
 
-    /// Display values `[0, 255]` (unrounded) of the surface `hit` seen along `ray`.
+    /// Display values `[0, 255]` (unrounded) of the surface `hit` seen along `ray`, through the
+    /// appearance's fog (by depth along the optical axis).
     #[inline]
-    fn shade(&self, rig: &LightRig, ray: &Ray, hit: &Hit) -> [f32; 3] {
+    fn shade(&self, rig: &LightRig, app: &Appearance, ray: &Ray, hit: &Hit) -> [f32; 3] {
         let prim = &self.scene.primitives[hit.prim as usize];
         let p = std::array::from_fn(|i| ray.origin[i] + hit.t * ray.dir[i]);
         let (material, u, v) = self.scene.surface(hit, p);
         let albedo = self.scene.materials[material as usize].eval(u, v);
-        let lin = rig.shade(albedo, p, hit.normal_axis, hit.normal_sign, prim.room());
+        let mut lin = rig.shade(albedo, p, hit.normal_axis, hit.normal_sign, prim.room());
+        if app.fog_density > 0.0 {
+            let keep = (-app.fog_density * hit.t).exp();
+            lin = lin.scale(keep) + app.fog_color.scale(app.exposure * (1.0 - keep));
+        }
+        lin.0.map(|c| self.tone.apply(c))
+    }
+
+    /// Display values of a ray that hits nothing: the fog where there is fog, else the sky,
+    /// tinted and exposed like the lights.
+    fn background(&self, app: &Appearance) -> [f32; 3] {
+        let lin = if app.fog_density > 0.0 {
+            app.fog_color.scale(app.exposure)
+        } else {
+            (self.scene.sky * app.light_tint).scale(app.exposure)
+        };
         lin.0.map(|c| self.tone.apply(c))
     }
 

@@ -45,6 +45,9 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Ambient irradiance (before the per-sequence appearance).
     pub ambient: Rgb,
+    /// Radiance seen where a ray hits nothing (black indoors, where it never happens; the sky
+    /// outdoors), tinted and exposed like the lights.
+    pub sky: Rgb,
     #[serde(skip)]
     groups: Vec<Group>,
 }
@@ -99,8 +102,15 @@ impl Scene {
             decals,
             lights,
             ambient,
+            sky: Rgb::BLACK,
             groups,
         }
+    }
+
+    /// The same scene with `sky` as the radiance of rays that hit nothing.
+    pub fn with_sky(mut self, sky: Rgb) -> Scene {
+        self.sky = sky;
+        self
     }
 
     /// The nearest surface along `ray`, if any.

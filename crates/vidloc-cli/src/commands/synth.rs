@@ -1,21 +1,26 @@
-//! `vidloc synth`: render a synthetic scene in the Microsoft 7-Scenes layout, for training and
-//! evaluating where real datasets are not available (see the `vidloc-synth` crate).
+//! `vidloc synth`: render a synthetic scene in the Microsoft 7-Scenes layout (indoor presets) or
+//! the Oxford RobotCar layout (`street`), for training and evaluating where real datasets are not
+//! available (see the `vidloc-synth` crate).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use vidloc_synth::{Preset, SynthOptions, SynthReport, render_scene};
+use vidloc_synth::{Preset, SynthOptions, SynthReport, render_scene, render_street};
 
 /// Render a synthetic indoor scene (colour, depth, poses, splits, scene.json) in the 7-Scenes
-/// layout.
+/// layout, or a driving route in the RobotCar layout.
 #[derive(Args)]
 pub struct SynthArgs {
-    /// Scene preset: `room` (one distinctive room) or `aliased` (two identical rooms 8.5 m apart
-    /// between distinctive ones: single frames are ambiguous there, short clips are not).
-    #[arg(long, default_value = "room", value_parser = parse_preset)]
-    scene: Preset,
+    /// Scene: `room` (one distinctive room), `aliased` (two identical rooms 8.5 m apart between
+    /// distinctive ones: single frames are ambiguous there, short clips are not), or `street` (a
+    /// car driving laps of a city block at 5–15 m/s, each traversal in other lighting or
+    /// weather, written in the Oxford RobotCar layout: Bayer PNGs, stereo.timestamps,
+    /// gps/ins.csv, vo/vo.csv; --sequences are traversals, the car covers about 10 m/s ÷ --fps
+    /// per frame and a lap is about 300 m).
+    #[arg(long, default_value = "room", value_parser = parse_scene)]
+    scene: SceneChoice,
     /// Output dataset directory. It must not exist or be empty, unless --force; it appears only
     /// once complete (frames are rendered into a sibling `<out>.tmp-XXXXXX` first).
     #[arg(long)]
@@ -52,18 +57,33 @@ pub struct SynthArgs {
     quiet: bool,
 }
 
-fn parse_preset(s: &str) -> Result<Preset, String> {
-    s.parse()
+/// What `--scene` names.
+#[derive(Clone, Copy)]
+enum SceneChoice {
+    Indoor(Preset),
+    Street,
 }
 
-/// Renders `preset` into `out` with a progress bar on stderr (hidden when `quiet`).
-pub fn render_with_progress(
-    preset: Preset,
-    opts: &SynthOptions,
-    out: &Path,
-    quiet: bool,
-) -> anyhow::Result<SynthReport> {
-    let total = (opts.sequences * opts.frames) as u64;
+fn parse_scene(s: &str) -> Result<SceneChoice, String> {
+    if s == "street" {
+        return Ok(SceneChoice::Street);
+    }
+    s.parse()
+        .map(SceneChoice::Indoor)
+        .map_err(|e| format!("{e}, or street"))
+}
+
+impl std::fmt::Display for SceneChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SceneChoice::Indoor(p) => p.fmt(f),
+            SceneChoice::Street => f.write_str("street"),
+        }
+    }
+}
+
+/// A progress bar over `total` frames on stderr (hidden when `quiet`).
+fn frame_bar(total: u64, name: &str, quiet: bool) -> ProgressBar {
     let pb = if quiet {
         ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
     } else {
@@ -76,7 +96,18 @@ pub fn render_with_progress(
         .expect("valid progress template")
         .progress_chars("=> "),
     );
-    pb.set_message(preset.name());
+    pb.set_message(name.to_string());
+    pb
+}
+
+/// Renders `preset` into `out` with a progress bar on stderr (hidden when `quiet`).
+pub fn render_with_progress(
+    preset: Preset,
+    opts: &SynthOptions,
+    out: &Path,
+    quiet: bool,
+) -> anyhow::Result<SynthReport> {
+    let pb = frame_bar((opts.sequences * opts.frames) as u64, preset.name(), quiet);
     let report = render_scene(preset, opts, out, &|| pb.inc(1));
     pb.finish_and_clear();
     Ok(report?)
@@ -93,7 +124,15 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         sensor_noise: !args.no_noise,
         force: args.force,
     };
-    let report = render_with_progress(args.scene, &opts, &args.out, args.quiet)?;
+    let report = match args.scene {
+        SceneChoice::Indoor(preset) => render_with_progress(preset, &opts, &args.out, args.quiet)?,
+        SceneChoice::Street => {
+            let pb = frame_bar((opts.sequences * opts.frames) as u64, "street", args.quiet);
+            let report = render_street(&opts, &args.out, &|| pb.inc(1));
+            pb.finish_and_clear();
+            report?
+        }
+    };
     let list = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
     println!(
         "rendered {} frames of '{}' ({} sequences: train {}, test {}; {} aliased frames) to {} in {:.1} s: {:.0} frames/s",

@@ -107,7 +107,7 @@ fn vivid(rng: &mut impl Rng) -> Rgb {
 }
 
 /// A poster design `w × h` metres: random motif, ink and paper of clearly different brightness.
-fn random_poster(rng: &mut impl Rng, w: f32, h: f32) -> Texture {
+pub(crate) fn random_poster(rng: &mut impl Rng, w: f32, h: f32) -> Texture {
     let pattern = match rng.random_range(0..7) {
         0 => PosterPattern::Disc {
             cx: rng.random_range(0.3..0.7),
