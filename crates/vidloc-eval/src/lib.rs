@@ -6,9 +6,9 @@
 //! * Baselines: the spline smoothing of Kroeger & Van Gool ([`smoothing`], on the Reinsch-form
 //!   [`SmoothingSpline`] that matches scipy's `make_smoothing_spline`) and the aggregation of
 //!   MC-dropout samples for Bayesian PoseNet ([`bayesian`]).
-//! * Experiments: the window-length study ([`window`]) and the calibration of the mixture-density
-//!   output ([`uncertainty`]).
-//! * Figures ([`plots`]): top views, error CDF/histogram, six pose coordinates against time,
+//! * Experiments: the window-length study ([`window`]), the RobotCar trajectory figures
+//!   ([`trajectories`]) and the calibration of the mixture-density output ([`uncertainty`]).
+//! * Figures ([`plots`]): top views (equal axis scales), error CDF/histogram, six pose coordinates against time,
 //!   the density heat map, the window-length curve.
 //!
 //! Methods hand their results over as [`MethodResult`]s: per test frame its ground truth and an
@@ -29,6 +29,7 @@ pub mod smoothing;
 mod spline;
 mod table;
 mod track;
+pub mod trajectories;
 pub mod tum;
 pub mod uncertainty;
 pub mod window;

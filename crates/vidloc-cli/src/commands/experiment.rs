@@ -1,6 +1,7 @@
 //! `vidloc experiment`: the paper's experiments beyond Table 1. `window-length` evaluates a
 //! trained VidLoc run with clips of several lengths T over the same test frames (the paper's
-//! window-length figure) and writes the curve as CSV, Markdown and PNG.
+//! window-length figure) and writes the curve as CSV, Markdown and PNG; `trajectories` draws the
+//! paper's RobotCar figures (see `vidloc_eval::trajectories`).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -10,6 +11,7 @@ use clap::{Args, Subcommand};
 use vidloc_data::Dataset;
 use vidloc_eval::pipeline::{PoseRegressor, window_lengths};
 use vidloc_eval::plots::{PlotStyle, plot_window_study};
+use vidloc_eval::trajectories::trajectory_study;
 use vidloc_eval::window::{window_markdown, write_window_csv};
 use vidloc_eval::{WindowRow, write_string_atomic};
 
@@ -27,6 +29,29 @@ enum ExperimentCommand {
     /// Localization error against the clip length T, averaged over the same test frames for
     /// every T (lengths longer than a test sequence are skipped with a note).
     WindowLength(WindowLengthArgs),
+    /// The paper's RobotCar figures: VidLoc's trajectories at several T over the ground truth
+    /// (one top view per test sequence) and the error CDF + histogram at the longest T, each
+    /// with its CSV.
+    Trajectories(TrajectoriesArgs),
+}
+
+#[derive(Args)]
+struct TrajectoriesArgs {
+    /// Run directory of a trained VidLoc model (written by `vidloc train`).
+    #[arg(long)]
+    run: PathBuf,
+    /// Dataset root whose test split is evaluated (e.g. `vidloc synth --scene street`).
+    #[arg(long)]
+    data: PathBuf,
+    /// Window lengths T in frames, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "10,20,50,100")]
+    lengths: Vec<usize>,
+    /// Window length of the error CDF and histogram.
+    #[arg(long, default_value_t = 100)]
+    distribution_at: usize,
+    /// Output directory of the figures and CSV files.
+    #[arg(long, default_value = "out/trajectories")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -58,6 +83,31 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             }
             print!("{}", window_markdown(&rows));
             eprintln!("wrote {}", a.out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        ExperimentCommand::Trajectories(a) => {
+            let dataset =
+                Dataset::open(&a.data).with_context(|| format!("opening dataset {}", a.data.display()))?;
+            let run = LoadedRun::load(&a.run, &device())?;
+            let pb = bar(a.lengths.len() as u64, "window lengths");
+            let study = trajectory_study(
+                &run,
+                &dataset,
+                &a.lengths,
+                a.distribution_at,
+                &a.out,
+                &PlotStyle::detect(),
+                |t| {
+                    pb.set_message(format!("window length T={t}"));
+                    pb.inc(1);
+                },
+            )?;
+            pb.finish_and_clear();
+            for n in &study.notes {
+                eprintln!("note: {n}");
+            }
+            print!("{}", window_markdown(&study.rows));
+            eprintln!("wrote {} files to {}", study.files.len(), a.out.display());
             Ok(ExitCode::SUCCESS)
         }
     }

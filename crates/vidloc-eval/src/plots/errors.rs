@@ -50,26 +50,36 @@ pub fn plot_error_cdf(path: &Path, methods: &[MethodResult], style: &PlotStyle) 
     })
 }
 
+/// Bins of [`plot_error_histogram`].
+pub const HISTOGRAM_BINS: usize = 30;
+
+/// The histogram [`plot_error_histogram`] draws: the bin width (metres; bins start at 0) and per
+/// method the fraction of its frames in each of the [`HISTOGRAM_BINS`] bins.
+pub fn error_histogram(methods: &[MethodResult]) -> (f64, Vec<Vec<f64>>) {
+    let xmax = max_error(methods) * 1.0001;
+    let width = xmax / HISTOGRAM_BINS as f64;
+    let hists = methods
+        .iter()
+        .map(|m| {
+            let mut h = vec![0.0; HISTOGRAM_BINS];
+            let total = m.frames().count().max(1) as f64;
+            for v in sorted_errors(m) {
+                h[((v / width) as usize).min(HISTOGRAM_BINS - 1)] += 1.0 / total;
+            }
+            h
+        })
+        .collect();
+    (width, hists)
+}
+
 /// Histogram of translation errors (30 bins over the common range), as fractions of frames.
 pub fn plot_error_histogram(
     path: &Path,
     methods: &[MethodResult],
     style: &PlotStyle,
 ) -> Result<(), EvalError> {
-    const BINS: usize = 30;
-    let xmax = max_error(methods) * 1.0001;
-    let width = xmax / BINS as f64;
-    let hists: Vec<Vec<f64>> = methods
-        .iter()
-        .map(|m| {
-            let mut h = vec![0.0; BINS];
-            let total = m.frames().count().max(1) as f64;
-            for v in sorted_errors(m) {
-                h[((v / width) as usize).min(BINS - 1)] += 1.0 / total;
-            }
-            h
-        })
-        .collect();
+    let (width, hists) = error_histogram(methods);
+    let xmax = width * HISTOGRAM_BINS as f64;
     let ymax = hists.iter().flatten().fold(0.0f64, |a, &b| a.max(b)).max(1e-3) * 1.1;
     render(path, (800, 600), |root| {
         let mut chart = chart_builder(root, style, "Translation error histogram")
