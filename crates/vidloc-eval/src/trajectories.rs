@@ -63,7 +63,7 @@ pub fn trajectory_study(
     for &t in &keep {
         results.push((
             t,
-            regress(&format!("T={t}"), model, dataset, Split::Test, Some(t))?,
+            regress(&format!("VidLoc T={t}"), model, dataset, Split::Test, Some(t))?,
         ));
         progress(t);
     }

@@ -27,10 +27,11 @@ pub mod scene;
 pub mod weather;
 
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -79,18 +80,9 @@ pub struct TraversalPlan {
     pub max_speed_mps: f64,
     #[serde(skip)]
     stamps_us: Vec<i64>,
+    /// The motion (its millisecond samples stay out of `scene.json`).
     #[serde(skip)]
-    drive: DriveHolder,
-}
-
-/// The motion, kept out of `scene.json`.
-#[derive(Clone)]
-struct DriveHolder(std::sync::Arc<Drive>);
-
-impl std::fmt::Debug for DriveHolder {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Drive")
-    }
+    drive: Arc<Drive>,
 }
 
 impl TraversalPlan {
@@ -106,7 +98,7 @@ impl TraversalPlan {
 
     /// The rendered camera (z-up world, vidloc axes) at `t_us`.
     pub fn camera_at(&self, t_us: i64) -> CamToWorld {
-        self.drive.0.camera(self.local_s(t_us))
+        self.drive.camera(self.local_s(t_us))
     }
 }
 
@@ -151,7 +143,6 @@ pub fn plan_traversals(opts: &SynthOptions) -> Vec<TraversalPlan> {
     (0..opts.sequences)
         .map(|k| {
             let mut rng = ChaCha8Rng::seed_from_u64(derive(opts.seed, Stream::Sequence, k as u64, 0));
-            use rand::Rng;
             let weather = Weather::of_traversal(k);
             let appearance = weather.appearance(&mut rng, opts.sensor_noise);
             let driving = Driving {
@@ -195,7 +186,7 @@ pub fn plan_traversals(opts: &SynthOptions) -> Vec<TraversalPlan> {
                 min_speed_mps: speeds.iter().copied().fold(f64::INFINITY, f64::min),
                 max_speed_mps: speeds.iter().copied().fold(0.0, f64::max),
                 stamps_us,
-                drive: DriveHolder(std::sync::Arc::new(drive)),
+                drive: Arc::new(drive),
             }
         })
         .collect()

@@ -118,6 +118,7 @@ const BRAKING_M: f64 = 30.0;
 const DT: f64 = 1e-3;
 
 /// One traversal's motion, sampled every millisecond from `t_min`.
+#[derive(Debug)]
 pub struct Drive {
     path: Loop,
     driving: Driving,
