@@ -143,3 +143,46 @@ fn other_methods_pose_logs_are_scored_and_bayesian_spread_includes_rotation() {
     assert_eq!(spreads.len(), test_frames);
     assert!(spreads.iter().all(|r| *r >= 0.0) && spreads.iter().any(|r| *r > 0.0));
 }
+
+#[test]
+fn trajectories_writes_a_top_view_per_test_sequence_and_the_error_distribution() {
+    let dir = tempfile::tempdir().unwrap();
+    let (run, data) = tiny_posenet(dir.path());
+    let out_dir = dir.path().join("traj");
+    let out = vidloc(&[
+        "experiment",
+        "trajectories",
+        "--run",
+        s(&run),
+        "--data",
+        s(&data),
+        "--lengths",
+        "5,10,500",
+        "--distribution-at",
+        "10",
+        "--out",
+        s(&out_dir),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("note: window length 500 skipped"));
+    assert!(text(&out.stdout).contains("| 10 |"), "{}", text(&out.stdout));
+    for f in [
+        "trajectory_seq-03.png",
+        "trajectory_seq-03.csv",
+        "error_cdf_T10.csv",
+        "error_histogram_T10.png",
+    ] {
+        assert!(out_dir.join(f).is_file(), "{f} missing");
+    }
+    let bad = vidloc(&[
+        "experiment",
+        "trajectories",
+        "--run",
+        s(&run),
+        "--data",
+        s(&data),
+        "--lengths",
+        "5,x",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "clap rejects a non-number");
+}

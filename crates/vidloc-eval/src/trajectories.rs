@@ -38,19 +38,39 @@ pub struct TrajectoryStudy {
     pub files: Vec<PathBuf>,
 }
 
-/// Runs `model` on the test split of `dataset` with clips of each of `lengths` and writes the
-/// figures and tables to `out`; the CDF and histogram are drawn at `cdf_length` (or, if that is
-/// not among the usable lengths, the longest usable one, with a note). `progress` is called with
-/// each T once evaluated.
+/// Which windows the study evaluates.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TrajectorySpec {
+    /// Window lengths T, frames.
+    pub lengths: Vec<usize>,
+    /// The T of the error CDF and histogram (if it is not among the usable lengths, the longest
+    /// usable one, with a note).
+    pub distribution_at: usize,
+}
+
+impl Default for TrajectorySpec {
+    /// The paper's RobotCar figure: T = 10, 20, 50, 100, distribution at 100.
+    fn default() -> Self {
+        TrajectorySpec {
+            lengths: vec![10, 20, 50, 100],
+            distribution_at: 100,
+        }
+    }
+}
+
+/// Runs `model` (named `method` in the figures, e.g. `VidLoc`) on the test split of `dataset`
+/// with clips of each of `spec`'s lengths and writes the figures and tables to `out`.
+/// `progress` is called with each T once evaluated.
 pub fn trajectory_study(
+    method: &str,
     model: &dyn PoseRegressor,
     dataset: &Dataset,
-    lengths: &[usize],
-    cdf_length: usize,
+    spec: &TrajectorySpec,
     out: &Path,
     style: &PlotStyle,
     mut progress: impl FnMut(usize),
 ) -> Result<TrajectoryStudy, EvalError> {
+    let (lengths, cdf_length) = (&spec.lengths, spec.distribution_at);
     let seq_lens: Vec<usize> = dataset.sequences(Split::Test).map(|s| s.frames.len()).collect();
     let (keep, mut notes) = usable_lengths(lengths, &seq_lens);
     let Some(&longest) = keep.last() else {
@@ -63,7 +83,7 @@ pub fn trajectory_study(
     for &t in &keep {
         results.push((
             t,
-            regress(&format!("VidLoc T={t}"), model, dataset, Split::Test, Some(t))?,
+            regress(&format!("{method} T={t}"), model, dataset, Split::Test, Some(t))?,
         ));
         progress(t);
     }
@@ -104,14 +124,14 @@ pub fn trajectory_study(
                     .iter()
                     .filter_map(|f| f.estimate.map(|e| e.position()))
                     .collect();
-                (format!("VidLoc T={t}"), method_color(k), pts)
+                (format!("{method} T={t}"), method_color(k), pts)
             })
             .collect();
         let name = slug(seq);
         let axes = floor_axes(&gt);
         draw_top_view(
             &record(out.join(format!("trajectory_{name}.png"))),
-            &format!("{seq}: VidLoc trajectories, top view"),
+            &format!("{seq}: {method} trajectories, top view"),
             axes,
             &gt,
             &series,

@@ -10,7 +10,7 @@ use vidloc_data::{Dataset, Frame, Layout, Sequence, Split};
 use vidloc_eval::EvalError;
 use vidloc_eval::pipeline::PoseRegressor;
 use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::trajectories::trajectory_study;
+use vidloc_eval::trajectories::{TrajectorySpec, trajectory_study};
 use vidloc_geometry::{CamToWorld, Pose, Quat};
 
 struct Toy;
@@ -63,10 +63,13 @@ fn figures_and_their_csv_for_every_test_sequence() {
     let out = dir.path().join("traj");
     let mut seen = Vec::new();
     let study = trajectory_study(
+        "VidLoc",
         &Toy,
         &street(),
-        &[10, 20, 50, 100, 200],
-        100,
+        &TrajectorySpec {
+            lengths: vec![10, 20, 50, 100, 200],
+            distribution_at: 100,
+        },
         &out,
         &PlotStyle::detect(),
         |t| seen.push(t),
@@ -124,10 +127,10 @@ fn figures_and_their_csv_for_every_test_sequence() {
 fn the_distribution_falls_back_to_the_longest_usable_window() {
     let dir = tempfile::tempdir().unwrap();
     let study = trajectory_study(
+        "VidLoc",
         &Toy,
         &street(),
-        &[10, 20],
-        100,
+        &spec(&[10, 20]),
         dir.path(),
         &PlotStyle { labels: false },
         |_| {},
@@ -137,10 +140,10 @@ fn the_distribution_falls_back_to_the_longest_usable_window() {
     assert!(study.notes[0].contains("drawn at T=20"), "{:?}", study.notes);
     assert!(dir.path().join("error_cdf_T20.csv").is_file());
     let e = trajectory_study(
+        "VidLoc",
         &Toy,
         &street(),
-        &[500],
-        100,
+        &spec(&[500]),
         dir.path(),
         &PlotStyle { labels: false },
         |_| {},
@@ -148,4 +151,11 @@ fn the_distribution_falls_back_to_the_longest_usable_window() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("no window length fits"), "{e}");
+}
+
+fn spec(lengths: &[usize]) -> TrajectorySpec {
+    TrajectorySpec {
+        lengths: lengths.to_vec(),
+        ..TrajectorySpec::default()
+    }
 }

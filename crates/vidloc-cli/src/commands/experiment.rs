@@ -11,7 +11,7 @@ use clap::{Args, Subcommand};
 use vidloc_data::Dataset;
 use vidloc_eval::pipeline::{PoseRegressor, window_lengths};
 use vidloc_eval::plots::{PlotStyle, plot_window_study};
-use vidloc_eval::trajectories::trajectory_study;
+use vidloc_eval::trajectories::{TrajectorySpec, trajectory_study};
 use vidloc_eval::window::{window_markdown, write_window_csv};
 use vidloc_eval::{WindowRow, write_string_atomic};
 
@@ -91,10 +91,13 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             let run = LoadedRun::load(&a.run, &device())?;
             let pb = bar(a.lengths.len() as u64, "window lengths");
             let study = trajectory_study(
+                run.method_name(),
                 &run,
                 &dataset,
-                &a.lengths,
-                a.distribution_at,
+                &TrajectorySpec {
+                    lengths: a.lengths,
+                    distribution_at: a.distribution_at,
+                },
                 &a.out,
                 &PlotStyle::detect(),
                 |t| {
