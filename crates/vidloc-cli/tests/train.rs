@@ -122,7 +122,7 @@ fn vidloc_and_mixture_models_train_on_clips() {
 /// The inference API on a trained run: one pose per frame for any window, MC dropout spread,
 /// mixtures only from a mixture model.
 fn check_predictions(run: &Path, data: &Path, mixture: bool) {
-    let device = burn::prelude::Device::flex();
+    let device = vidloc_nn::Device::flex();
     let model = TrainedModel::load(run, &device).unwrap();
     let dataset = vidloc_data::Dataset::open(data).unwrap();
     let seq = dataset.sequences(vidloc_data::Split::Test).next().unwrap();

@@ -19,6 +19,7 @@ pub mod clips;
 mod dataset;
 mod error;
 pub mod image;
+pub mod progress;
 mod scan;
 pub mod sevenscenes;
 mod stats;

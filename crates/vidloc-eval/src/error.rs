@@ -42,6 +42,27 @@ pub enum EvalError {
     /// The inputs of a computation are inconsistent (e.g. a spline over unsorted times).
     #[error("{0}")]
     Invalid(String),
+    /// A model (seen through the [`protocol`](crate::protocol) traits) failed to give its
+    /// estimates; `context` says what was asked of it.
+    #[error("{context}")]
+    Model {
+        /// What the model was asked for (e.g. "predicting sequence seq-03").
+        context: String,
+        /// The model's own error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// Evaluating one trained run failed.
+    #[error("evaluating {} on {dataset}", run.display())]
+    Run {
+        /// The run directory.
+        run: PathBuf,
+        /// The dataset's name.
+        dataset: String,
+        /// What went wrong.
+        #[source]
+        source: Box<EvalError>,
+    },
 }
 
 impl EvalError {
@@ -50,6 +71,17 @@ impl EvalError {
         EvalError::Io {
             path: path.into(),
             source,
+        }
+    }
+
+    /// Wrap a model's error with what it was asked for.
+    pub fn model(
+        context: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> EvalError {
+        EvalError::Model {
+            context: context.into(),
+            source: Box::new(source),
         }
     }
 }

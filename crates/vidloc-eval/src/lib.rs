@@ -11,6 +11,9 @@
 //! * Figures ([`plots`]): top views, error CDF/histogram, six pose coordinates against time,
 //!   the density heat map, the window-length curve.
 //!
+//! * The protocol ([`protocol`]): which methods each trained run yields, the selection of λ,
+//!   window and σ scale on held-out training frames, Table 1's order, every artefact.
+//!
 //! Methods hand their results over as [`MethodResult`]s: per test frame its ground truth and an
 //! optional estimate. Nothing here knows how an estimate was made.
 
@@ -24,6 +27,7 @@ mod metrics;
 mod outputs;
 pub mod pipeline;
 pub mod plots;
+pub mod protocol;
 mod report;
 pub mod smoothing;
 mod spline;

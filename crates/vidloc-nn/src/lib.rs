@@ -23,3 +23,7 @@ pub mod model;
 pub mod predict;
 pub mod train;
 pub mod weights;
+
+/// burn's compute device, re-exported so that crates above this one (the application layer, the
+/// CLI) pass devices around without depending on burn themselves.
+pub use burn::prelude::Device;

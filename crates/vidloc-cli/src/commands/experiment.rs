@@ -2,18 +2,14 @@
 //! trained VidLoc run with clips of several lengths T over the same test frames (the paper's
 //! window-length figure) and writes the curve as CSV, Markdown and PNG.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::{Args, Subcommand};
-use vidloc_data::Dataset;
-use vidloc_eval::pipeline::{PoseRegressor, window_lengths};
-use vidloc_eval::plots::{PlotStyle, plot_window_study};
-use vidloc_eval::window::{window_markdown, write_window_csv};
-use vidloc_eval::{WindowRow, write_string_atomic};
+use vidloc_app::experiment::window_length;
+use vidloc_eval::window::window_markdown;
 
-use super::eval::{LoadedRun, bar, device};
+use super::device::DeviceArgs;
 
 /// Run one of the paper's experiments on a trained model.
 #[derive(Args)]
@@ -43,51 +39,22 @@ struct WindowLengthArgs {
     /// Output directory for window_length.csv, window_length.md and window_length.png.
     #[arg(long, default_value = "out/window-length")]
     out: PathBuf,
+    #[command(flatten)]
+    device: DeviceArgs,
 }
 
 /// Run `vidloc experiment`.
 pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     match args.command {
         ExperimentCommand::WindowLength(a) => {
-            let dataset =
-                Dataset::open(&a.data).with_context(|| format!("opening dataset {}", a.data.display()))?;
-            let run = LoadedRun::load(&a.run, &device())?;
-            let (rows, notes) = window_length_study(&run, &dataset, &a.lengths, &a.out)?;
-            for n in &notes {
+            let device = a.device.select()?.device;
+            let study = window_length(&a.run, &a.data, &a.lengths, &a.out, &device)?;
+            for n in &study.notes {
                 eprintln!("note: {n}");
             }
-            print!("{}", window_markdown(&rows));
+            print!("{}", window_markdown(&study.rows));
             eprintln!("wrote {}", a.out.display());
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-/// The study's files in `out`: `window_length.csv`, `.md` (with the notes) and `.png`.
-pub fn window_length_study(
-    model: &dyn PoseRegressor,
-    dataset: &Dataset,
-    lengths: &[usize],
-    out: &Path,
-) -> anyhow::Result<(Vec<WindowRow>, Vec<String>)> {
-    if lengths.is_empty() {
-        anyhow::bail!("--lengths: give at least one window length");
-    }
-    let pb = bar(lengths.len() as u64, "window lengths");
-    let (rows, notes) = window_lengths(model, dataset, lengths, |t| {
-        pb.set_message(format!("window length T={t}"));
-        pb.inc(1);
-    })?;
-    pb.finish_and_clear();
-    if rows.is_empty() {
-        anyhow::bail!("no window length fits the test sequences: {}", notes.join("; "));
-    }
-    write_window_csv(&out.join("window_length.csv"), &rows)?;
-    let mut md = window_markdown(&rows);
-    for n in &notes {
-        md += &format!("\nNote: {n}\n");
-    }
-    write_string_atomic(&out.join("window_length.md"), &md)?;
-    plot_window_study(&out.join("window_length.png"), &rows, &PlotStyle::detect())?;
-    Ok((rows, notes))
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use vidloc_data::progress::bar;
 use vidloc_synth::{Preset, SynthOptions, SynthReport, render_scene};
 
 /// Render a synthetic indoor scene (colour, depth, poses, splits, scene.json) in the 7-Scenes
@@ -63,20 +63,9 @@ pub fn render_with_progress(
     out: &Path,
     quiet: bool,
 ) -> anyhow::Result<SynthReport> {
+    vidloc_data::progress::set_quiet(quiet);
     let total = (opts.sequences * opts.frames) as u64;
-    let pb = if quiet {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
-    } else {
-        ProgressBar::new(total)
-    };
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{spinner} rendering {msg} [{bar:30}] {pos}/{len} frames {per_sec} {eta}",
-        )
-        .expect("valid progress template")
-        .progress_chars("=> "),
-    );
-    pb.set_message(preset.name());
+    let pb = bar(total, &format!("rendering {}", preset.name()));
     let report = render_scene(preset, opts, out, &|| pb.inc(1));
     pb.finish_and_clear();
     Ok(report?)

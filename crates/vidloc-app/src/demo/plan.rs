@@ -1,0 +1,336 @@
+//! The demo's plan: data, not code. The built-in plans are `configs/demo/full.toml` and
+//! `configs/demo/quick.toml` (compiled in, so the binary runs from any directory); a user's copy
+//! is read with `vidloc demo --plan FILE`. A `[scene.<name>]` table overrides keys of the plan
+//! for one scene.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use vidloc_forest::{ForestConfig, LocalizeConfig, TreeConfig};
+use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig};
+use vidloc_synth::{Preset, SynthOptions};
+
+use crate::AppError;
+
+/// `configs/demo/full.toml`.
+pub const FULL: &str = include_str!("../../../../configs/demo/full.toml");
+/// `configs/demo/quick.toml`.
+pub const QUICK: &str = include_str!("../../../../configs/demo/quick.toml");
+
+/// `[synth]`: the rendered scene.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SynthPlan {
+    pub sequences: usize,
+    pub frames: usize,
+    pub width: u32,
+    pub height: u32,
+    pub frame_rate_hz: f64,
+    pub sensor_noise: bool,
+}
+
+/// `[frames]`: the network input.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FramesPlan {
+    pub resize: u32,
+    pub crop: [u32; 2],
+}
+
+/// `[network]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkPlan {
+    pub feature_grid: [usize; 2],
+    pub posenet_dropout: f64,
+    pub vidloc_dropout: f64,
+}
+
+/// `[clip]`: VidLoc's training clips.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClipPlan {
+    pub length: usize,
+    pub stride: usize,
+    pub skip: usize,
+}
+
+/// `[train]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainPlan {
+    pub models: Vec<ModelKind>,
+    pub posenet_epochs: usize,
+    pub vidloc_epochs: usize,
+    pub mixture_epochs: usize,
+    pub posenet_batch: usize,
+    pub clip_batch: usize,
+    pub learning_rate: f64,
+    pub alpha_rotation: f64,
+    pub feature_views: usize,
+    pub feature_dropout: f64,
+}
+
+/// `[eval]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalPlan {
+    pub mc_samples: usize,
+    pub windows: Vec<usize>,
+    pub study_windows: Vec<usize>,
+}
+
+/// `[forest]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForestPlan {
+    pub trees: usize,
+    pub frames_per_tree: usize,
+    pub pixels_per_frame: usize,
+    pub max_depth: usize,
+    pub localize_pixels: usize,
+}
+
+/// The plan of one scene (the file's keys with that scene's overrides applied).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    pub synth: SynthPlan,
+    pub frames: FramesPlan,
+    pub network: NetworkPlan,
+    pub clip: ClipPlan,
+    pub train: TrainPlan,
+    pub eval: EvalPlan,
+    pub forest: ForestPlan,
+}
+
+/// A plan file: the common plan and per-scene overrides.
+#[derive(Debug, Clone)]
+pub struct PlanFile {
+    path: PathBuf,
+    base: toml::Table,
+    scenes: toml::Table,
+}
+
+fn plan_error(path: &Path, source: toml::de::Error) -> AppError {
+    AppError::Plan {
+        path: path.to_path_buf(),
+        source: Box::new(source),
+    }
+}
+
+/// `over`'s keys replace `base`'s; tables are merged key by key.
+fn merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+impl PlanFile {
+    /// The built-in plan (`quick`: `configs/demo/quick.toml`, else `full.toml`).
+    pub fn builtin(quick: bool) -> Result<PlanFile, AppError> {
+        let (name, text) = if quick {
+            ("quick.toml", QUICK)
+        } else {
+            ("full.toml", FULL)
+        };
+        PlanFile::parse(&Path::new("<built-in>/configs/demo").join(name), text)
+    }
+
+    /// Read a plan file.
+    pub fn read(path: &Path) -> Result<PlanFile, AppError> {
+        let text = std::fs::read_to_string(path).map_err(|e| AppError::io(path, e))?;
+        PlanFile::parse(path, &text)
+    }
+
+    /// Parse the text of a plan file; every scene's plan is checked here.
+    pub fn parse(path: &Path, text: &str) -> Result<PlanFile, AppError> {
+        let mut base: toml::Table = toml::from_str(text).map_err(|e| plan_error(path, e))?;
+        let scenes = match base.remove("scene") {
+            None => toml::Table::new(),
+            Some(toml::Value::Table(t)) => t,
+            Some(_) => {
+                return Err(AppError::Invalid(format!(
+                    "demo plan {}: `scene` must be a table of per-scene overrides",
+                    path.display()
+                )));
+            }
+        };
+        let file = PlanFile {
+            path: path.to_path_buf(),
+            base,
+            scenes,
+        };
+        for name in file.scenes.keys() {
+            let preset: Preset = name.parse().map_err(|_| {
+                AppError::Invalid(format!(
+                    "demo plan {}: [scene.{name}]: no such scene (room, aliased)",
+                    path.display()
+                ))
+            })?;
+            file.for_scene(preset)?;
+        }
+        file.common()?;
+        Ok(file)
+    }
+
+    /// The plan without any scene's overrides.
+    pub fn common(&self) -> Result<Plan, AppError> {
+        toml::Value::Table(self.base.clone())
+            .try_into()
+            .map_err(|e| plan_error(&self.path, e))
+    }
+
+    /// The plan of `preset`.
+    pub fn for_scene(&self, preset: Preset) -> Result<Plan, AppError> {
+        let mut table = self.base.clone();
+        match self.scenes.get(preset.name()) {
+            Some(toml::Value::Table(over)) => merge(&mut table, over),
+            Some(_) => {
+                return Err(AppError::Invalid(format!(
+                    "demo plan {}: scene.{} must be a table",
+                    self.path.display(),
+                    preset.name()
+                )));
+            }
+            None => {}
+        }
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e| plan_error(&self.path, e))
+    }
+}
+
+impl Plan {
+    /// The renderer's options.
+    pub fn synth_options(&self, seed: u64) -> SynthOptions {
+        let s = &self.synth;
+        SynthOptions {
+            seed,
+            sequences: s.sequences,
+            frames: s.frames,
+            width: s.width,
+            height: s.height,
+            frame_rate_hz: s.frame_rate_hz,
+            sensor_noise: s.sensor_noise,
+            force: true,
+        }
+    }
+
+    /// The forest's training options.
+    pub fn forest_config(&self, seed: u64) -> ForestConfig {
+        ForestConfig {
+            trees: self.forest.trees,
+            frames_per_tree: self.forest.frames_per_tree,
+            pixels_per_frame: self.forest.pixels_per_frame,
+            tree: TreeConfig {
+                max_depth: self.forest.max_depth,
+                ..TreeConfig::default()
+            },
+            seed,
+        }
+    }
+
+    /// The forest's localization options.
+    pub fn localize_config(&self) -> LocalizeConfig {
+        LocalizeConfig {
+            pixels: self.forest.localize_pixels,
+            ..LocalizeConfig::default()
+        }
+    }
+
+    /// The models trained, in training order (PoseNet first: the others start from it).
+    pub fn models(&self) -> Vec<(ModelKind, usize)> {
+        [
+            (ModelKind::PoseNet, self.train.posenet_epochs),
+            (ModelKind::VidLoc, self.train.vidloc_epochs),
+            (ModelKind::VidLocMdn, self.train.mixture_epochs),
+        ]
+        .into_iter()
+        .filter(|(k, _)| self.train.models.contains(k))
+        .collect()
+    }
+
+    /// The training config of `kind`; sequence models start from (and freeze) the backbone of
+    /// the PoseNet run in `posenet_run`, which is trained first. VidLoc heads train on features
+    /// of the frozen PoseNet backbone (see `vidloc_nn::train::features`): many cheap steps over
+    /// long clips, where end-to-end training on two CPU cores gets a few hundred steps and never
+    /// learns the temporal context.
+    pub fn train_config(
+        &self,
+        kind: ModelKind,
+        epochs: usize,
+        data: &Path,
+        posenet_run: &Path,
+        seed: u64,
+    ) -> TrainConfig {
+        let mut c = TrainConfig {
+            seed,
+            ..TrainConfig::default()
+        };
+        let t = &self.train;
+        c.model.kind = kind;
+        c.data.path = data.to_path_buf();
+        c.data.resize = self.frames.resize;
+        c.data.crop = self.frames.crop;
+        c.clip.length = self.clip.length;
+        c.clip.stride = self.clip.stride;
+        c.clip.skip = self.clip.skip;
+        c.model.feature_grid = self.network.feature_grid;
+        c.augment.random_crop = false;
+        c.train.lr_schedule = LrSchedule::Cosine;
+        if kind == ModelKind::PoseNet {
+            c.model.dropout = self.network.posenet_dropout;
+            c.train.batch_size = t.posenet_batch;
+        } else {
+            c.model.init_backbone_from = Some(posenet_run.to_path_buf());
+            c.model.freeze_backbone = true;
+            c.model.dropout = self.network.vidloc_dropout;
+            c.train.feature_views = t.feature_views;
+            c.train.feature_dropout = t.feature_dropout;
+            c.train.batch_size = t.clip_batch;
+        }
+        c.train.epochs = epochs;
+        c.train.learning_rate = t.learning_rate;
+        c.train.alpha_rotation = t.alpha_rotation;
+        c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_plans_parse_and_scenes_override() {
+        for quick in [false, true] {
+            let file = PlanFile::builtin(quick).unwrap();
+            let aliased = file.for_scene(Preset::Aliased).unwrap();
+            assert!(aliased.train.models.contains(&ModelKind::VidLocMdn));
+            assert!(!aliased.eval.study_windows.is_empty());
+            let room = file.for_scene(Preset::Room).unwrap();
+            assert!(!room.train.models.contains(&ModelKind::VidLocMdn));
+        }
+        let full = PlanFile::builtin(false).unwrap();
+        assert_eq!(full.for_scene(Preset::Room).unwrap().synth.sequences, 18);
+        assert_eq!(full.common().unwrap().synth.sequences, 9);
+    }
+
+    #[test]
+    fn unknown_keys_and_scenes_are_errors() {
+        let bad_key = FULL.replace("[forest]\n", "[forest]\nleaves = 3\n");
+        let e = PlanFile::parse(Path::new("p.toml"), &bad_key).unwrap_err();
+        let chain: Vec<String> = std::iter::successors(Some(&e as &dyn std::error::Error), |e| e.source())
+            .map(|e| e.to_string())
+            .collect();
+        assert!(chain.join(": ").contains("leaves"), "{chain:?}");
+        let bad_scene = format!("{FULL}\n[scene.kitchen.synth]\nframes = 3\n");
+        let e = PlanFile::parse(Path::new("p.toml"), &bad_scene).unwrap_err();
+        assert!(e.to_string().contains("kitchen"), "{e}");
+    }
+}

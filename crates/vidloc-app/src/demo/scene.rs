@@ -1,0 +1,199 @@
+//! One scene of the demo: render, train, run the forest, choose the window, evaluate, study.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use vidloc_data::progress::bar;
+use vidloc_data::{Dataset, Split};
+use vidloc_eval::plots::PlotStyle;
+use vidloc_eval::protocol::names::SCORE_FOREST;
+use vidloc_eval::protocol::{
+    EvalOptions, SceneEvaluation, WindowStudy, choose_window, evaluate_scene, window_length_study,
+};
+use vidloc_eval::{EvalError, MethodResult, method_result, slug};
+use vidloc_forest::dataset::{localize_split, train_on_dataset};
+use vidloc_nn::Device;
+use vidloc_nn::config::{ModelKind, TrainConfig};
+use vidloc_nn::train::{TrainOptions, train};
+use vidloc_synth::aliasing::twin_view;
+use vidloc_synth::{Camera, Preset, Renderer, render_scene};
+
+use super::Timings;
+use super::plan::Plan;
+use crate::eval::open_dataset;
+use crate::{AppError, LoadedRun};
+
+/// What a scene adds to the report besides its evaluation.
+pub(crate) struct SceneExtras {
+    pub(crate) preset: Preset,
+    /// Sizes of the scene, one line.
+    pub(crate) size_note: String,
+    /// How VidLoc's window was chosen (when a VidLoc run was trained).
+    pub(crate) window_note: Option<String>,
+    /// The window-length study (when the plan asks for one and a VidLoc run was trained).
+    pub(crate) study: Option<WindowStudy>,
+    /// Test frames that show only a twin room (the aliased scene).
+    pub(crate) twin_views: Option<BTreeSet<(String, usize)>>,
+}
+
+fn kind_dir(kind: ModelKind) -> &'static str {
+    match kind {
+        ModelKind::PoseNet => "posenet",
+        ModelKind::VidLoc => "vidloc",
+        ModelKind::VidLocMdn => "vidloc-mdn",
+    }
+}
+
+pub(crate) fn run_scene(
+    preset: Preset,
+    plan: &Plan,
+    seed: u64,
+    out: &Path,
+    device: &Device,
+    timings: &mut Timings,
+) -> Result<(SceneEvaluation, SceneExtras), AppError> {
+    let name = preset.name();
+    let size_note = format!(
+        "{name}: {} sequences of {} frames, PoseNet {} epochs, VidLoc clips every {} frames",
+        plan.synth.sequences, plan.synth.frames, plan.train.posenet_epochs, plan.clip.stride
+    );
+    let data_dir = out.join("data").join(name);
+    timings.time(format!("render {name}"), || render(preset, plan, seed, &data_dir))?;
+    let dataset = open_dataset(&data_dir)?;
+    let runs_dir = out.join("runs").join(name);
+    let mut runs = Vec::new();
+    for (kind, epochs) in plan.models() {
+        let run_dir = runs_dir.join(kind_dir(kind));
+        let posenet_run = runs_dir.join(kind_dir(ModelKind::PoseNet));
+        let config = plan.train_config(kind, epochs, &data_dir, &posenet_run, seed);
+        timings.time(format!("train {} on {name}", kind_dir(kind)), || {
+            train_run(config, &run_dir, device)
+        })?;
+        runs.push(LoadedRun::load(&run_dir, device)?);
+    }
+    let forest = timings.time(format!("SCoRe Forest on {name}"), || {
+        score_forest(&dataset, plan, seed)
+    })?;
+    let vidloc = runs.iter().find(|r| r.model_kind() == ModelKind::VidLoc);
+    let mut options = EvalOptions {
+        mc_samples: plan.eval.mc_samples,
+        seed,
+        window: None,
+    };
+    let mut window_note = None;
+    if let Some(vidloc) = vidloc {
+        let choice = choose_window(vidloc, &dataset, &plan.eval.windows)?;
+        window_note = Some(format!("{name}: {}", choice.note()));
+        options.window = Some(choice.window);
+    }
+    let evaluation = timings.time(format!("evaluate {name}"), || {
+        Ok(evaluate_scene(&dataset, &runs, vec![forest], &options)?)
+    })?;
+    let twin_views = match preset {
+        Preset::Aliased => Some(twin_room_frames(preset, plan, &dataset)?),
+        _ => None,
+    };
+    let mut study = None;
+    if let Some(vidloc) = vidloc.filter(|_| !plan.eval.study_windows.is_empty()) {
+        let dir = out.join(slug(name));
+        study = Some(timings.time(format!("window lengths on {name}"), || {
+            Ok(window_length_study(
+                vidloc,
+                &dataset,
+                &plan.eval.study_windows,
+                &dir,
+                &PlotStyle::detect(),
+            )?)
+        })?);
+    }
+    let extras = SceneExtras {
+        preset,
+        size_note,
+        window_note,
+        study,
+        twin_views,
+    };
+    Ok((evaluation, extras))
+}
+
+fn render(preset: Preset, plan: &Plan, seed: u64, dir: &Path) -> Result<(), AppError> {
+    let options = plan.synth_options(seed);
+    let pb = bar(
+        (options.sequences * options.frames) as u64,
+        &format!("rendering {}", preset.name()),
+    );
+    render_scene(preset, &options, dir, &|| pb.inc(1)).map_err(|source| AppError::Synth {
+        scene: preset.name().to_string(),
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    pb.finish_and_clear();
+    Ok(())
+}
+
+/// Train one run into `run_dir`, replacing a previous demo's run there.
+fn train_run(config: TrainConfig, run_dir: &Path, device: &Device) -> Result<(), AppError> {
+    if run_dir.join("config.toml").is_file() {
+        std::fs::remove_dir_all(run_dir).map_err(|e| AppError::io(run_dir, e))?;
+    }
+    let options = TrainOptions {
+        run_dir: run_dir.to_path_buf(),
+        resume: false,
+        progress: true,
+        cache_dir: None,
+    };
+    train(config, &options, device).map_err(|source| AppError::Train {
+        run: run_dir.to_path_buf(),
+        source,
+    })?;
+    Ok(())
+}
+
+/// The SCoRe Forest trained on the training split and localizing the test split.
+fn score_forest(dataset: &Dataset, plan: &Plan, seed: u64) -> Result<MethodResult, AppError> {
+    let config = plan.forest_config(seed);
+    let forest = train_on_dataset(dataset, &config).map_err(|source| AppError::Forest {
+        step: "training",
+        source,
+    })?;
+    let estimates =
+        localize_split(&forest, dataset, Split::Test, &plan.localize_config(), seed).map_err(|source| {
+            AppError::Forest {
+                step: "localizing with",
+                source,
+            }
+        })?;
+    Ok(method_result(SCORE_FOREST, dataset, Split::Test, |seq| {
+        let est = estimates.iter().find(|s| s.sequence == seq.name).ok_or_else(|| {
+            EvalError::Invalid(format!("the forest did not localize sequence {}", seq.name))
+        })?;
+        Ok::<_, EvalError>(
+            est.frames
+                .iter()
+                .map(|f| f.result.as_ref().ok().map(|p| p.pose))
+                .collect(),
+        )
+    })?)
+}
+
+/// Test frames of the aliased scene whose view shows only a twin room (the same image exists in
+/// the other twin), as (sequence, frame index).
+fn twin_room_frames(
+    preset: Preset,
+    plan: &Plan,
+    dataset: &Dataset,
+) -> Result<BTreeSet<(String, usize)>, AppError> {
+    let spec = preset.build();
+    let camera =
+        Camera::seven_scenes(plan.synth.width, plan.synth.height).map_err(|source| AppError::Synth {
+            scene: preset.name().to_string(),
+            dir: dataset.root.clone(),
+            source,
+        })?;
+    let renderer = Renderer::new(&spec.scene, camera);
+    Ok(dataset
+        .frames(Split::Test)
+        .filter(|f| twin_view(&renderer, &f.pose).is_some())
+        .map(|f| (f.sequence.clone(), f.index))
+        .collect())
+}

@@ -1,0 +1,89 @@
+//! Errors of the application layer: each says what step failed and keeps the cause as its
+//! source (printed once, by `{e:#}`).
+
+use std::path::PathBuf;
+
+/// What can go wrong in an end-to-end command.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// The dataset could not be opened.
+    #[error("opening dataset {}", path.display())]
+    Dataset {
+        /// Its root.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: vidloc_data::DataError,
+    },
+    /// A trained run could not be loaded.
+    #[error("loading trained run {}", path.display())]
+    LoadRun {
+        /// The run directory.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: vidloc_nn::predict::PredictError,
+    },
+    /// Training a network failed.
+    #[error("training {}", run.display())]
+    Train {
+        /// The run directory.
+        run: PathBuf,
+        /// Why.
+        #[source]
+        source: vidloc_nn::train::TrainError,
+    },
+    /// The SCoRe Forest failed.
+    #[error("{step} the SCoRe Forest")]
+    Forest {
+        /// `training` or `localizing with`.
+        step: &'static str,
+        /// Why.
+        #[source]
+        source: vidloc_forest::ForestError,
+    },
+    /// Rendering a synthetic scene failed.
+    #[error("rendering {scene} into {}", dir.display())]
+    Synth {
+        /// The scene.
+        scene: String,
+        /// The output directory.
+        dir: PathBuf,
+        /// Why.
+        #[source]
+        source: vidloc_synth::SynthError,
+    },
+    /// The evaluation failed.
+    #[error(transparent)]
+    Eval(#[from] vidloc_eval::EvalError),
+    /// A demo plan could not be read.
+    #[error("demo plan {}", path.display())]
+    Plan {
+        /// The plan file (`<built-in>/…` for the built-in ones).
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<toml::de::Error>,
+    },
+    /// A file system operation failed.
+    #[error("{}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The request is inconsistent (e.g. an unknown scene in a plan).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl AppError {
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> AppError {
+        AppError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

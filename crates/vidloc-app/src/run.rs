@@ -1,0 +1,122 @@
+//! A trained network as `vidloc-eval`'s protocol sees it.
+
+use std::path::{Path, PathBuf};
+
+use vidloc_data::{Dataset, Sequence, Split};
+use vidloc_eval::EvalError;
+use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
+use vidloc_eval::pipeline::{McSampler, MixtureModel, PoseRegressor};
+use vidloc_eval::protocol::{RunKind, TrainedRun};
+use vidloc_eval::uncertainty::MixtureComponent;
+use vidloc_geometry::CamToWorld;
+use vidloc_nn::Device;
+use vidloc_nn::config::{ModelKind, ValidationRule};
+use vidloc_nn::predict::TrainedModel;
+
+use crate::AppError;
+
+/// A trained run ready for inference.
+pub struct LoadedRun {
+    /// Run directory.
+    pub dir: PathBuf,
+    /// The model.
+    pub model: TrainedModel,
+}
+
+impl LoadedRun {
+    /// Load `run_dir` on `device`.
+    pub fn load(run_dir: &Path, device: &Device) -> Result<LoadedRun, AppError> {
+        let model = TrainedModel::load(run_dir, device).map_err(|source| AppError::LoadRun {
+            path: run_dir.to_path_buf(),
+            source,
+        })?;
+        Ok(LoadedRun {
+            dir: run_dir.to_path_buf(),
+            model,
+        })
+    }
+
+    /// The network kind of the run.
+    pub fn model_kind(&self) -> ModelKind {
+        self.model.config().model.kind
+    }
+}
+
+impl TrainedRun for LoadedRun {
+    fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn kind(&self) -> RunKind {
+        match self.model_kind() {
+            ModelKind::PoseNet => RunKind::PoseNet,
+            ModelKind::VidLoc => RunKind::VidLoc,
+            ModelKind::VidLocMdn => RunKind::VidLocMixture,
+        }
+    }
+
+    /// Under the `auto` validation rule with at least two training sequences, training held
+    /// out the last one (by name, see `vidloc_nn::train::samples`).
+    fn selection_sequences<'a>(&self, dataset: &'a Dataset) -> (Vec<&'a Sequence>, bool) {
+        let mut train: Vec<&Sequence> = dataset.sequences(Split::Train).collect();
+        train.sort_by(|a, b| a.name.cmp(&b.name));
+        if self.model.config().data.validation == ValidationRule::Auto && train.len() >= 2 {
+            (vec![train[train.len() - 1]], true)
+        } else {
+            (train, false)
+        }
+    }
+}
+
+impl PoseRegressor for LoadedRun {
+    fn predict(&self, seq: &Sequence, window: Option<usize>) -> Result<Vec<CamToWorld>, EvalError> {
+        match window {
+            None => self.model.predict_sequence(seq),
+            Some(t) => self.model.predict_sequence_with_window(seq, t),
+        }
+        .map_err(|e| EvalError::model(format!("predicting sequence {}", seq.name), e))
+    }
+}
+
+impl McSampler for LoadedRun {
+    fn mc_dropout(&self, seq: &Sequence, n: usize, seed: u64) -> Result<Vec<McEstimate>, EvalError> {
+        let samples = self
+            .model
+            .mc_dropout(seq, n, seed)
+            .map_err(|e| EvalError::model(format!("MC dropout on sequence {}", seq.name), e))?;
+        samples
+            .iter()
+            .zip(&seq.frames)
+            .map(|(poses, frame)| {
+                aggregate_samples(poses).ok_or_else(|| {
+                    EvalError::Invalid(format!(
+                        "no MC-dropout sample for {} frame {}",
+                        seq.name, frame.index
+                    ))
+                })
+            })
+            .collect()
+    }
+}
+
+impl MixtureModel for LoadedRun {
+    fn mixtures(&self, seq: &Sequence) -> Result<Vec<Vec<MixtureComponent>>, EvalError> {
+        let frames = self
+            .model
+            .mixture_sequence(seq)
+            .map_err(|e| EvalError::model(format!("mixtures of sequence {}", seq.name), e))?;
+        Ok(frames
+            .into_iter()
+            .map(|f| {
+                f.components
+                    .iter()
+                    .map(|c| MixtureComponent {
+                        weight: c.weight,
+                        mean: c.mean.position(),
+                        sigma: c.sigma_translation_m,
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+}

@@ -1,0 +1,89 @@
+//! The paper's claims checked on a scene's numbers, one sentence each, stating the numbers.
+
+use std::collections::BTreeSet;
+
+use super::names::{POSENET, SMOOTHING, VIDLOC};
+use super::scene::SceneEvaluation;
+use crate::{MethodMetrics, WindowRow};
+
+/// The claims of the paper on `scene` (VidLoc at most half PoseNet's median error, VidLoc below
+/// the smoothing baseline) and, given the window-length study's rows, that the error falls as
+/// the window grows.
+pub fn claims(scene: &SceneEvaluation, window: Option<&[WindowRow]>) -> Vec<String> {
+    let mut out = Vec::new();
+    let median = |name: &str| {
+        scene
+            .methods
+            .iter()
+            .find(|m| m.method == name)
+            .and_then(|m| MethodMetrics::of(m).median_translation_m)
+    };
+    let verdict = |holds: bool| if holds { "holds" } else { "does NOT hold" };
+    if let (Some(v), Some(p)) = (median(VIDLOC), median(POSENET)) {
+        let ratio = v / p;
+        out.push(format!(
+            "VidLoc's median translation error is {:.2}× PoseNet's ({v:.3} m vs {p:.3} m): claim (≤ 0.5×) {}.",
+            ratio,
+            verdict(ratio <= 0.5)
+        ));
+    }
+    if let (Some(v), Some(s)) = (median(VIDLOC), median(SMOOTHING)) {
+        out.push(format!(
+            "VidLoc {v:.3} m vs smoothing baseline {s:.3} m: claim (VidLoc below) {}.",
+            verdict(v < s)
+        ));
+    }
+    if let Some(rows) = window {
+        let e: Vec<f64> = rows
+            .iter()
+            .filter_map(|r| r.metrics.median_translation_m)
+            .collect();
+        if let (Some(first), Some(last), Some(r0), Some(rn)) =
+            (e.first(), e.last(), rows.first(), rows.last())
+        {
+            let rises = e.windows(2).filter(|w| w[1] > w[0]).count();
+            out.push(format!(
+                "Window length: median error {first:.3} m at T={} → {last:.3} m at T={} ({rises} of {} steps rise): \
+                 claim (falls as T grows) {}.",
+                r0.length,
+                rn.length,
+                e.len().saturating_sub(1),
+                verdict(last < first && rises * 3 <= e.len())
+            ));
+        }
+    }
+    out
+}
+
+/// Median translation error of each method on the ambiguous test frames `views` (sequence,
+/// frame index) and on the others: where the methods differ, and why.
+pub fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usize)>) -> Vec<String> {
+    let total = scene.methods.first().map(|m| m.frames().count()).unwrap_or(0);
+    let mut out = vec![format!(
+        "{} of {total} aliased-scene test frames show only a twin room (the same image exists in the other twin).",
+        views.len()
+    )];
+    for m in &scene.methods {
+        let part = |ambiguous: bool| {
+            let e: Vec<f64> = m
+                .sequences
+                .iter()
+                .flat_map(|s| s.frames.iter().map(move |f| (s, f)))
+                .filter(|(s, f)| views.contains(&(s.sequence.clone(), f.index)) == ambiguous)
+                .filter_map(|(_, f)| f.error().map(|e| e.translation_m))
+                .collect();
+            if e.is_empty() {
+                "–".to_string()
+            } else {
+                format!("{:.3} m", vidloc_geometry::median(&e))
+            }
+        };
+        out.push(format!(
+            "{}: median {} on twin-room frames, {} on the others.",
+            m.method,
+            part(true),
+            part(false)
+        ));
+    }
+    out
+}
