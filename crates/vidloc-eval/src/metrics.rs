@@ -1,13 +1,15 @@
 //! Summary metrics per scene and method, as `metrics.json`.
 //!
-//! Medians and means are over the frames that have an estimate; the "within 5 cm / 5°" and
-//! "within 2 cm / 2°" percentages are over **all** test frames, so a frame without an estimate
-//! counts as a miss (a method cannot look better by refusing hard frames).
+//! As ACE and DSAC* report them: a frame **without an estimate counts as a failure with infinite
+//! error**, so the median and the "within 5 cm / 5°" and "within 2 cm / 2°" percentages are over
+//! **all** test frames (a method cannot look better by refusing hard frames). The conditional
+//! median and the means over the answered frames only are kept under `answered_*` names. The
+//! statistics are [`vidloc_geometry::ErrorSummary`]'s.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use vidloc_geometry::{ErrorSummary, pct_within};
+use vidloc_geometry::ErrorSummary;
 
 use crate::atomic::write_string_atomic;
 use crate::{EvalError, MethodResult};
@@ -19,36 +21,47 @@ pub struct MethodMetrics {
     pub frames: usize,
     /// Test frames the method gave no estimate for.
     pub frames_without_estimate: usize,
-    /// Median translation error over frames with an estimate, metres (`None` if there are none).
+    /// Median translation error over all frames (no estimate = infinite error), metres; `None`
+    /// when it is infinite (half the frames or more have no estimate) or there are no frames.
     pub median_translation_m: Option<f64>,
-    /// Mean translation error, metres.
-    pub mean_translation_m: Option<f64>,
-    /// Median rotation error, degrees.
+    /// Median rotation error over all frames (no estimate = infinite error), degrees; `None` as
+    /// for the translation.
     pub median_rotation_deg: Option<f64>,
-    /// Mean rotation error, degrees.
-    pub mean_rotation_deg: Option<f64>,
     /// Percentage of all frames with error ≤ 5 cm and ≤ 5°.
     pub pct_5cm_5deg: f64,
     /// Percentage of all frames with error ≤ 2 cm and ≤ 2°.
     pub pct_2cm_2deg: f64,
+    /// Conditional median translation error over the answered frames only, metres.
+    pub answered_median_translation_m: Option<f64>,
+    /// Conditional median rotation error over the answered frames only, degrees.
+    pub answered_median_rotation_deg: Option<f64>,
+    /// Mean translation error over the answered frames, metres.
+    pub answered_mean_translation_m: Option<f64>,
+    /// Mean rotation error over the answered frames, degrees.
+    pub answered_mean_rotation_deg: Option<f64>,
 }
 
 impl MethodMetrics {
     /// Summarise one method's results.
     pub fn of(result: &MethodResult) -> MethodMetrics {
-        let frames = result.frames().count();
-        let errors = result.errors();
-        let summary = ErrorSummary::from_errors(&errors);
+        let errors: Vec<_> = result.frames().map(|f| f.error()).collect();
+        MethodMetrics::from_summary(&ErrorSummary::of_frames(&errors))
+    }
+
+    /// The reported form of a summary: non-finite statistics become `None`.
+    pub fn from_summary(s: &ErrorSummary) -> MethodMetrics {
         let opt = |v: f64| if v.is_finite() { Some(v) } else { None };
         MethodMetrics {
-            frames,
-            frames_without_estimate: frames - errors.len(),
-            median_translation_m: opt(summary.median_translation_m),
-            mean_translation_m: opt(summary.mean_translation_m),
-            median_rotation_deg: opt(summary.median_rotation_deg),
-            mean_rotation_deg: opt(summary.mean_rotation_deg),
-            pct_5cm_5deg: pct_within(&errors, 0.05, 5.0, frames),
-            pct_2cm_2deg: pct_within(&errors, 0.02, 2.0, frames),
+            frames: s.frames,
+            frames_without_estimate: s.frames_without_estimate,
+            median_translation_m: opt(s.median_translation_m),
+            median_rotation_deg: opt(s.median_rotation_deg),
+            pct_5cm_5deg: s.pct_5cm_5deg,
+            pct_2cm_2deg: s.pct_2cm_2deg,
+            answered_median_translation_m: opt(s.answered_median_translation_m),
+            answered_median_rotation_deg: opt(s.answered_median_rotation_deg),
+            answered_mean_translation_m: opt(s.answered_mean_translation_m),
+            answered_mean_rotation_deg: opt(s.answered_mean_rotation_deg),
         }
     }
 }

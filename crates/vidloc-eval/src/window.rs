@@ -79,14 +79,15 @@ pub fn window_study(results: &[(usize, MethodResult)]) -> Result<Vec<WindowRow>,
     Ok(rows)
 }
 
-/// Write the study as CSV: `length,frames,median_translation_m,mean_translation_m,
-/// median_rotation_deg,mean_rotation_deg,pct_5cm_5deg`.
+/// Write the study as CSV: `length,frames,median_translation_m,answered_mean_translation_m,
+/// median_rotation_deg,answered_mean_rotation_deg,pct_5cm_5deg` (`frames`: frames with an
+/// estimate; medians over all frames, empty when infinite; means over the answered frames).
 pub fn write_window_csv(path: &Path, rows: &[WindowRow]) -> Result<(), EvalError> {
     let f = |v: Option<f64>| v.map(|v| format!("{v:.6}")).unwrap_or_default();
     write_atomic(path, |w| {
         writeln!(
             w,
-            "length,frames,median_translation_m,mean_translation_m,median_rotation_deg,mean_rotation_deg,pct_5cm_5deg"
+            "length,frames,median_translation_m,answered_mean_translation_m,median_rotation_deg,answered_mean_rotation_deg,pct_5cm_5deg"
         )?;
         for r in rows {
             let m = &r.metrics;
@@ -96,9 +97,9 @@ pub fn write_window_csv(path: &Path, rows: &[WindowRow]) -> Result<(), EvalError
                 r.length,
                 m.frames - m.frames_without_estimate,
                 f(m.median_translation_m),
-                f(m.mean_translation_m),
+                f(m.answered_mean_translation_m),
                 f(m.median_rotation_deg),
-                f(m.mean_rotation_deg),
+                f(m.answered_mean_rotation_deg),
                 m.pct_5cm_5deg
             )?;
         }

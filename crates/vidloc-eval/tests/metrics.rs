@@ -26,19 +26,27 @@ fn q_and_minus_q_are_the_same_orientation() {
 }
 
 #[test]
-fn frames_without_estimate_count_as_misses_but_not_in_the_medians() {
+fn frames_without_estimate_count_as_infinite_errors() {
     let t = pose(Quat::IDENTITY, [0.0; 3]);
     let far = pose(Quat::IDENTITY, [0.0, 0.0, 1.0]);
-    // Errors 0, 0, 1 m and one frame without estimate.
+    // Errors 0, 0, 1 m and one frame without estimate: over all four frames 0, 0, 1, ∞ with
+    // median (0 + 1) / 2 = 0.5 m; over the three answered frames median 0, mean 1/3 m.
     let frames = [(t, Some(t)), (t, Some(t)), (t, Some(far)), (t, None)];
     let m = MethodMetrics::of(&method("m", vec![sequence("s", &frames)]));
     assert_eq!(m.frames, 4);
     assert_eq!(m.frames_without_estimate, 1);
-    assert_eq!(m.median_translation_m, Some(0.0));
-    assert!((m.mean_translation_m.unwrap() - 1.0 / 3.0).abs() < 1e-12);
+    assert_eq!(m.median_translation_m, Some(0.5));
+    assert_eq!(m.answered_median_translation_m, Some(0.0));
+    assert!((m.answered_mean_translation_m.unwrap() - 1.0 / 3.0).abs() < 1e-12);
     assert_eq!(m.pct_5cm_5deg, 50.0);
+    // Two of four without an estimate: 0, 0, ∞, ∞ -> an infinite median, reported as None.
+    let half = [(t, Some(t)), (t, Some(t)), (t, None), (t, None)];
+    let h = MethodMetrics::of(&method("m", vec![sequence("s", &half)]));
+    assert_eq!(h.median_translation_m, None);
+    assert_eq!(h.answered_median_translation_m, Some(0.0));
     let none = MethodMetrics::of(&method("m", vec![sequence("s", &[(t, None)])]));
     assert_eq!(none.median_translation_m, None);
+    assert_eq!(none.answered_median_translation_m, None);
     assert_eq!(none.pct_5cm_5deg, 0.0);
 }
 

@@ -58,6 +58,7 @@ fn error_csv_has_one_row_per_frame_and_empty_errors_without_estimate() {
 fn table_cells_and_extent_look_like_the_papers() {
     assert_eq!(format_cell(Some(0.2512), Some(5.34)), "0.25m, 5.3°");
     assert_eq!(format_cell(None, None), "–");
+    assert_eq!(format_cell(Some(f64::INFINITY), Some(f64::INFINITY)), "∞");
     assert_eq!(format_extent([2.5, 2.0, 1.5]), "2.5x2x1.5m");
     let t = pose(Quat::IDENTITY, [0.0; 3]);
     let off = pose(yaw(10.0), [0.3, 0.0, 0.0]);
@@ -66,16 +67,26 @@ fn table_cells_and_extent_look_like_the_papers() {
         "room",
         &[method(
             "PoseNet",
-            vec![sequence("s", &[(t, Some(off)), (t, None)])],
+            vec![sequence("s", &[(t, Some(off)), (t, Some(off)), (t, None)])],
         )],
+    );
+    // Half the frames without an estimate: the all-frames median is infinite.
+    metrics.add_scene(
+        "twin",
+        &[method("PoseNet", vec![sequence("s", &[(t, Some(off)), (t, None)])])],
     );
     let scene = SceneInfo {
         name: "room".into(),
         train_frames: 400,
-        test_frames: 2,
+        test_frames: 3,
         extent_m: [2.5, 2.0, 1.5],
     };
-    let table = markdown_table(&[scene], &["PoseNet".into(), "VidLoc".into()], &metrics);
+    let twin = SceneInfo {
+        name: "twin".into(),
+        test_frames: 2,
+        ..scene.clone()
+    };
+    let table = markdown_table(&[scene, twin], &["PoseNet".into(), "VidLoc".into()], &metrics);
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(
         lines[0],
@@ -83,8 +94,10 @@ fn table_cells_and_extent_look_like_the_papers() {
     );
     assert_eq!(
         lines[2],
-        "| room | 400 | 2 | 2.5x2x1.5m | 0.30m, 10.0° (1/2 none) | – |"
+        "| room | 400 | 3 | 2.5x2x1.5m | 0.30m, 10.0° (1/3 none) | – |"
     );
+    assert_eq!(lines[3], "| twin | 400 | 2 | 2.5x2x1.5m | ∞ (1/2 none) | – |");
+    assert_eq!(lines[4], "| Average | | | | ∞ | – |");
 }
 
 #[test]

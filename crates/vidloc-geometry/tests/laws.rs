@@ -206,7 +206,7 @@ fn summary_statistics_hand_derived() {
     assert_eq!(s.frames, 4);
     assert!((s.median_translation_m - 0.06).abs() < 1e-12);
     assert!((s.median_rotation_deg - 3.5).abs() < 1e-12);
-    assert!((s.mean_translation_m - 0.1575).abs() < 1e-12);
+    assert!((s.answered_mean_translation_m - 0.1575).abs() < 1e-12);
     assert_eq!(s.pct_2cm_2deg, 25.0);
     assert_eq!(s.pct_5cm_5deg, 50.0);
     assert_eq!(s.pct_10cm_5deg, 75.0);

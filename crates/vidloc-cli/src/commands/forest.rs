@@ -273,28 +273,35 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let metrics_path = a.out.join("metrics.json");
     write_string_atomic(&metrics_path, &(serde_json::to_string_pretty(&file)? + "\n"))?;
 
-    let fmt = |v: Option<f64>, scale: f64, unit: &str| {
-        v.map_or("n/a".into(), |x| format!("{:.2} {unit}", x * scale))
+    // An all-frames median is `None` when infinite; an answered-frames one when nothing answered.
+    let fmt_or = |v: Option<f64>, scale: f64, unit: &str, none: &str| {
+        v.map_or(none.to_string(), |x| format!("{:.2} {unit}", x * scale))
     };
+    let fmt = |v, scale, unit| fmt_or(v, scale, unit, "∞");
+    let fmt_answered = |v, scale, unit| fmt_or(v, scale, unit, "n/a");
     println!(
-        "{} ({} split, {} frames): median {} / {}, mean {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2°",
+        "{} ({} split, {} frames): median over all frames {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2° (all frames)",
         dataset.name,
         a.split,
         shared.frames,
         fmt(shared.median_translation_m, 100.0, "cm"),
         fmt(shared.median_rotation_deg, 1.0, "°"),
-        fmt(shared.mean_translation_m, 100.0, "cm"),
-        fmt(shared.mean_rotation_deg, 1.0, "°"),
         shared.pct_5cm_5deg,
         shared.pct_2cm_2deg,
     );
     println!(
-        "no estimate for {} of {} frames ({:.1} %); localization {:.1} ms/frame (median), training took {:.1} s",
+        "no estimate for {} of {} frames ({:.1} %); over the answered frames only: median {} / {}, mean {} / {}",
         shared.frames_without_estimate,
         shared.frames,
         100.0 * metrics.fraction_without_estimate,
-        metrics.test_ms_per_frame_median,
-        forest.info.train_seconds
+        fmt_answered(shared.answered_median_translation_m, 100.0, "cm"),
+        fmt_answered(shared.answered_median_rotation_deg, 1.0, "°"),
+        fmt_answered(shared.answered_mean_translation_m, 100.0, "cm"),
+        fmt_answered(shared.answered_mean_rotation_deg, 1.0, "°"),
+    );
+    println!(
+        "localization {:.1} ms/frame (median), training took {:.1} s",
+        metrics.test_ms_per_frame_median, forest.info.train_seconds
     );
     println!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
