@@ -7,6 +7,7 @@
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
+//! * [`tum_export`]: any RGB-D dataset as TUM RGB-D folders (for tools that read only TUM).
 //! * [`PoseStats`]: training-split translation statistics, an explicit artefact.
 //! * [`summary`]: counts, image sizes and spatial extent; deep validation for `vidloc dataset check`.
 //!
@@ -25,6 +26,7 @@ mod stats;
 pub mod summary;
 mod text;
 pub mod tum;
+pub mod tum_export;
 mod types;
 
 pub use dataset::{Dataset, DatasetScan, OpenOptions, detect_layout};

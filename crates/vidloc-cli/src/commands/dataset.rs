@@ -1,5 +1,5 @@
 //! `vidloc dataset`: detect a dataset's layout, summarise it, validate every file, measure the
-//! loader, and write the training pose statistics.
+//! loader, write the training pose statistics, and export it as TUM RGB-D folders.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,6 +9,7 @@ use clap::{Args, Subcommand};
 use vidloc_data::cache::bench_load;
 use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
 use vidloc_data::summary::{check, summarize};
+use vidloc_data::tum_export::export_tum;
 use vidloc_data::{Dataset, OpenOptions, PoseStats, Split};
 
 /// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, synthetic scenes).
@@ -31,6 +32,28 @@ enum DatasetCommand {
     BenchLoad(BenchLoadArgs),
     /// Compute translation mean/std over the training split and write them as JSON.
     PoseStats(PoseStatsArgs),
+    /// Write the dataset in another layout: `--format tum` gives one TUM RGB-D folder per split
+    /// (depth 5000 units per metre, 0 = no reading) plus scene.json and split files.
+    Export(ExportArgs),
+}
+
+/// Layouts `vidloc dataset export` writes.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    /// TUM RGB-D folders (rgb.txt, depth.txt, groundtruth.txt, rgb/, depth/).
+    Tum,
+}
+
+#[derive(Args)]
+struct ExportArgs {
+    #[command(flatten)]
+    dataset: DirArgs,
+    /// Output layout.
+    #[arg(long, value_enum)]
+    format: ExportFormat,
+    /// Output directory (must not exist; written as OUT.partial and renamed when complete).
+    #[arg(long, short)]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -101,6 +124,21 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         DatasetCommand::BenchLoad(a) => run_bench(&a),
+        DatasetCommand::Export(a) => {
+            let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
+            let ExportFormat::Tum = a.format;
+            let done = export_tum(&ds, &a.out)?;
+            for (split, dir, frames) in &done.splits {
+                println!("{split}: {frames} frames -> {}", dir.display());
+            }
+            if done.depth_out_of_range > 0 {
+                println!(
+                    "note: {} depth readings beyond 13.107 m written as 0 (no reading)",
+                    done.depth_out_of_range
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         DatasetCommand::PoseStats(a) => {
             let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
             let stats = PoseStats::from_dataset(&ds)?;

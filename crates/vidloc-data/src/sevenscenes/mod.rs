@@ -21,4 +21,4 @@ pub use names::{color_file_name, depth_file_name, pose_file_name, sequence_dir_n
 pub use pose_txt::{POSE_TXT_TOLERANCE, read_pose_txt};
 pub(crate) use reader::scan;
 pub use reader::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, read_intrinsics_json, read_split_file};
-pub use writer::{write_color_png, write_depth_png_mm, write_pose_txt, write_split_file};
+pub use writer::{write_color_png, write_depth_png, write_depth_png_mm, write_pose_txt, write_split_file};

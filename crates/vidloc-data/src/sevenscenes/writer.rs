@@ -28,19 +28,39 @@ pub fn write_pose_txt(path: &Path, pose: &CamToWorld) -> Result<(), DataError> {
 /// Writes a depth map (metres, row-major `width × height`) as a 16-bit PNG in millimetres.
 /// Zero, negative, non-finite and out-of-range (≥ 65.535 m) depths become 65535 (no reading).
 pub fn write_depth_png_mm(path: &Path, width: u32, height: u32, depth_m: &[f32]) -> Result<(), DataError> {
+    write_depth_png(path, width, height, depth_m, 1000.0, NO_DEPTH_MM).map(|_| ())
+}
+
+/// Writes a depth map (metres, row-major `width × height`) as a 16-bit PNG with
+/// `units_per_metre` units per metre. Zero, negative and non-finite depths, and depths whose
+/// value would reach 65535 units (which readers take for "no reading"), become `no_reading`; returns how many valid depths were out of
+/// that range (and so written as `no_reading`).
+pub fn write_depth_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    depth_m: &[f32],
+    units_per_metre: f64,
+    no_reading: u16,
+) -> Result<usize, DataError> {
     check_len(path, width, height, 1, depth_m.len())?;
     let mut bytes = Vec::with_capacity(depth_m.len() * 2);
+    let mut out_of_range = 0;
     for &d in depth_m {
-        let mm = d as f64 * 1000.0;
-        let v = if d.is_finite() && d > 0.0 && mm.round() < NO_DEPTH_MM as f64 {
-            (mm.round() as u16).max(1)
+        let units = (d as f64 * units_per_metre).round();
+        let v = if !(d.is_finite() && d > 0.0) {
+            no_reading
+        } else if units >= u16::MAX as f64 {
+            out_of_range += 1;
+            no_reading
         } else {
-            NO_DEPTH_MM
+            (units as u16).max(1)
         };
         // PNG stores 16-bit samples big-endian; the encoder takes native-endian bytes.
         bytes.extend_from_slice(&v.to_ne_bytes());
     }
-    write_png(path, &bytes, width, height, ::image::ExtendedColorType::L16)
+    write_png(path, &bytes, width, height, ::image::ExtendedColorType::L16)?;
+    Ok(out_of_range)
 }
 
 /// Writes an 8-bit RGB image (row-major, interleaved `r g b`) as a PNG.
