@@ -73,7 +73,10 @@ fn table_cells_and_extent_look_like_the_papers() {
     // Half the frames without an estimate: the all-frames median is infinite.
     metrics.add_scene(
         "twin",
-        &[method("PoseNet", vec![sequence("s", &[(t, Some(off)), (t, None)])])],
+        &[method(
+            "PoseNet",
+            vec![sequence("s", &[(t, Some(off)), (t, None)])],
+        )],
     );
     let scene = SceneInfo {
         name: "room".into(),

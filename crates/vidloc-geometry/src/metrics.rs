@@ -108,7 +108,10 @@ impl ErrorSummary {
     pub fn of_frames(frames: &[Option<FrameError>]) -> ErrorSummary {
         let answered: Vec<FrameError> = frames.iter().flatten().copied().collect();
         let all = |f: fn(&FrameError) -> f64| -> Vec<f64> {
-            frames.iter().map(|e| e.as_ref().map_or(f64::INFINITY, f)).collect()
+            frames
+                .iter()
+                .map(|e| e.as_ref().map_or(f64::INFINITY, f))
+                .collect()
         };
         let t: Vec<f64> = answered.iter().map(|e| e.translation_m).collect();
         let r: Vec<f64> = answered.iter().map(|e| e.rotation_deg).collect();
