@@ -66,9 +66,10 @@ fn posenet_loss_goes_down_and_runs_are_reproducible() {
         a[0].train_loss,
         a[5].train_loss
     );
-    // Two 60-frame walks are too little to learn positions that carry over to the unseen
-    // validation walk, but the orientation is learned: a network that learned nothing is off by
-    // tens of degrees (walls look alike only up to the posters on them).
+    // The validation frames are the last 10 % of each training walk (data.validation = "auto").
+    // Positions there are learned poorly from two 60-frame walks, but the orientation is learned:
+    // a network that learned nothing is off by tens of degrees (walls look alike only up to the
+    // posters on them).
     let best = a
         .iter()
         .map(|m| m.val_median_rotation_deg)
@@ -260,4 +261,69 @@ fn bad_configurations_fail_with_one_line() {
     let out = vidloc(&["train", "--config", s(&tmp.path().join("absent.toml"))]);
     let line = error_line(&out);
     assert!(line.contains("absent.toml"), "{line}");
+}
+
+#[test]
+fn validation_rules_reach_the_log_and_none_keeps_the_last_epoch() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path(), 5);
+    let cfg = config(tmp.path(), &data, "posenet", 2, "");
+    let run = |rule: &str| {
+        let dir = tmp.path().join(rule.replace(':', "-"));
+        let set = format!("data.validation=\"{rule}\"");
+        let out = train(&cfg, &dir, &["--set", &set]);
+        (
+            dir.clone(),
+            std::fs::read_to_string(dir.join("train.log")).unwrap(),
+            out,
+        )
+    };
+
+    let (_, log, out) = run("auto");
+    assert!(
+        log.contains("validating on held-out last 10 % of every training sequence"),
+        "{log}"
+    );
+    assert!(
+        log.contains("seq-01 frames 54..60") && log.contains("seq-02 frames 54..60"),
+        "{log}"
+    );
+    assert!(!text(&out.stderr).contains("warning"));
+
+    let (dir, log, out) = run("none");
+    assert!(
+        log.contains("no validation, the last epoch is the model"),
+        "{log}"
+    );
+    assert!(text(&out.stdout).contains("no validation"));
+    assert!(
+        !dir.join("checkpoints/best").exists(),
+        "no best checkpoint without validation"
+    );
+    assert!(dir.join("checkpoints/last/state.json").is_file());
+    let lines = std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap();
+    assert!(!lines.contains("val_median"), "{lines}");
+
+    let (_, log, out) = run("test");
+    assert!(log.contains("warning: data.validation = \"test\""), "{log}");
+    assert!(text(&out.stderr).contains("warning: data.validation = \"test\""));
+
+    let (_, log, _) = run("sequence:seq-02");
+    assert!(
+        log.contains("training on seq-01 ") && log.contains("held-out training sequence seq-02"),
+        "{log}"
+    );
+
+    let out = vidloc(&[
+        "train",
+        "--config",
+        s(&cfg),
+        "--set",
+        "data.validation=\"sequence:seq-09\"",
+        "--out",
+        s(&tmp.path().join("bad")),
+        "--quiet",
+    ]);
+    let line = error_line(&out);
+    assert!(line.contains("no training sequence 'seq-09'"), "{line}");
 }

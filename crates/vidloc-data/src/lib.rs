@@ -7,6 +7,8 @@
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
+//! * [`holdout`]: which training frames validate (the one validation rule of training and
+//!   evaluation).
 //! * [`PoseStats`]: training-split translation statistics, an explicit artefact.
 //! * [`summary`]: counts, image sizes and spatial extent; deep validation for `vidloc dataset check`.
 //!
@@ -18,6 +20,7 @@ pub mod cambridge;
 pub mod clips;
 mod dataset;
 mod error;
+pub mod holdout;
 pub mod image;
 mod scan;
 pub mod sevenscenes;

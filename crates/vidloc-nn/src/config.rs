@@ -26,7 +26,7 @@
 //! input = "rgb"              # rgb | rgbd | depth
 //! resize = 64                # stored (cached) frames: shorter side in pixels
 //! crop = [64, 64]            # network input [width, height], cropped from the stored frame
-//! validation = "auto"        # auto: hold out the last training sequence if there are ≥ 2, else test
+//! validation = "auto"        # auto: last 10 % of every training sequence | tail:F | sequence:NAME | none | test
 //! [clip]
 //! length = 20                # T (VidLoc)
 //! stride = 10                # frames between training clip starts
@@ -52,6 +52,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+pub use vidloc_data::holdout::ValidationRule;
 use vidloc_data::image::InputMode;
 
 use crate::backbone::BackboneKind;
@@ -150,17 +151,6 @@ impl ModelConfig {
     }
 }
 
-/// How the validation set is chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ValidationRule {
-    /// The last training sequence (in name order) when there are at least two training
-    /// sequences — it is then not trained on; otherwise the test split.
-    Auto,
-    /// Always the test split.
-    Test,
-}
-
 /// `[data]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -172,6 +162,7 @@ pub struct DataConfig {
     pub resize: u32,
     /// Network input `[width, height]`, cropped from the stored frame.
     pub crop: [u32; 2],
+    /// Which frames validate (see [`vidloc_data::holdout`]).
     pub validation: ValidationRule,
 }
 

@@ -94,3 +94,27 @@ fn cosine_schedule_decays_from_the_rate_to_a_twentieth() {
     let e = parse("[model]\nfeature_grid = [0, 2]\n", &[]).unwrap_err();
     assert!(e.contains("model.feature_grid columns"), "{e}");
 }
+
+#[test]
+fn validation_rules_parse_and_bad_ones_name_the_file_and_line() {
+    let rule = |text: &str| parse(&format!("[data]\nvalidation = \"{text}\"\n"), &[]);
+    assert_eq!(parse("", &[]).unwrap().data.validation, ValidationRule::Auto);
+    assert_eq!(rule("none").unwrap().data.validation, ValidationRule::None);
+    assert_eq!(
+        rule("tail:0.2").unwrap().data.validation,
+        ValidationRule::Tail(0.2)
+    );
+    assert_eq!(
+        rule("sequence:seq-03").unwrap().data.validation,
+        ValidationRule::Sequence("seq-03".into())
+    );
+    let c = rule("sequence:seq-03").unwrap();
+    assert_eq!(parse(&c.to_toml(), &[]).unwrap(), c, "round trip");
+    let e = rule("tail:1.5").unwrap_err();
+    assert!(
+        e.contains("run.toml") && e.contains("line 2") && e.contains("(0, 1)"),
+        "{e}"
+    );
+    let e = rule("last").unwrap_err();
+    assert!(e.contains("unknown validation rule 'last'"), "{e}");
+}

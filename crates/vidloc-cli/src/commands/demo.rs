@@ -25,7 +25,7 @@ use vidloc_eval::{MethodMetrics, MethodResult, Report, WindowRow, method_result,
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_forest::{ForestConfig, LocalizeConfig, TreeConfig};
 use vidloc_geometry::{frame_error, median};
-use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig};
+use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig, ValidationRule};
 use vidloc_nn::train::{TrainOptions, train};
 use vidloc_synth::aliasing::twin_view;
 use vidloc_synth::{Camera, Preset, Renderer, SynthOptions, render_scene};
@@ -236,6 +236,18 @@ impl Plan {
     }
 }
 
+/// The demo validates on its last training walk, held out whole (`data.validation =
+/// "sequence:NAME"`) rather than on the default 10 % tails: VidLoc's window is chosen among
+/// lengths up to 200 frames, which only a whole walk can tell apart.
+fn held_out_walk(dataset: &Dataset) -> anyhow::Result<ValidationRule> {
+    let last = dataset
+        .sequences(Split::Train)
+        .map(|s| s.name.clone())
+        .max()
+        .context("the rendered scene has no training sequences")?;
+    Ok(ValidationRule::Sequence(last))
+}
+
 fn kind_dir(kind: ModelKind) -> &'static str {
     match kind {
         ModelKind::PoseNet => "posenet",
@@ -293,7 +305,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
         for (kind, epochs) in plan.epochs.into_iter().filter(|(k, _)| plan.trains(*k, preset)) {
             let run_dir = out.join("runs").join(name).join(kind_dir(kind));
             let posenet_run = out.join("runs").join(name).join(kind_dir(ModelKind::PoseNet));
-            let config = plan.train_config(kind, epochs, &data_dir, &posenet_run, args.seed);
+            let mut config = plan.train_config(kind, epochs, &data_dir, &posenet_run, args.seed);
+            config.data.validation = held_out_walk(&dataset)?;
             timings.time(format!("train {} on {name}", kind_dir(kind)), || {
                 train_run(config, &run_dir, &device)
             })?;
@@ -567,11 +580,11 @@ fn choose_window(
     dataset: &Dataset,
     candidates: &[usize],
 ) -> anyhow::Result<(usize, String)> {
-    let (seqs, held_out) = run.selection_sequences(dataset);
+    let frames = run.selection(dataset)?;
     let mut scores = Vec::new();
     for &t in candidates {
         let mut errors = Vec::new();
-        for seq in &seqs {
+        for seq in &frames.sequences {
             let poses = run.predict(seq, Some(t))?;
             errors.extend(
                 seq.frames
@@ -592,11 +605,8 @@ fn choose_window(
         best,
         format!(
             "T = {best} (median error on {} {}: {})",
-            seqs.iter()
-                .map(|s| s.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            if held_out {
+            frames.labels.join(", "),
+            if frames.held_out {
                 "(held out from training)"
             } else {
                 "(training split)"

@@ -16,6 +16,7 @@ use anyhow::Context;
 use burn::prelude::Device;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use vidloc_data::holdout::{HoldOut, SelectionFrames};
 use vidloc_data::{Dataset, Sequence, Split};
 use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
 use vidloc_eval::pipeline::{
@@ -33,7 +34,7 @@ use vidloc_eval::{
     write_scene_outputs, write_string_atomic, write_summary,
 };
 use vidloc_geometry::CamToWorld;
-use vidloc_nn::config::{ModelKind, ValidationRule};
+use vidloc_nn::config::ModelKind;
 use vidloc_nn::predict::TrainedModel;
 
 use super::device::DeviceArgs;
@@ -167,16 +168,17 @@ impl LoadedRun {
         }
     }
 
-    /// The training sequences the run did not train on (its validation sequence under the
-    /// `auto` rule); all training sequences when it trained on every one of them.
-    pub fn selection_sequences<'a>(&self, dataset: &'a Dataset) -> (Vec<&'a Sequence>, bool) {
-        let mut train: Vec<&Sequence> = dataset.sequences(Split::Train).collect();
-        train.sort_by(|a, b| a.name.cmp(&b.name));
-        if self.model.config().data.validation == ValidationRule::Auto && train.len() >= 2 {
-            (vec![train[train.len() - 1]], true)
-        } else {
-            (train, false)
+    /// The frames the run's selections (smoothing λ, window, σ scale) are made on: its
+    /// validation frames under its own `data.validation` rule ([`HoldOut`]; the rule's warning,
+    /// if any, is printed).
+    pub fn selection(&self, dataset: &Dataset) -> anyhow::Result<SelectionFrames> {
+        let rule = &self.model.config().data.validation;
+        let hold_out = HoldOut::new(dataset, rule)
+            .with_context(|| format!("the validation frames of {}", self.dir.display()))?;
+        if let Some(warning) = &hold_out.warning {
+            eprintln!("{warning}");
         }
+        Ok(hold_out.selection(dataset))
     }
 }
 
@@ -302,8 +304,9 @@ pub fn evaluate_scene(
                     bayesian_spread = spread;
                 }
                 pb.set_message(SMOOTHING.to_string());
-                let (seqs, held_out) = run.selection_sequences(dataset);
-                let selection = seqs
+                let frames = run.selection(dataset)?;
+                let selection = frames
+                    .sequences
                     .iter()
                     .map(|s| {
                         let est: Vec<_> = run.predict(s, None)?.into_iter().map(Some).collect();
@@ -315,15 +318,15 @@ pub fn evaluate_scene(
                     smoothing_baseline(SMOOTHING, &own, &selection, &default_lambda_grid())
                         .with_context(ctx)?;
                 methods.push(smoothed);
-                smoothing = Some((search, seqs.iter().map(|s| s.name.clone()).collect(), held_out));
+                smoothing = Some((search, frames.labels, frames.held_out));
             }
             ModelKind::VidLoc => {}
             ModelKind::VidLocMdn => {
                 mixture_frames = Some(mixtures(run, dataset).with_context(ctx)?);
-                let (seqs, _) = run.selection_sequences(dataset);
-                let held = mixtures_of(run, seqs.iter().copied()).with_context(ctx)?;
+                let frames = run.selection(dataset)?;
+                let held = mixtures_of(run, &frames.sequences).with_context(ctx)?;
                 let scale = fit_sigma_scale(&held).with_context(ctx)?;
-                sigma_scale = Some((scale, seqs.iter().map(|s| s.name.clone()).collect()));
+                sigma_scale = Some((scale, frames.labels));
             }
         }
         methods.push(own);
@@ -397,9 +400,9 @@ pub fn write_scene(
              λ_translation = {:.3e}, λ_rotation = {:.3e} (median error there {:.3} m).",
             seqs.join(", "),
             if *held_out {
-                "the training sequence held out from training"
+                "held out from training"
             } else {
-                "the training split"
+                "trained on: the run held nothing out"
             },
             search.grid.len(),
             search.chosen.translation,

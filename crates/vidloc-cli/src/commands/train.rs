@@ -77,13 +77,15 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     let outcome = train(config, &options, &selected.device)
         .with_context(|| format!("training into {}", run_dir.display()))?;
     if let Some(last) = outcome.epochs.last() {
+        let validated = match (last.val_median_translation_m, last.val_median_rotation_deg) {
+            (Some(t), Some(r)) => format!("validation median {t:.3} m / {r:.2}°"),
+            _ => "no validation (data.validation = \"none\")".to_string(),
+        };
         println!(
-            "trained {} epochs into {}: final loss {:.5}, validation median {:.3} m / {:.2}°",
+            "trained {} epochs into {}: final loss {:.5}, {validated}",
             last.epoch,
             run_dir.display(),
             last.train_loss,
-            last.val_median_translation_m,
-            last.val_median_rotation_deg
         );
     }
     Ok(ExitCode::SUCCESS)

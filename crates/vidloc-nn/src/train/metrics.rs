@@ -12,10 +12,12 @@ pub struct EpochMetrics {
     pub epoch: usize,
     /// Mean training loss over the epoch's batches.
     pub train_loss: f64,
-    /// Validation median translation error, metres.
-    pub val_median_translation_m: f64,
-    /// Validation median rotation error, degrees.
-    pub val_median_rotation_deg: f64,
+    /// Validation median translation error, metres (absent under `data.validation = "none"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub val_median_translation_m: Option<f64>,
+    /// Validation median rotation error, degrees (absent under `data.validation = "none"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub val_median_rotation_deg: Option<f64>,
     /// Wall-clock seconds of the epoch (training and validation).
     pub seconds: f64,
     /// Training frames per second (frames of all samples / training time).

@@ -148,6 +148,13 @@ pub fn train(
             CacheStatus::Loaded => "read from the cache",
         }
     ));
+    if let Some(warning) = &data.validation.warning {
+        // On stderr even with progress off: the user must see that the test split selects.
+        log.line(warning);
+        if !options.progress {
+            eprintln!("{warning}");
+        }
+    }
 
     let train_device = device.clone().autodiff();
     train_device.seed(config.seed);
@@ -248,22 +255,34 @@ pub fn train(
         bar.finish_and_clear();
         let train_seconds = started.elapsed().as_secs_f64();
 
-        let (val_t, val_r) = validate(&network, &data, &config, state.depth_units_per_metre, device)?;
+        let validation = if data.validation.sequences.is_empty() {
+            None
+        } else {
+            Some(validate(
+                &network,
+                &data,
+                &config,
+                state.depth_units_per_metre,
+                device,
+            )?)
+        };
         let metrics = EpochMetrics {
             epoch: epoch + 1,
             train_loss: loss_sum / batch_count as f64,
-            val_median_translation_m: val_t,
-            val_median_rotation_deg: val_r,
+            val_median_translation_m: validation.map(|v| v.0),
+            val_median_rotation_deg: validation.map(|v| v.1),
             seconds: started.elapsed().as_secs_f64(),
             frames_per_second: frames_total as f64 / train_seconds,
         };
+        let validated = match validation {
+            Some((t, r)) => format!("validation median {t:.3} m {r:.2}°"),
+            None => "no validation".to_string(),
+        };
         log.line(&format!(
-            "epoch {}/{}: loss {:.5}, validation median {:.3} m {:.2}°, {:.1} s, {:.1} frames/s",
+            "epoch {}/{}: loss {:.5}, {validated}, {:.1} s, {:.1} frames/s",
             metrics.epoch,
             config.train.epochs,
             metrics.train_loss,
-            val_t,
-            val_r,
             metrics.seconds,
             metrics.frames_per_second
         ));
@@ -271,16 +290,19 @@ pub fn train(
         history.push(metrics);
 
         state.epochs_done = epoch + 1;
-        if state.best.is_none_or(|(best, _): (f64, usize)| val_t < best) {
+        if let Some((val_t, _)) = validation
+            && state.best.is_none_or(|(best, _): (f64, usize)| val_t < best)
+        {
             state.best = Some((val_t, epoch + 1));
             checkpoint::save(run_dir, checkpoint::BEST, &network, &optimizer, &state)?;
         }
         checkpoint::save(run_dir, checkpoint::LAST, &network, &optimizer, &state)?;
     }
-    if let Some((best, epoch)) = state.best {
-        log.line(&format!(
+    match state.best {
+        Some((best, epoch)) => log.line(&format!(
             "done: best validation median translation {best:.3} m at epoch {epoch}"
-        ));
+        )),
+        None => log.line("done: no validation, the last epoch is the model"),
     }
     Ok(TrainOutcome {
         epochs: history,

@@ -1,9 +1,10 @@
 //! What one epoch iterates over: training samples (clips, or single frames for PoseNet) as
 //! indices into the decoded frame store, their pose targets, and the validation sequences.
 //!
-//! Validation rule ([`ValidationRule::Auto`]): when the training split has at least two
-//! sequences, the **last one in name order is held out** for validation and not trained on;
-//! otherwise (and with `data.validation = "test"`) the test split validates.
+//! Which training frames are trained on and which validate is [`vidloc_data::holdout`]'s rule
+//! (`data.validation`; by default the last 10 % of every training sequence is held out), the
+//! same rule evaluation uses for its own selections. Held-out frames stay in the training store
+//! (decoded once), they are just never part of a training sample.
 
 use std::ops::Range;
 use std::path::Path;
@@ -13,11 +14,12 @@ use burn::prelude::*;
 use rand::Rng;
 use vidloc_data::cache::{CacheStatus, FrameStore};
 use vidloc_data::clips::{self, ClipSpec};
+use vidloc_data::holdout::{HoldOut, Validation};
 use vidloc_data::image::View;
 use vidloc_data::{DataError, Dataset, PoseStats, Split};
 use vidloc_geometry::CamToWorld;
 
-use crate::config::{TrainConfig, ValidationRule};
+use crate::config::TrainConfig;
 use crate::heads::POSE_DIM;
 use crate::model::PoseNormalizer;
 use crate::train::pipeline;
@@ -32,13 +34,16 @@ pub struct ValidationSequence {
     pub poses: Vec<CamToWorld>,
 }
 
-/// Validation frames: a store (shared with training for a held-out sequence) and sequences.
+/// Validation frames: a store (shared with training for held-out training frames) and
+/// sequences (none under `data.validation = "none"`).
 #[derive(Debug, Clone)]
 pub struct ValidationSet {
     pub store: Arc<FrameStore>,
     pub sequences: Vec<ValidationSequence>,
-    /// `"held-out training sequence seq-02"` or `"test split"`, for the log.
+    /// What validates, for the log ([`HoldOut::description`]).
     pub description: String,
+    /// Set when the test split validates; the trainer logs it.
+    pub warning: Option<String>,
 }
 
 /// Everything the epochs need.
@@ -84,24 +89,48 @@ pub fn prepare(
     let store = Arc::new(store);
     let train_poses = poses(dataset, Split::Train);
 
-    let mut ranges: Vec<(String, Range<usize>)> = store.sequence_ranges().to_vec();
-    ranges.sort_by(|a, b| a.0.cmp(&b.0));
-    let hold_out = config.data.validation == ValidationRule::Auto && ranges.len() >= 2;
-    let (train_ranges, validation) = if hold_out {
-        let (name, range) = ranges.pop().expect("at least two sequences");
-        let sequence = ValidationSequence {
-            name: name.clone(),
-            poses: train_poses[range.clone()].to_vec(),
-            range,
-        };
-        let set = ValidationSet {
+    let hold_out = HoldOut::new(dataset, &config.data.validation)?;
+    let store_range = |name: &str, part: &Range<usize>| -> Range<usize> {
+        let (_, range) = store
+            .sequence_ranges()
+            .iter()
+            .find(|(n, _)| n == name)
+            .expect("the hold-out names training sequences of the store");
+        range.start + part.start..range.start + part.end
+    };
+    let train_ranges: Vec<(String, Range<usize>)> = hold_out
+        .train
+        .iter()
+        .filter(|p| !p.frames.is_empty())
+        .map(|p| (p.name.clone(), store_range(&p.name, &p.frames)))
+        .collect();
+    let validation = match &hold_out.validation {
+        Validation::HeldOut(parts) => ValidationSet {
             store: store.clone(),
-            sequences: vec![sequence],
-            description: format!("held-out training sequence {name}"),
-        };
-        (ranges, set)
-    } else {
-        (ranges, test_validation(dataset, &spec, cache_dir)?)
+            sequences: parts
+                .iter()
+                .map(|p| {
+                    let range = store_range(&p.name, &p.frames);
+                    ValidationSequence {
+                        name: p.name.clone(),
+                        poses: train_poses[range.clone()].to_vec(),
+                        range,
+                    }
+                })
+                .collect(),
+            description: hold_out.description.clone(),
+            warning: None,
+        },
+        Validation::TestSplit => ValidationSet {
+            warning: hold_out.warning.clone(),
+            ..test_validation(dataset, &spec, cache_dir)?
+        },
+        Validation::None => ValidationSet {
+            store: store.clone(),
+            sequences: Vec::new(),
+            description: hold_out.description.clone(),
+            warning: None,
+        },
     };
 
     let positions: Vec<[f64; 3]> = train_ranges
@@ -112,7 +141,7 @@ pub fn prepare(
         Some(stats) => stats,
         None => PoseStats::from_positions(&positions).ok_or_else(|| DataError::File {
             path: dataset.root.clone(),
-            reason: "no training frames left after holding out the validation sequence".into(),
+            reason: "no training frames left after holding out the validation frames".into(),
         })?,
     };
     let normalizer = PoseNormalizer { stats };
@@ -134,7 +163,7 @@ pub fn prepare(
     let mut samples = Vec::new();
     for (name, range) in &train_ranges {
         let windows = clips::training_windows(range.len(), &spec).map_err(|e| DataError::Clip {
-            what: format!("training sequence {name}"),
+            what: format!("training sequence {name} ({} frames trained on)", range.len()),
             reason: e.to_string(),
         })?;
         samples.extend(
@@ -186,6 +215,7 @@ fn test_validation(
         store: Arc::new(store),
         sequences,
         description: "test split".into(),
+        warning: None,
     })
 }
 
