@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{fixture, text, vidloc};
+use common::{fixture, s, text, vidloc};
 use std::path::{Path, PathBuf};
 
 use vidloc_data::sevenscenes::{
@@ -318,4 +318,57 @@ fn pose_stats_writes_training_statistics() {
     assert_eq!(json["mean"][0].as_f64(), Some(1.0));
     assert!((json["mean"][1].as_f64().unwrap() - 0.5).abs() < 1e-12);
     assert_eq!(json["std"][0].as_f64(), Some(0.0));
+}
+
+/// A COLMAP project with two 4-frame walks, one of them test by `split.txt`.
+fn colmap_project(root: &Path) {
+    std::fs::create_dir_all(root.join("sparse/0")).unwrap();
+    std::fs::write(root.join("sparse/0/cameras.txt"), "1 SIMPLE_PINHOLE 8 6 7 4 3\n").unwrap();
+    let mut images = String::from("# IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME\n");
+    for (k, walk) in ["walk1", "walk2"].iter().enumerate() {
+        let dir = root.join("images").join(walk);
+        std::fs::create_dir_all(&dir).unwrap();
+        for i in 0..4 {
+            let name = format!("{i:03}.png");
+            vidloc_data::sevenscenes::write_color_png(&dir.join(&name), 8, 6, &[128; 8 * 6 * 3]).unwrap();
+            images += &format!("{} 1 0 0 0 {i} 0 0 1 {walk}/{name}\n\n", k * 4 + i + 1);
+        }
+    }
+    std::fs::write(root.join("sparse/0/images.txt"), images).unwrap();
+    std::fs::write(root.join("split.txt"), "test walk2\n").unwrap();
+}
+
+#[test]
+fn own_data_through_info_and_check() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("garden");
+    colmap_project(&root);
+    let out = vidloc(&["dataset", "info", s(&root)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let info = text(&out.stdout);
+    assert!(info.contains("garden (COLMAP text model)"), "{info}");
+    assert!(info.contains("train     1 sequence(s), 4 frame(s)"), "{info}");
+    assert!(info.contains("test      1 sequence(s), 4 frame(s)"), "{info}");
+    assert!(
+        info.contains("colour intrinsics fx 7 fy 7 cx 4 cy 3 at 8x6"),
+        "{info}"
+    );
+    // Positions −Rᵀt with R = I, t = (i, 0, 0): x from −3 to 0.
+    assert!(info.contains("spatial extent    3m x 0m x 0m"), "{info}");
+    let out = vidloc(&["dataset", "check", s(&root)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).ends_with("ok: no problems\n"));
+
+    let images = root.join("sparse/0/images.txt");
+    let bad = std::fs::read_to_string(&images)
+        .unwrap()
+        .replace("3 1 0 0 0 2 0 0 1", "3 1 0 0 0 2 0 0 9");
+    std::fs::write(&images, bad).unwrap();
+    let out = vidloc(&["dataset", "check", s(&root)]);
+    assert_eq!(out.status.code(), Some(1));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains(&format!("problem: {}:6: camera 9 is not in", images.display())),
+        "{report}"
+    );
 }

@@ -115,6 +115,7 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
     Ok(Scan {
         sequences,
         depth_intrinsics: None,
+        color_intrinsics: None,
         problems,
         notes: Vec::new(),
     })

@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::scan::Scan;
-use crate::{DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, sevenscenes, tum};
+use crate::{
+    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, sevenscenes, transforms, tum,
+};
 
 /// All sequences of one scene, with their frames and ground truth.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +19,9 @@ pub struct Dataset {
     pub sequences: Vec<Sequence>,
     /// Intrinsics of the depth camera at the depth images' size, where known.
     pub depth_intrinsics: Option<Intrinsics>,
+    /// Pinhole intrinsics of the colour camera at the colour images' size, where known (TUM,
+    /// COLMAP, transforms.json).
+    pub color_intrinsics: Option<Intrinsics>,
 }
 
 /// Options of [`Dataset::open_with`].
@@ -57,6 +62,12 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     if has(cambridge::TRAIN_LIST) || has(cambridge::TEST_LIST) {
         return Ok(Layout::Cambridge);
     }
+    if colmap::model_dir(root).is_some() {
+        return Ok(Layout::Colmap);
+    }
+    if has(transforms::TRANSFORMS_JSON) {
+        return Ok(Layout::Transforms);
+    }
     if tum::is_sequence_dir(root) || !tum::sequence_subdirs(root).is_empty() {
         return Ok(Layout::Tum);
     }
@@ -70,7 +81,7 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     Err(DataError::Layout {
         path: root.to_path_buf(),
         reason: "no known dataset layout (expected 7-Scenes TrainSplit.txt/seq-NN, Cambridge \
-                 dataset_train.txt, or TUM rgb.txt + groundtruth.txt)"
+                 dataset_train.txt, TUM rgb.txt + groundtruth.txt, COLMAP sparse/0/images.txt, or transforms.json)"
             .into(),
     })
 }
@@ -97,12 +108,15 @@ impl Dataset {
         let Scan {
             sequences,
             depth_intrinsics,
+            color_intrinsics,
             mut problems,
             notes,
         } = match layout {
             Layout::SevenScenes => sevenscenes::scan(root)?,
             Layout::Cambridge => cambridge::scan(root)?,
             Layout::Tum => tum::scan(root, options.tum_tolerance_s)?,
+            Layout::Colmap => colmap::scan(root)?,
+            Layout::Transforms => transforms::scan(root)?,
         };
         if sequences.is_empty() && problems.is_empty() {
             problems.push(DataError::Layout {
@@ -116,6 +130,7 @@ impl Dataset {
             layout,
             sequences,
             depth_intrinsics,
+            color_intrinsics,
         };
         Ok(DatasetScan {
             dataset,
@@ -144,12 +159,12 @@ impl Dataset {
     pub fn depth_units_per_metre(&self) -> f64 {
         match self.layout {
             Layout::Tum => tum::DEPTH_UNITS_PER_METRE,
-            Layout::SevenScenes | Layout::Cambridge => 1000.0,
+            Layout::SevenScenes | Layout::Cambridge | Layout::Colmap | Layout::Transforms => 1000.0,
         }
     }
 }
 
-fn scene_name(root: &Path) -> String {
+pub(crate) fn scene_name(root: &Path) -> String {
     let canonical = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
     canonical
         .file_name()

@@ -3,7 +3,9 @@
 //! network input.
 //!
 //! * Layouts, detected by [`Dataset::open`]: [`sevenscenes`] (Microsoft 7-Scenes and vidloc's
-//!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D).
+//!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D), and for
+//!   own data [`colmap`] (COLMAP text model) and [`transforms`] (`transforms.json`), whose
+//!   sequences and splits [`ownsplit`] derives.
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
@@ -18,15 +20,18 @@ mod atomic;
 pub mod cache;
 pub mod cambridge;
 pub mod clips;
+pub mod colmap;
 mod dataset;
 mod error;
 pub mod holdout;
 pub mod image;
+pub mod ownsplit;
 mod scan;
 pub mod sevenscenes;
 mod stats;
 pub mod summary;
 mod text;
+pub mod transforms;
 pub mod tum;
 mod types;
 

@@ -9,6 +9,8 @@ use crate::{DataError, Intrinsics, Sequence};
 pub(crate) struct Scan {
     pub sequences: Vec<Sequence>,
     pub depth_intrinsics: Option<Intrinsics>,
+    /// Pinhole intrinsics of the colour camera, where the layout records them.
+    pub color_intrinsics: Option<Intrinsics>,
     pub problems: Vec<DataError>,
     /// Frames left out for a documented reason that is not an error (TUM frames without an
     /// association).

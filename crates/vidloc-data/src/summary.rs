@@ -74,6 +74,7 @@ pub struct Summary {
     pub layout: Layout,
     pub sequences: Vec<SequenceSummary>,
     pub depth_intrinsics: Option<Intrinsics>,
+    pub color_intrinsics: Option<Intrinsics>,
     /// Over all frames of both splits.
     pub extent: Option<SpatialExtent>,
 }
@@ -109,6 +110,7 @@ pub fn summarize(dataset: &Dataset) -> Summary {
         layout: dataset.layout,
         sequences,
         depth_intrinsics: dataset.depth_intrinsics,
+        color_intrinsics: dataset.color_intrinsics,
         extent,
     }
 }
@@ -157,15 +159,23 @@ impl Summary {
                 &size_text(s.depth_size),
             ));
         }
-        match &self.depth_intrinsics {
-            Some(k) => {
-                let _ = writeln!(
-                    out,
-                    "depth intrinsics  fx {} fy {} cx {} cy {} at {}x{}",
-                    k.fx, k.fy, k.cx, k.cy, k.width, k.height
-                );
+        for (label, k) in [
+            ("colour", &self.color_intrinsics),
+            ("depth", &self.depth_intrinsics),
+        ] {
+            let label = format!("{label} intrinsics");
+            match k {
+                Some(k) => {
+                    let _ = writeln!(
+                        out,
+                        "{label:<17} fx {} fy {} cx {} cy {} at {}x{}",
+                        k.fx, k.fy, k.cx, k.cy, k.width, k.height
+                    );
+                }
+                None => {
+                    let _ = writeln!(out, "{label:<17} none");
+                }
             }
-            None => out.push_str("depth intrinsics  none\n"),
         }
         match &self.extent {
             Some(e) => {

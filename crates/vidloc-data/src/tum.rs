@@ -17,6 +17,16 @@
 //! root whose subdirectories are sequence directories is a dataset of several sequences: if it
 //! has `TrainSplit.txt` / `TestSplit.txt` listing subdirectory names one per line, those decide;
 //! without split files every sequence is in the test split (TUM defines no training split).
+//!
+//! **Intrinsics.** The colour camera of a sequence is, in order: a `camera.txt` in the sequence
+//! directory or in the root (one line `fx fy cx cy width height`, `#` comments); the calibrated
+//! colour camera of the Kinect the name says (`freiburg1`/`fr1`, `freiburg2`/`fr2`,
+//! `freiburg3`/`fr3` in the sequence or root directory name; values from the dataset's
+//! documentation, <https://cvg.cit.tum.de/data/datasets/rgbd-dataset/file_formats>, distortion
+//! not applied); otherwise the ROS default the documentation recommends
+//! ([`Intrinsics::TUM_DEPTH`]). TUM's depth images are registered to the colour images (pixels
+//! correspond 1:1), so the depth intrinsics — what the SCoRe Forest back-projects with — are the
+//! same camera at the depth images' size. All sequences of a root must agree.
 
 use std::path::{Path, PathBuf};
 
@@ -27,6 +37,115 @@ use crate::scan::{Scan, depth_intrinsics};
 use crate::sevenscenes::{TEST_SPLIT, TRAIN_SPLIT};
 use crate::text::{content_lines, parse_all_finite, parse_finite, read_to_string};
 use crate::{DataError, Frame, Intrinsics, Sequence, Split};
+
+/// Colour camera of the Kinect of the Freiburg 1 sequences at 640×480 (TUM documentation).
+pub const FREIBURG1_COLOR: Intrinsics = Intrinsics {
+    fx: 517.3,
+    fy: 516.5,
+    cx: 318.6,
+    cy: 255.3,
+    width: 640,
+    height: 480,
+};
+/// Freiburg 2 colour camera at 640×480 (TUM documentation).
+pub const FREIBURG2_COLOR: Intrinsics = Intrinsics {
+    fx: 520.9,
+    fy: 521.0,
+    cx: 325.1,
+    cy: 249.7,
+    width: 640,
+    height: 480,
+};
+/// Freiburg 3 colour camera at 640×480 (TUM documentation; its images are undistorted).
+pub const FREIBURG3_COLOR: Intrinsics = Intrinsics {
+    fx: 535.4,
+    fy: 539.2,
+    cx: 320.1,
+    cy: 247.6,
+    width: 640,
+    height: 480,
+};
+/// An explicit camera file, in a sequence directory or the root.
+pub const CAMERA_TXT: &str = "camera.txt";
+
+/// The documented colour camera of the Kinect a TUM name refers to (`freiburg2`, `fr2`, …).
+pub fn camera_for_name(name: &str) -> Option<(Intrinsics, &'static str)> {
+    let lower = name.to_ascii_lowercase();
+    let cameras = [
+        (FREIBURG1_COLOR, "freiburg1"),
+        (FREIBURG2_COLOR, "freiburg2"),
+        (FREIBURG3_COLOR, "freiburg3"),
+    ];
+    cameras.into_iter().find(|(_, label)| {
+        let short = format!("fr{}", &label[8..]);
+        lower.contains(label)
+            || lower
+                .split(|c: char| !c.is_ascii_alphanumeric())
+                .any(|word| word == short)
+    })
+}
+
+/// Reads a `camera.txt`: one line `fx fy cx cy width height`.
+pub fn read_camera_txt(path: &Path) -> Result<Intrinsics, DataError> {
+    let text = read_to_string(path)?;
+    let mut lines = content_lines(&text, true);
+    let (line, content) = lines
+        .next()
+        .ok_or_else(|| DataError::file(path, "empty; expected one line: fx fy cx cy width height"))?;
+    let fields: Vec<&str> = content.split_whitespace().collect();
+    if fields.len() != 6 {
+        return Err(DataError::line(
+            path,
+            line,
+            format!(
+                "expected 6 fields (fx fy cx cy width height), found {}",
+                fields.len()
+            ),
+        ));
+    }
+    let v = parse_all_finite(path, line, &fields, "camera value")?;
+    let size = |x: f64, what: &str| {
+        if x >= 1.0 && x.fract() == 0.0 && x <= u32::MAX as f64 {
+            Ok(x as u32)
+        } else {
+            Err(DataError::line(
+                path,
+                line,
+                format!("{what} {x} is not a positive whole number"),
+            ))
+        }
+    };
+    if v[0] <= 0.0 || v[1] <= 0.0 {
+        return Err(DataError::line(path, line, "focal lengths must be positive"));
+    }
+    if let Some((extra, _)) = lines.next() {
+        return Err(DataError::line(path, extra, "expected a single camera line"));
+    }
+    Ok(Intrinsics {
+        fx: v[0],
+        fy: v[1],
+        cx: v[2],
+        cy: v[3],
+        width: size(v[4], "width")?,
+        height: size(v[5], "height")?,
+    })
+}
+
+/// The colour camera of the sequence in `dir` of root `root` (see the module documentation),
+/// with where it came from.
+pub fn sequence_camera(root: &Path, dir: &Path) -> Result<(Intrinsics, String), DataError> {
+    for candidate in [dir.join(CAMERA_TXT), root.join(CAMERA_TXT)] {
+        if candidate.is_file() {
+            return Ok((read_camera_txt(&candidate)?, candidate.display().to_string()));
+        }
+    }
+    for name in [dir_name(dir), crate::dataset::scene_name(root)] {
+        if let Some((k, label)) = camera_for_name(&name) {
+            return Ok((k, format!("{label} colour camera (TUM documentation)")));
+        }
+    }
+    Ok((Intrinsics::TUM_DEPTH, "ROS default (TUM documentation)".into()))
+}
 
 /// Default association tolerance, seconds.
 pub const DEFAULT_TOLERANCE_S: f64 = 0.02;
@@ -302,17 +421,56 @@ pub(crate) fn scan(root: &Path, tolerance_s: f64) -> Result<Scan, DataError> {
             Err(e) => problems.push(e),
         }
     }
-    let depth_intrinsics = match depth_intrinsics(root, &sequences, Intrinsics::TUM_DEPTH) {
+    let (color_intrinsics, depth_intrinsics) = match intrinsics(root, &assigned, &sequences) {
         Ok(k) => k,
         Err(e) => {
             problems.push(e);
-            None
+            (None, None)
         }
     };
     Ok(Scan {
         sequences,
         depth_intrinsics,
+        color_intrinsics,
         problems,
         notes,
     })
+}
+
+/// Colour and depth intrinsics of a root: its sequences' camera, scaled to the first colour and
+/// depth image sizes. Sequences with different cameras are an error naming the root.
+fn intrinsics(
+    root: &Path,
+    assigned: &[(PathBuf, Split)],
+    sequences: &[Sequence],
+) -> Result<(Option<Intrinsics>, Option<Intrinsics>), DataError> {
+    let mut camera: Option<(Intrinsics, String)> = None;
+    for (dir, _) in assigned {
+        let this = sequence_camera(root, dir)?;
+        match &camera {
+            None => camera = Some(this),
+            Some((k, source)) if *k != this.0 => {
+                return Err(DataError::file(
+                    root,
+                    format!(
+                        "sequences have different cameras ({source} and {}); put one camera.txt in the root",
+                        this.1
+                    ),
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    let Some((k, _)) = camera else {
+        return Ok((None, None));
+    };
+    let first = sequences.iter().flat_map(|s| &s.frames).next();
+    let color = match first {
+        Some(f) => {
+            let (w, h) = crate::image::image_size(&f.color)?;
+            Some(k.scaled_to(w, h))
+        }
+        None => None,
+    };
+    Ok((color, depth_intrinsics(root, sequences, k)?))
 }

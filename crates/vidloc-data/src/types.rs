@@ -128,6 +128,10 @@ pub enum Layout {
     Cambridge,
     /// TUM RGB-D benchmark.
     Tum,
+    /// A COLMAP text model (`sparse/0/images.txt`) with its image folder.
+    Colmap,
+    /// An instant-ngp / nerfstudio `transforms.json`.
+    Transforms,
 }
 
 impl fmt::Display for Layout {
@@ -136,6 +140,8 @@ impl fmt::Display for Layout {
             Layout::SevenScenes => "7-Scenes",
             Layout::Cambridge => "Cambridge Landmarks",
             Layout::Tum => "TUM RGB-D",
+            Layout::Colmap => "COLMAP text model",
+            Layout::Transforms => "transforms.json",
         })
     }
 }

@@ -32,6 +32,7 @@ fn dataset(train: &[(&str, usize)], test: &[(&str, usize)]) -> Dataset {
         layout: Layout::SevenScenes,
         sequences,
         depth_intrinsics: None,
+        color_intrinsics: None,
     }
 }
 

@@ -97,9 +97,64 @@ fn frames_are_associated_and_poses_interpolated() {
     assert_eq!(ds.depth_units_per_metre(), 5000.0);
     let d = load_depth_scaled(seq.frames[0].depth.as_ref().unwrap(), ds.depth_units_per_metre()).unwrap();
     assert!(d.data.iter().all(|&v| v == 1.0));
+    // A freiburg1 sequence: the documented freiburg1 colour camera, for colour and (registered
+    // 1:1) depth, at the images' size.
+    let fr1 = vidloc_data::tum::FREIBURG1_COLOR.scaled_to(common::W, common::H);
+    assert_eq!(ds.color_intrinsics, Some(fr1));
+    assert_eq!(ds.depth_intrinsics, Some(fr1));
+}
+
+#[test]
+fn intrinsics_come_from_camera_txt_then_the_name_then_the_ros_default() {
+    use vidloc_data::tum::{FREIBURG1_COLOR, FREIBURG2_COLOR, FREIBURG3_COLOR, camera_for_name};
     assert_eq!(
-        ds.depth_intrinsics,
+        camera_for_name("rgbd_dataset_freiburg2_desk").unwrap().0,
+        FREIBURG2_COLOR
+    );
+    assert_eq!(camera_for_name("fr3_office-c004").unwrap().0, FREIBURG3_COLOR);
+    assert_eq!(camera_for_name("FR1-rpy").unwrap().0, FREIBURG1_COLOR);
+    assert!(camera_for_name("frames").is_none() && camera_for_name("fr12").is_none());
+    assert_eq!(FREIBURG1_COLOR.fx, 517.3);
+    assert_eq!((FREIBURG2_COLOR.cx, FREIBURG3_COLOR.fy), (325.1, 539.2));
+
+    let tmp = tempfile::tempdir().unwrap();
+    // No camera in the name: the ROS default.
+    let plain = tmp.path().join("plain");
+    sequence(&plain);
+    let ds = Dataset::open(&plain).unwrap();
+    assert_eq!(
+        ds.color_intrinsics,
         Some(Intrinsics::TUM_DEPTH.scaled_to(common::W, common::H))
+    );
+    // A root of chunks named after freiburg3 takes freiburg3 for every chunk.
+    let root = tmp.path().join("fr3_walk");
+    sequence(&root.join("c000"));
+    let ds = Dataset::open(&root).unwrap();
+    assert_eq!(
+        ds.color_intrinsics,
+        Some(FREIBURG3_COLOR.scaled_to(common::W, common::H))
+    );
+    // camera.txt wins (and is scaled from its own size to the images').
+    std::fs::write(
+        root.join("camera.txt"),
+        "# fx fy cx cy w h\n400 410 3.5 2.5 8 6\n",
+    )
+    .unwrap();
+    let ds = Dataset::open(&root).unwrap();
+    let k = ds.color_intrinsics.unwrap();
+    assert_eq!(
+        (k.fx, k.fy, k.cx, k.cy, k.width, k.height),
+        (400.0, 410.0, 3.5, 2.5, 8, 6)
+    );
+    assert_eq!(ds.depth_intrinsics, Some(k));
+    std::fs::write(root.join("camera.txt"), "400 410 3.5\n").unwrap();
+    let e = Dataset::open(&root).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}:1: expected 6 fields (fx fy cx cy width height), found 3",
+            root.join("camera.txt").display()
+        )
     );
 }
 

@@ -11,7 +11,8 @@ use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreS
 use vidloc_data::summary::{check, summarize};
 use vidloc_data::{Dataset, OpenOptions, PoseStats, Split};
 
-/// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, synthetic scenes).
+/// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, synthetic scenes,
+/// COLMAP text models, transforms.json).
 #[derive(Args)]
 pub struct DatasetArgs {
     #[command(subcommand)]
@@ -35,8 +36,9 @@ enum DatasetCommand {
 
 #[derive(Args)]
 struct DirArgs {
-    /// Dataset root: a 7-Scenes/synthetic scene directory, a Cambridge scene directory, or a TUM
-    /// sequence directory (or a directory of TUM sequences).
+    /// Dataset root: a 7-Scenes/synthetic scene directory, a Cambridge scene directory, a TUM
+    /// sequence directory (or a directory of TUM sequences), a COLMAP project (sparse/0/*.txt +
+    /// images/), or a directory with transforms.json; own data takes its splits from split.txt.
     dir: PathBuf,
     /// TUM RGB-D only: largest time difference, seconds, for associating colour with depth and
     /// ground truth.

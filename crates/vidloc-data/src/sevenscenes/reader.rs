@@ -143,6 +143,7 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
     Ok(Scan {
         sequences,
         depth_intrinsics,
+        color_intrinsics: None,
         problems,
         notes: Vec::new(),
     })
