@@ -26,6 +26,7 @@ mod error;
 pub mod holdout;
 pub mod image;
 pub mod ownsplit;
+pub mod progress;
 mod scan;
 pub mod sevenscenes;
 mod stats;
