@@ -1,7 +1,8 @@
 //! `model.freeze_backbone`: VidLoc's head trains on cached features of a PoseNet run's backbone.
 //! The loss goes down, the saved backbone is bit-identical to the PoseNet run's (weights and
 //! batch-norm statistics), the run predicts like any VidLoc run, and the option without a
-//! source run is a one-line error.
+//! source is a one-line error. With `model.weights` PoseNet and VidLoc heads train on frozen
+//! pretrained features, cached on disk: a second config reuses them, other weights recompute.
 
 mod common;
 
@@ -114,8 +115,151 @@ fn freeze_backbone_without_a_source_run_is_one_error_line() {
     let out = vidloc(&["train", "--config", s(&cfg), "--out", s(&run), "--quiet"]);
     let line = error_line(&out);
     assert!(
-        line.contains("model.freeze_backbone needs model.init_backbone_from"),
+        line.contains("model.freeze_backbone needs the backbone to keep"),
         "{line}"
     );
     assert!(line.contains("vidloc.toml"), "{line}");
+}
+
+/// A small-CNN state dict under peer-bench's names (`layers.N.conv.weight`, `layers.N.bn.*`)
+/// with values drawn from `seed`: "pretrained" weights for the tests.
+fn small_cnn_weights(path: &Path, seed: u64) {
+    use safetensors::tensor::{Dtype, TensorView};
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 40) as f32 / (1u64 << 24) as f32) - 0.5
+    };
+    let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
+    let mut c_in = 3;
+    for (i, c_out) in [32usize, 64, 128, 128, 256].into_iter().enumerate() {
+        let fan_in = (c_in * 9) as f32;
+        let mut push = |name: String, shape: Vec<usize>, f: &mut dyn FnMut() -> f32| {
+            let n: usize = shape.iter().product();
+            let bytes = (0..n).flat_map(|_| f().to_le_bytes()).collect();
+            tensors.push((name, shape, bytes));
+        };
+        push(
+            format!("layers.{i}.conv.weight"),
+            vec![c_out, c_in, 3, 3],
+            &mut || next() * 2.0 / fan_in.sqrt(),
+        );
+        push(format!("layers.{i}.bn.weight"), vec![c_out], &mut || {
+            1.0 + 0.2 * next()
+        });
+        push(format!("layers.{i}.bn.bias"), vec![c_out], &mut || 0.1 * next());
+        push(format!("layers.{i}.bn.running_mean"), vec![c_out], &mut || {
+            0.05 * next()
+        });
+        push(format!("layers.{i}.bn.running_var"), vec![c_out], &mut || {
+            1.0 + 0.5 * next()
+        });
+        c_in = c_out;
+    }
+    let views: Vec<(String, TensorView)> = tensors
+        .iter()
+        .map(|(name, shape, bytes)| {
+            (
+                name.clone(),
+                TensorView::new(Dtype::F32, shape.clone(), bytes).unwrap(),
+            )
+        })
+        .collect();
+    std::fs::write(path, safetensors::serialize(views, None).unwrap()).unwrap();
+}
+
+fn log_of(run: &Path) -> String {
+    std::fs::read_to_string(run.join("train.log")).unwrap()
+}
+
+#[test]
+fn pretrained_features_are_cached_reused_and_recomputed_for_other_weights() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path(), 3);
+    let (weights_a, weights_b) = (tmp.path().join("a.safetensors"), tmp.path().join("b.safetensors"));
+    small_cnn_weights(&weights_a, 1);
+    small_cnn_weights(&weights_b, 2);
+    let frozen = |w: &Path| format!("weights = \"{}\"\nfreeze_backbone = true", s(w));
+
+    // PoseNet's regressor on frozen pretrained features: computed once, written to the cache.
+    let posenet = tmp.path().join("posenet");
+    train(
+        &config(tmp.path(), &data, "posenet", 4, &frozen(&weights_a)),
+        &posenet,
+    );
+    let log = log_of(&posenet);
+    assert!(
+        log.contains("backbone frozen: 2 views") && log.contains(" computed in "),
+        "{log}"
+    );
+    let losses = train_losses(&posenet);
+    assert!(losses[3] < losses[0], "loss {losses:?}");
+    let cache = data.join(".vidloc-cache");
+    let feature_files = || {
+        let mut v: Vec<_> = std::fs::read_dir(&cache)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.starts_with("features-"))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(feature_files().len(), 2, "one .f32 and one .json");
+
+    // A VidLoc head on the same weights, data, views and seed: no feature is computed.
+    let vidloc_a = tmp.path().join("vidloc-a");
+    train(
+        &config(tmp.path(), &data, "vidloc", 2, &frozen(&weights_a)),
+        &vidloc_a,
+    );
+    let log = log_of(&vidloc_a);
+    assert!(log.contains("read from the feature cache"), "{log}");
+    assert!(!log.contains(" computed in "), "{log}");
+    assert_eq!(feature_files().len(), 2);
+
+    // Other weights: recomputed, into a second cache entry.
+    let vidloc_b = tmp.path().join("vidloc-b");
+    train(
+        &config(tmp.path(), &data, "vidloc", 1, &frozen(&weights_b)),
+        &vidloc_b,
+    );
+    assert!(
+        log_of(&vidloc_b).contains(" computed in "),
+        "{}",
+        log_of(&vidloc_b)
+    );
+    assert_eq!(feature_files().len(), 4);
+
+    // The frozen runs keep the pretrained backbone exactly.
+    let pretrained = vidloc_nn::backbone::load_pretrained(
+        Backbone::new(
+            &vidloc_nn::backbone::BackboneConfig {
+                kind: vidloc_nn::backbone::BackboneKind::Small,
+                in_channels: 3,
+            },
+            &Device::flex(),
+        ),
+        &weights_a,
+    )
+    .unwrap();
+    let input = Tensor::<4>::random(
+        [2, 3, 27, 36],
+        burn::tensor::Distribution::Default,
+        &Device::flex(),
+    );
+    let expected = pretrained
+        .forward(input.clone())
+        .try_into_vec_as::<f32>()
+        .unwrap();
+    for run in [&posenet, &vidloc_a] {
+        let got = backbone(run)
+            .forward(input.clone())
+            .try_into_vec_as::<f32>()
+            .unwrap();
+        assert!(got == expected, "{}: backbone changed", run.display());
+    }
 }

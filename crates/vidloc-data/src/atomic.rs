@@ -8,7 +8,7 @@ use std::path::Path;
 use crate::DataError;
 
 /// Writes the file at `path` atomically with whatever `fill` writes into the given writer.
-pub(crate) fn write_atomic(
+pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), DataError> {
@@ -30,6 +30,6 @@ pub(crate) fn write_atomic(
 }
 
 /// Writes `bytes` to `path` atomically.
-pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
     write_atomic(path, |w| w.write_all(bytes))
 }

@@ -83,6 +83,13 @@ impl Fnv {
     }
 }
 
+/// 64-bit FNV-1a of `bytes`, 16 hex digits: the content hash the caches are keyed by.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let mut h = Fnv::new();
+    h.write(bytes);
+    format!("{:016x}", h.0)
+}
+
 fn hash_file(h: &mut Fnv, path: &Path) -> Result<(), DataError> {
     let meta = std::fs::metadata(path).map_err(|e| DataError::io(path, e))?;
     let mtime = meta

@@ -16,7 +16,7 @@
 //!
 //! All poses are camera-to-world ([`vidloc_geometry::CamToWorld`]). Every error names its file.
 
-mod atomic;
+pub mod atomic;
 pub mod cache;
 pub mod cambridge;
 pub mod clips;

@@ -16,7 +16,7 @@
 //! width_multiplier = 1.0     # GoogLeNet channel multiplier
 //! # weights = "weights/googlenet.safetensors"   # optional pretrained backbone
 //! # init_backbone_from = "runs/posenet-room"     # optional: backbone of a trained run
-//! freeze_backbone = false    # true: keep that backbone fixed, train the head on cached features
+//! freeze_backbone = false    # true: keep the weights/init backbone fixed, train the head on cached features
 //! hidden_size = 256          # BiLSTM hidden size per direction
 //! mixture_components = 3     # vidloc-mdn only
 //! dropout = 0.5
@@ -105,9 +105,10 @@ pub struct ModelConfig {
     /// Start the backbone from another run's trained backbone (a run directory of `vidloc
     /// train`, any model kind with the same backbone and input): VidLoc fine-tuned from PoseNet.
     pub init_backbone_from: Option<PathBuf>,
-    /// Keep the backbone of `init_backbone_from` fixed and train only the sequence head, on
-    /// per-frame features computed once before the first epoch (VidLoc kinds only; see
-    /// [`crate::train::features`]). Cheap steps allow long clips and many epochs.
+    /// Keep the backbone (from `weights` or `init_backbone_from`) fixed and train only the head
+    /// (PoseNet's regressor or VidLoc's sequence head) on per-frame features computed once and
+    /// cached on disk (see [`crate::train::features`]). Cheap steps allow long clips and many
+    /// epochs.
     pub freeze_backbone: bool,
     /// BiLSTM hidden size per direction.
     pub hidden_size: usize,
@@ -397,21 +398,15 @@ impl TrainConfig {
                 self.train.learning_rate
             ));
         }
-        if self.model.freeze_backbone {
-            if !self.model.kind.is_sequence() {
-                return Err(
-                    "model.freeze_backbone trains a sequence head: model.kind must be vidloc or \
-                            vidloc-mdn"
-                        .into(),
-                );
-            }
-            if self.model.init_backbone_from.is_none() {
-                return Err(
-                    "model.freeze_backbone needs model.init_backbone_from (a trained run to take the \
-                     backbone from)"
-                        .into(),
-                );
-            }
+        if self.model.freeze_backbone
+            && self.model.init_backbone_from.is_none()
+            && self.model.weights.is_none()
+        {
+            return Err(
+                "model.freeze_backbone needs the backbone to keep: model.weights (pretrained \
+                 weights) or model.init_backbone_from (a trained run)"
+                    .into(),
+            );
         }
         if self.model.width_multiplier <= 0.0 {
             return Err(format!(

@@ -77,6 +77,14 @@ pub fn existing(run_dir: &Path, name: &str) -> Option<PathBuf> {
         .find(|d| d.join(STATE_FILE).is_file())
 }
 
+/// The model file of the checkpoint a later run starts from: `best` if there is one, else
+/// `last`.
+pub fn source_model(run_dir: &Path) -> Option<PathBuf> {
+    existing(run_dir, BEST)
+        .or_else(|| existing(run_dir, LAST))
+        .map(|dir| dir.join(MODEL_FILE))
+}
+
 /// Writes checkpoint `name` atomically (see the module docs).
 pub fn save(
     run_dir: &Path,

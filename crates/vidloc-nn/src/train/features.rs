@@ -1,6 +1,7 @@
-//! Frozen-backbone training of VidLoc (`model.freeze_backbone = true`): the CNN of a trained
-//! run (`model.init_backbone_from`, typically PoseNet) is kept fixed and only the sequence head
-//! (BiLSTM + linear, or the mixture output) is trained.
+//! Frozen-backbone training (`model.freeze_backbone = true`): the CNN — pretrained weights
+//! (`model.weights`, e.g. ImageNet EfficientNet-Lite0) or the backbone of a trained run
+//! (`model.init_backbone_from`, typically PoseNet) — is kept fixed and only the head is trained:
+//! VidLoc's sequence head (BiLSTM + linear, or the mixture output), or PoseNet's regressor.
 //!
 //! Why: trained end to end on a CPU, VidLoc gets few optimiser steps — every step runs the CNN
 //! forward and backward over every frame of every clip — and its BiLSTM, starting from scratch,
@@ -9,17 +10,31 @@
 //! uses its running statistics and none of them change) and a step costs only the head: long
 //! clips (`clip.length` 50–100 with `clip.skip`) and thousands of steps become cheap.
 //!
-//! The network that is trained and checkpointed is still the whole VidLoc (backbone + head): the
-//! loss depends on the head alone, so the backbone gets no gradient, Adam leaves it untouched and
-//! the saved backbone is bit-identical to the source run's. Prediction
-//! ([`crate::predict::TrainedModel`]) loads it like any VidLoc run.
+//! The network that is trained and checkpointed is still the whole network (backbone + head):
+//! the loss depends on the head alone, so the backbone gets no gradient, Adam leaves it untouched
+//! and the saved backbone is bit-identical to its source. Prediction
+//! ([`crate::predict::TrainedModel`]) loads it like any other run.
+//!
+//! **Disk cache.** The features are written to the frame cache directory
+//! (`features-<hash>.f32` + `.json`) and read back by any later run whose key matches: the
+//! content hash of the backbone's source file (the weights file, or the source run's checkpoint
+//! model), the backbone architecture and feature grid, the decoded frames' key (dataset frames,
+//! input mode, stored resolution), both views, the channel gain, the number of views and — only
+//! when there are augmented views, whose draws depend on it — the seed. So a second config on
+//! the same data with another head, learning rate or clip length computes nothing, and other
+//! weights recompute. Both files are written atomically, the `.json` last.
+
+use std::path::{Path, PathBuf};
 
 use burn::prelude::*;
-use rand::Rng;
-use vidloc_data::cache::FrameStore;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, content_hash};
 use vidloc_data::image::View;
+use vidloc_data::{Dataset, Split};
 
 use crate::backbone::Backbone;
+use crate::config::TrainConfig;
 use crate::heads::{POSE_DIM, Stochastic, dropout};
 use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceHead, SequenceOutput, VidLoc};
@@ -155,30 +170,133 @@ impl FeatureCache {
     }
 }
 
-/// The feature cache of the training store for `network` (a VidLoc on an autodiff device; its
-/// backbone runs in inference mode on `device`). Errors name the model kind when it is not VidLoc.
+/// Bumped whenever the feature file format or the key changes.
+const FEATURE_FORMAT: u32 = 1;
+
+/// What identifies a feature cache on disk (see the module documentation).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FeatureKey {
+    pub version: u32,
+    /// Content hash of the file the backbone's weights come from.
+    pub backbone_source: String,
+    /// Architecture and feature grid.
+    pub backbone: String,
+    /// The decoded training frames (dataset frames, input mode, stored resolution).
+    pub frames: CacheKey,
+    pub centre: View,
+    pub augmented: View,
+    pub channel_gain: f32,
+    pub views: usize,
+    /// The seed of the augmented views' draws (absent with a single, centre view).
+    pub seed: Option<u64>,
+}
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct FeatureHeader {
+    key: FeatureKey,
+    dim: usize,
+    frames: usize,
+}
+
+impl FeatureKey {
+    fn file_stem(&self) -> String {
+        let json = serde_json::to_string(self).expect("a feature key serialises");
+        format!("features-{}", content_hash(json.as_bytes()))
+    }
+}
+
+impl FeatureCache {
+    fn read(key: &FeatureKey, data_path: &Path, json_path: &Path) -> Option<FeatureCache> {
+        let header: FeatureHeader = serde_json::from_str(&std::fs::read_to_string(json_path).ok()?).ok()?;
+        if header.key != *key {
+            return None;
+        }
+        let bytes = std::fs::read(data_path).ok()?;
+        if bytes.len() != header.dim * header.frames * key.views * 4 {
+            return None;
+        }
+        let values = bytes
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
+        Some(FeatureCache {
+            dim: header.dim,
+            frames: header.frames,
+            views: key.views,
+            values,
+        })
+    }
+
+    fn write(&self, key: &FeatureKey, data_path: &Path, json_path: &Path) -> Result<(), String> {
+        let bytes: Vec<u8> = self.values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        vidloc_data::atomic::write_bytes_atomic(data_path, &bytes).map_err(|e| e.to_string())?;
+        let header = FeatureHeader {
+            key: key.clone(),
+            dim: self.dim,
+            frames: self.frames,
+        };
+        let json =
+            serde_json::to_string_pretty(&header).map_err(|e| format!("{}: {e}", json_path.display()))?;
+        vidloc_data::atomic::write_bytes_atomic(json_path, json.as_bytes()).map_err(|e| e.to_string())
+    }
+}
+
+/// The frozen backbone of `network` (either kind).
+fn backbone_of(network: &Network) -> Backbone {
+    match network.valid() {
+        Network::PoseNet(net) => net.backbone,
+        Network::VidLoc(net) => net.backbone,
+    }
+}
+
+/// The feature cache of the training store for `network` (on an autodiff device; its backbone
+/// runs in inference mode on `device`): read from `cache_dir` when a cache with the same key is
+/// there, otherwise computed and written. `source` is the file the backbone's weights came
+/// from. Returns where the features came from and the cache file.
+#[allow(clippy::too_many_arguments)]
 pub fn training_features(
     network: &Network,
     data: &EpochData,
-    config: &crate::config::TrainConfig,
-    rng: &mut impl Rng,
+    config: &TrainConfig,
+    dataset: &Dataset,
+    source: &Path,
+    cache_dir: &Path,
     device: &Device,
-) -> Result<FeatureCache, String> {
-    let Network::VidLoc(net) = network.valid() else {
-        return Err("model.freeze_backbone needs a VidLoc model".into());
+) -> Result<(FeatureCache, CacheStatus, PathBuf), String> {
+    let source_bytes = std::fs::read(source).map_err(|e| format!("{}: {e}", source.display()))?;
+    let views = FeatureViews {
+        centre: pipeline::eval_view(config),
+        augmented: data.view,
+        channel_gain: data.channel_gain,
+        count: config.train.feature_views.max(1),
     };
-    Ok(FeatureCache::compute(
-        &net.backbone,
-        &data.store,
-        &FeatureViews {
-            centre: pipeline::eval_view(config),
-            augmented: data.view,
-            channel_gain: data.channel_gain,
-            count: config.train.feature_views,
-        },
-        rng,
-        device,
-    ))
+    let key = FeatureKey {
+        version: FEATURE_FORMAT,
+        backbone_source: content_hash(&source_bytes),
+        backbone: format!(
+            "{:?}, grid {:?}",
+            config.model.backbone_kind(),
+            config.model.feature_grid
+        ),
+        frames: CacheKey::new(dataset, Split::Train, data.store.spec()).map_err(|e| e.to_string())?,
+        centre: views.centre,
+        augmented: views.augmented,
+        channel_gain: views.channel_gain,
+        views: views.count,
+        seed: (views.count > 1).then_some(config.seed),
+    };
+    let stem = key.file_stem();
+    let data_path = cache_dir.join(format!("{stem}.f32"));
+    let json_path = cache_dir.join(format!("{stem}.json"));
+    if let Some(cache) = FeatureCache::read(&key, &data_path, &json_path) {
+        return Ok((cache, CacheStatus::Loaded, data_path));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    rng.set_stream(2);
+    let cache = FeatureCache::compute(&backbone_of(network), &data.store, &views, &mut rng, device);
+    std::fs::create_dir_all(cache_dir).map_err(|e| format!("{}: {e}", cache_dir.display()))?;
+    cache.write(&key, &data_path, &json_path)?;
+    Ok((cache, CacheStatus::Built, data_path))
 }
 
 /// VidLoc's sequence head on precomputed frame features.
@@ -195,7 +313,7 @@ pub fn head_forward(net: &VidLoc, features: Tensor<3>, mode: Stochastic) -> Sequ
 /// The training loss of `network`'s head on a batch of features (dropout on, also on the
 /// features themselves with probability `feature_dropout`).
 ///
-/// - `features`: `[batch, T, dim]`, `targets`: `[batch, T, 7]`
+/// - `features`: `[batch, T, dim]` (PoseNet: `T = 1`), `targets`: `[batch, T, 7]`
 /// - returns the scalar loss `[1]`; the backbone takes no part in it.
 pub fn head_loss(
     network: &Network,
@@ -204,12 +322,19 @@ pub fn head_loss(
     weights: LossWeights,
     feature_dropout: f64,
 ) -> Tensor<1> {
-    let Network::VidLoc(net) = network else {
-        unreachable!("the config validation admits only sequence models with a frozen backbone")
-    };
     let features = dropout(features, feature_dropout, Stochastic::On);
-    match head_forward(net, features, Stochastic::On) {
-        SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
-        SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),
+    match network {
+        Network::PoseNet(net) => {
+            let [batch, time, dim] = features.dims();
+            let poses = net
+                .head
+                .forward(features.reshape([batch * time, dim]), Stochastic::On)
+                .reshape([batch, time, POSE_DIM]);
+            pose_loss(poses, targets, weights)
+        }
+        Network::VidLoc(net) => match head_forward(net, features, Stochastic::On) {
+            SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
+            SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),
+        },
     }
 }

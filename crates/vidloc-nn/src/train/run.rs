@@ -194,18 +194,22 @@ pub fn train(
     };
     let frozen = if config.model.freeze_backbone {
         let started = Instant::now();
-        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        rng.set_stream(2);
-        let cache = features::training_features(&network, &data, &config, &mut rng, device)
-            .map_err(|reason| run_error(run_dir, reason))?;
+        let source = backbone_source(&config)?;
+        let (cache, status, file) =
+            features::training_features(&network, &data, &config, &dataset, &source, &cache_dir, device)
+                .map_err(|reason| run_error(run_dir, reason))?;
         let (mean, std) = cache.scale_summary();
+        let origin = match status {
+            CacheStatus::Built => format!("computed in {:.1} s", started.elapsed().as_secs_f64()),
+            CacheStatus::Loaded => "read from the feature cache".to_string(),
+        };
         log.line(&format!(
             "backbone frozen: {} views × {} frames of {} features (mean {mean:.3}, std {std:.3} per \
-             dimension) computed in {:.1} s; training the head only",
+             dimension) {origin} ({}); training the head only",
             cache.views,
             cache.frames,
             cache.dim,
-            started.elapsed().as_secs_f64()
+            file.display()
         ));
         Some(cache)
     } else {
@@ -310,6 +314,19 @@ pub fn train(
     })
 }
 
+/// The file a frozen backbone's weights come from: `model.weights`, or the checkpoint model of
+/// `model.init_backbone_from`.
+fn backbone_source(config: &TrainConfig) -> Result<PathBuf, TrainError> {
+    match (&config.model.weights, &config.model.init_backbone_from) {
+        (Some(weights), _) => Ok(weights.clone()),
+        (None, Some(run)) => checkpoint::source_model(run)
+            .ok_or_else(|| run_error(run, "model.init_backbone_from: the run has no checkpoint")),
+        (None, None) => Err(TrainError::Weights(
+            "model.freeze_backbone needs model.weights or model.init_backbone_from".into(),
+        )),
+    }
+}
+
 /// A fresh network, with pretrained backbone weights when the config names them.
 fn initial_network(config: &TrainConfig, device: &Device) -> Result<Network, TrainError> {
     let channels = config.data.input.channels();
@@ -356,6 +373,7 @@ fn backbone_of_run(config: &TrainConfig, run_dir: &Path, device: &Device) -> Res
     let dir = checkpoint::existing(run_dir, checkpoint::BEST)
         .or_else(|| checkpoint::existing(run_dir, checkpoint::LAST))
         .ok_or_else(|| run_error(run_dir, "model.init_backbone_from: the run has no checkpoint"))?;
+    // (`checkpoint::source_model` names the model file of this same checkpoint.)
     let network = Network::new(&source.model, source.data.input.channels(), device);
     Ok(match checkpoint::load_network(&dir, network)? {
         Network::PoseNet(net) => net.backbone,
