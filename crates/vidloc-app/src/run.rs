@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use vidloc_data::{Dataset, Sequence, Split};
+use vidloc_data::holdout::{HoldOut, SelectionFrames};
+use vidloc_data::{Dataset, Sequence};
 use vidloc_eval::EvalError;
 use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
 use vidloc_eval::pipeline::{McSampler, MixtureModel, PoseRegressor};
@@ -10,7 +11,7 @@ use vidloc_eval::protocol::{RunKind, TrainedRun};
 use vidloc_eval::uncertainty::MixtureComponent;
 use vidloc_geometry::CamToWorld;
 use vidloc_nn::Device;
-use vidloc_nn::config::{ModelKind, ValidationRule};
+use vidloc_nn::config::ModelKind;
 use vidloc_nn::predict::TrainedModel;
 
 use crate::AppError;
@@ -55,16 +56,16 @@ impl TrainedRun for LoadedRun {
         }
     }
 
-    /// Under the `auto` validation rule with at least two training sequences, training held
-    /// out the last one (by name, see `vidloc_nn::train::samples`).
-    fn selection_sequences<'a>(&self, dataset: &'a Dataset) -> (Vec<&'a Sequence>, bool) {
-        let mut train: Vec<&Sequence> = dataset.sequences(Split::Train).collect();
-        train.sort_by(|a, b| a.name.cmp(&b.name));
-        if self.model.config().data.validation == ValidationRule::Auto && train.len() >= 2 {
-            (vec![train[train.len() - 1]], true)
-        } else {
-            (train, false)
+    /// The run's own `data.validation` rule applied to `dataset`, as training applied it
+    /// (`vidloc_nn::train::samples` calls the same [`HoldOut::new`]); its warning, if any, is
+    /// printed.
+    fn selection(&self, dataset: &Dataset) -> Result<SelectionFrames, EvalError> {
+        let hold_out = HoldOut::new(dataset, &self.model.config().data.validation)
+            .map_err(|e| EvalError::model(format!("the validation frames of {}", self.dir.display()), e))?;
+        if let Some(warning) = &hold_out.warning {
+            eprintln!("{warning}");
         }
+        Ok(hold_out.selection(dataset))
     }
 }
 

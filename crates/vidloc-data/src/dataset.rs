@@ -3,7 +3,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::scan::Scan;
-use crate::{DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, robotcar, sevenscenes, tum};
+use crate::{
+    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, robotcar, sevenscenes, transforms,
+    tum,
+};
 
 /// All sequences of one scene, with their frames and ground truth.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +20,9 @@ pub struct Dataset {
     pub sequences: Vec<Sequence>,
     /// Intrinsics of the depth camera at the depth images' size, where known.
     pub depth_intrinsics: Option<Intrinsics>,
+    /// Pinhole intrinsics of the colour camera at the colour images' size, where known (TUM,
+    /// COLMAP, transforms.json).
+    pub color_intrinsics: Option<Intrinsics>,
 }
 
 /// Options of [`Dataset::open_with`].
@@ -64,6 +70,12 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     if robotcar::is_traversal_dir(root) || !robotcar::traversal_subdirs(root).is_empty() {
         return Ok(Layout::RobotCar);
     }
+    if colmap::model_dir(root).is_some() {
+        return Ok(Layout::Colmap);
+    }
+    if has(transforms::TRANSFORMS_JSON) {
+        return Ok(Layout::Transforms);
+    }
     if tum::is_sequence_dir(root) || !tum::sequence_subdirs(root).is_empty() {
         return Ok(Layout::Tum);
     }
@@ -77,7 +89,8 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     Err(DataError::Layout {
         path: root.to_path_buf(),
         reason: "no known dataset layout (expected 7-Scenes TrainSplit.txt/seq-NN, Cambridge \
-                 dataset_train.txt, TUM rgb.txt + groundtruth.txt, or RobotCar stereo.timestamps)"
+                 dataset_train.txt, TUM rgb.txt + groundtruth.txt, RobotCar stereo.timestamps, COLMAP \
+                 sparse/0/images.txt, or transforms.json)"
             .into(),
     })
 }
@@ -104,6 +117,7 @@ impl Dataset {
         let Scan {
             sequences,
             depth_intrinsics,
+            color_intrinsics,
             mut problems,
             notes,
         } = match layout {
@@ -111,6 +125,8 @@ impl Dataset {
             Layout::Cambridge => cambridge::scan(root)?,
             Layout::Tum => tum::scan(root, options.tum_tolerance_s)?,
             Layout::RobotCar => robotcar::scan(root, &options.robotcar)?,
+            Layout::Colmap => colmap::scan(root)?,
+            Layout::Transforms => transforms::scan(root)?,
         };
         if sequences.is_empty() && problems.is_empty() {
             problems.push(DataError::Layout {
@@ -124,6 +140,7 @@ impl Dataset {
             layout,
             sequences,
             depth_intrinsics,
+            color_intrinsics,
         };
         Ok(DatasetScan {
             dataset,
@@ -152,12 +169,14 @@ impl Dataset {
     pub fn depth_units_per_metre(&self) -> f64 {
         match self.layout {
             Layout::Tum => tum::DEPTH_UNITS_PER_METRE,
-            Layout::SevenScenes | Layout::Cambridge | Layout::RobotCar => 1000.0,
+            Layout::SevenScenes | Layout::Cambridge | Layout::RobotCar | Layout::Colmap | Layout::Transforms => {
+                1000.0
+            }
         }
     }
 }
 
-fn scene_name(root: &Path) -> String {
+pub(crate) fn scene_name(root: &Path) -> String {
     let canonical = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
     canonical
         .file_name()

@@ -132,6 +132,10 @@ pub enum Layout {
     Tum,
     /// Oxford RobotCar (and vidloc's synthetic street, which copies it).
     RobotCar,
+    /// A COLMAP text model (`sparse/0/images.txt`) with its image folder.
+    Colmap,
+    /// An instant-ngp / nerfstudio `transforms.json`.
+    Transforms,
 }
 
 impl fmt::Display for Layout {
@@ -141,6 +145,8 @@ impl fmt::Display for Layout {
             Layout::Cambridge => "Cambridge Landmarks",
             Layout::Tum => "TUM RGB-D",
             Layout::RobotCar => "Oxford RobotCar",
+            Layout::Colmap => "COLMAP text model",
+            Layout::Transforms => "transforms.json",
         })
     }
 }

@@ -5,6 +5,7 @@
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
+use vidloc_data::holdout::SelectionFrames;
 use vidloc_data::{Dataset, Frame, Layout, Sequence, Split};
 use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
 use vidloc_eval::pipeline::{McSampler, MixtureModel, PoseRegressor};
@@ -47,6 +48,7 @@ fn scene() -> Dataset {
             sequence("seq-04", Split::Test, 30),
         ],
         depth_intrinsics: None,
+        color_intrinsics: None,
     }
 }
 
@@ -108,8 +110,14 @@ impl TrainedRun for Toy {
     fn kind(&self) -> RunKind {
         self.kind
     }
-    fn selection_sequences<'a>(&self, dataset: &'a Dataset) -> (Vec<&'a Sequence>, bool) {
-        (vec![&dataset.sequences[2]], true)
+    fn selection(&self, dataset: &Dataset) -> Result<SelectionFrames, EvalError> {
+        let held = dataset.sequences[2].clone();
+        Ok(SelectionFrames {
+            labels: vec![held.name.clone()],
+            sequences: vec![held],
+            held_out: true,
+            description: "held out".into(),
+        })
     }
 }
 

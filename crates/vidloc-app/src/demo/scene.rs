@@ -13,7 +13,7 @@ use vidloc_eval::protocol::{
 use vidloc_eval::{EvalError, MethodResult, method_result, slug};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_nn::Device;
-use vidloc_nn::config::{ModelKind, TrainConfig};
+use vidloc_nn::config::{ModelKind, TrainConfig, ValidationRule};
 use vidloc_nn::train::{TrainOptions, train};
 use vidloc_synth::aliasing::twin_view;
 use vidloc_synth::{Camera, Preset, Renderer, render_scene};
@@ -34,6 +34,23 @@ pub(crate) struct SceneExtras {
     pub(crate) study: Option<WindowStudy>,
     /// Test frames that show only a twin room (the aliased scene).
     pub(crate) twin_views: Option<BTreeSet<(String, usize)>>,
+}
+
+/// The demo validates on its last training walk, held out whole (`data.validation =
+/// "sequence:NAME"`) rather than on the default 10 % tails: VidLoc's window is chosen among
+/// lengths up to 200 frames, which only a whole walk can tell apart.
+fn held_out_walk(dataset: &Dataset) -> Result<ValidationRule, AppError> {
+    dataset
+        .sequences(Split::Train)
+        .map(|s| s.name.clone())
+        .max()
+        .map(ValidationRule::Sequence)
+        .ok_or_else(|| {
+            AppError::Eval(EvalError::Invalid(format!(
+                "{}: the rendered scene has no training sequences",
+                dataset.root.display()
+            )))
+        })
 }
 
 fn kind_dir(kind: ModelKind) -> &'static str {
@@ -65,7 +82,8 @@ pub(crate) fn run_scene(
     for (kind, epochs) in plan.models() {
         let run_dir = runs_dir.join(kind_dir(kind));
         let posenet_run = runs_dir.join(kind_dir(ModelKind::PoseNet));
-        let config = plan.train_config(kind, epochs, &data_dir, &posenet_run, seed);
+        let mut config = plan.train_config(kind, epochs, &data_dir, &posenet_run, seed);
+        config.data.validation = held_out_walk(&dataset)?;
         timings.time(format!("train {} on {name}", kind_dir(kind)), || {
             train_run(config, &run_dir, device)
         })?;

@@ -16,7 +16,7 @@ use vidloc_data::{Dataset, OpenOptions, PoseStats, Split};
 use vidloc_geometry::Pose;
 
 /// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, Oxford RobotCar,
-/// synthetic scenes).
+/// synthetic scenes, COLMAP text models, transforms.json).
 #[derive(Args)]
 pub struct DatasetArgs {
     #[command(subcommand)]
@@ -63,8 +63,10 @@ struct ExportArgs {
 #[derive(Args)]
 struct DirArgs {
     /// Dataset root: a 7-Scenes/synthetic scene directory, a Cambridge scene directory, a TUM
-    /// sequence directory (or a directory of TUM sequences), or a RobotCar traversal (or a
-    /// directory of traversals, e.g. `vidloc synth --scene street`).
+    /// sequence directory (or a directory of TUM sequences), a RobotCar traversal (or a
+    /// directory of traversals, e.g. `vidloc synth --scene street`), a COLMAP project
+    /// (sparse/0/*.txt + images/), or a directory with transforms.json; own data takes its
+    /// splits from split.txt.
     dir: PathBuf,
     /// TUM RGB-D only: largest time difference, seconds, for associating colour with depth and
     /// ground truth.

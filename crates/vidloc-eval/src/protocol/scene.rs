@@ -6,7 +6,7 @@ use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
 
 use super::names::{BAYESIAN_POSENET, SMOOTHING, dedup_names, rank};
-use super::run::{RunKind, TrainedRun, names};
+use super::run::{RunKind, TrainedRun};
 use crate::bayesian::McEstimate;
 use crate::pipeline::{bayesian, mixtures, mixtures_of, regress, smoothing_baseline};
 use crate::smoothing::{LambdaSearch, default_lambda_grid};
@@ -107,8 +107,9 @@ fn evaluate_run<R: TrainedRun>(
                 scene.bayesian_spread = spread;
             }
             status(SMOOTHING.to_string());
-            let (seqs, held_out) = run.selection_sequences(dataset);
-            let selection = seqs
+            let frames = run.selection(dataset)?;
+            let selection = frames
+                .sequences
                 .iter()
                 .map(|s| {
                     let est: Vec<_> = run.predict(s, None)?.into_iter().map(Some).collect();
@@ -119,17 +120,17 @@ fn evaluate_run<R: TrainedRun>(
             scene.methods.push(smoothed);
             scene.smoothing = Some(SmoothingChoice {
                 search,
-                sequences: names(&seqs),
-                held_out,
+                sequences: frames.labels,
+                held_out: frames.held_out,
             });
         }
         RunKind::VidLoc => {}
         RunKind::VidLocMixture => {
             scene.mixtures = Some(mixtures(run, dataset)?);
-            let (seqs, _) = run.selection_sequences(dataset);
-            let held = mixtures_of(run, seqs.iter().copied())?;
+            let frames = run.selection(dataset)?;
+            let held = mixtures_of(run, &frames.sequences)?;
             let scale = fit_sigma_scale(&held)?;
-            scene.sigma_scale = Some((scale, names(&seqs)));
+            scene.sigma_scale = Some((scale, frames.labels));
         }
     }
     scene.methods.push(own);

@@ -42,17 +42,17 @@ impl WindowChoice {
 }
 
 /// The candidate window with the lowest median translation error on the training sequences
-/// `run` did not train on (see [`TrainedRun::selection_sequences`]).
+/// `run` held out from training (see [`TrainedRun::selection`]).
 pub fn choose_window(
     run: &dyn TrainedRun,
     dataset: &Dataset,
     candidates: &[usize],
 ) -> Result<WindowChoice, EvalError> {
-    let (seqs, held_out) = run.selection_sequences(dataset);
+    let frames = run.selection(dataset)?;
     let mut scores = Vec::new();
     for &t in candidates {
         let mut errors = Vec::new();
-        for seq in &seqs {
+        for seq in &frames.sequences {
             let poses = run.predict(seq, Some(t))?;
             errors.extend(
                 seq.frames
@@ -71,7 +71,7 @@ pub fn choose_window(
     Ok(WindowChoice {
         window,
         scores,
-        sequences: super::run::names(&seqs),
-        held_out,
+        sequences: frames.labels,
+        held_out: frames.held_out,
     })
 }
