@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use vidloc_data::progress::bar;
 use vidloc_synth::{Preset, SynthOptions, SynthReport, render_scene, render_street};
 
 /// Render a synthetic indoor scene (colour, depth, poses, splits, scene.json) in the 7-Scenes
@@ -82,24 +82,6 @@ impl std::fmt::Display for SceneChoice {
     }
 }
 
-/// A progress bar over `total` frames on stderr (hidden when `quiet`).
-fn frame_bar(total: u64, name: &str, quiet: bool) -> ProgressBar {
-    let pb = if quiet {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
-    } else {
-        ProgressBar::new(total)
-    };
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{spinner} rendering {msg} [{bar:30}] {pos}/{len} frames {per_sec} {eta}",
-        )
-        .expect("valid progress template")
-        .progress_chars("=> "),
-    );
-    pb.set_message(name.to_string());
-    pb
-}
-
 /// Renders `preset` into `out` with a progress bar on stderr (hidden when `quiet`).
 pub fn render_with_progress(
     preset: Preset,
@@ -107,7 +89,9 @@ pub fn render_with_progress(
     out: &Path,
     quiet: bool,
 ) -> anyhow::Result<SynthReport> {
-    let pb = frame_bar((opts.sequences * opts.frames) as u64, preset.name(), quiet);
+    vidloc_data::progress::set_quiet(quiet);
+    let total = (opts.sequences * opts.frames) as u64;
+    let pb = bar(total, &format!("rendering {}", preset.name()));
     let report = render_scene(preset, opts, out, &|| pb.inc(1));
     pb.finish_and_clear();
     Ok(report?)
@@ -127,7 +111,8 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     let report = match args.scene {
         SceneChoice::Indoor(preset) => render_with_progress(preset, &opts, &args.out, args.quiet)?,
         SceneChoice::Street => {
-            let pb = frame_bar((opts.sequences * opts.frames) as u64, "street", args.quiet);
+            vidloc_data::progress::set_quiet(args.quiet);
+            let pb = bar((opts.sequences * opts.frames) as u64, "rendering street");
             let report = render_street(&opts, &args.out, &|| pb.inc(1));
             pb.finish_and_clear();
             report?

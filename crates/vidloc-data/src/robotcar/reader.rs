@@ -321,9 +321,20 @@ pub(crate) fn scan(root: &Path, opts: &RobotCarOptions) -> Result<Scan, DataErro
             Err(e) => problems.push(e),
         }
     }
+    // The synthetic street records its camera in scene.json; the real dataset's camera models
+    // (the SDK's models/ directory) are not read.
+    let json = root.join(crate::sevenscenes::SCENE_JSON);
+    let color_intrinsics = if json.is_file() {
+        crate::sevenscenes::read_intrinsics_json(&json)
+            .map_err(|e| problems.push(e))
+            .ok()
+    } else {
+        None
+    };
     Ok(Scan {
         sequences,
         depth_intrinsics: None,
+        color_intrinsics,
         problems,
         notes: Vec::new(),
     })
