@@ -3,8 +3,8 @@
 //!
 //! A car drives laps of a city block ([`scene`]: road, façades from a small palette of repeated
 //! designs, shop signs, trees, lamp posts, sky) at 5–15 m/s, slowing for the corners
-//! ([`route`]). Every traversal starts at the same place, at another time of day and in other
-//! weather ([`weather`]). The output is what [`vidloc_data::robotcar`] reads:
+//! ([`route`]). Every traversal starts at another place on the loop, at another time of day and
+//! in other weather ([`weather`]). The output is what [`vidloc_data::robotcar`] reads:
 //!
 //! ```text
 //! <out>/TrainSplit.txt, TestSplit.txt      traversal names (the last third is the test split)
@@ -152,6 +152,7 @@ pub fn plan_traversals(opts: &SynthOptions) -> Vec<TraversalPlan> {
                 weave_wavelength_m: rng.random_range(60.0..120.0),
                 weave_phase: rng.random_range(0.0..std::f64::consts::TAU),
                 pitch_rad: rng.random_range(0.002..0.006),
+                start_m: rng.random_range(0.0..scene::LANE.perimeter()),
             };
             let minutes = rng.random_range(0..60i64);
             let start_us = FIRST_DAY_US

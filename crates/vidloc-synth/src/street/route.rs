@@ -108,6 +108,10 @@ pub struct Driving {
     pub weave_phase: f64,
     /// Amplitude (rad) of the pitch from road undulation.
     pub pitch_rad: f64,
+    /// Where along the lap (metres from the loop's start) the car is at t = 0: traversals start
+    /// at different places, so every stretch of road is somewhere in the middle of some
+    /// traversal (a held-out tail of every traversal is not the same stretch each time).
+    pub start_m: f64,
 }
 
 /// Height of the camera above the road, metres.
@@ -128,7 +132,7 @@ pub struct Drive {
 }
 
 impl Drive {
-    /// The motion from `t_min` to `t_max` (seconds; the car passes the loop's start at t = 0).
+    /// The motion from `t_min` to `t_max` (seconds; the car is at `driving.start_m` at t = 0).
     pub fn new(path: Loop, driving: Driving, t_min: f64, t_max: f64) -> Drive {
         let speed = |s: f64| driving_speed(&path, &driving, s);
         let n = ((t_max - t_min) / DT).ceil() as usize + 2;
@@ -136,14 +140,15 @@ impl Drive {
         // path (midpoint rule).
         let mut s = Vec::with_capacity(n);
         let k0 = (-t_min / DT).round() as usize;
-        let mut cur = -(k0 as f64) * DT * speed(0.0);
+        let s0 = driving.start_m;
+        let mut cur = s0 - (k0 as f64) * DT * speed(s0);
         for k in 0..n {
             s.push(cur);
             if k >= k0 {
                 let mid = cur + 0.5 * DT * speed(cur);
                 cur += DT * speed(mid);
             } else {
-                cur += DT * speed(0.0);
+                cur += DT * speed(s0);
             }
         }
         Drive {
