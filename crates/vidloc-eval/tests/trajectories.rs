@@ -54,6 +54,7 @@ fn street() -> Dataset {
         layout: Layout::RobotCar,
         sequences: vec![seq("2014-12-05-08-38-33", 120), seq("2014-12-06-20-19-33", 150)],
         depth_intrinsics: None,
+        color_intrinsics: None,
     }
 }
 

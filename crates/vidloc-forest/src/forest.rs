@@ -10,12 +10,14 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::seq::index::sample;
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use vidloc_geometry::CamToWorld;
 
 use crate::ForestError;
 use crate::image::{DepthCamera, RgbdImage};
 use crate::ransac::{NoPose, Observations, RansacConfig, RansacPose, preemptive_ransac};
+use crate::refill::refill_leaves;
 use crate::seed::{derived_rng, derived_seed};
 use crate::train::{Sample, TreeConfig, grow_tree};
 use crate::tree::Tree;
@@ -27,8 +29,13 @@ pub struct ForestConfig {
     pub trees: usize,
     /// Frames drawn (without replacement) for each tree; all frames when there are fewer.
     pub frames_per_tree: usize,
-    /// Pixels with depth drawn from each of those frames; all when there are fewer.
+    /// Pixels with depth drawn from each of those frames to grow the splits; all when there are
+    /// fewer.
     pub pixels_per_frame: usize,
+    /// Pixels with depth drawn from each of the tree's frames and pushed down the grown tree to
+    /// find its leaf modes (Shotton et al.'s leaf refill, [`crate::refill`]); all when there are
+    /// fewer. 0: the leaves keep the modes of the pixels the splits were grown on.
+    pub refill_pixels_per_frame: usize,
     /// How each tree grows.
     pub tree: TreeConfig,
     /// Seed of every random choice.
@@ -36,12 +43,14 @@ pub struct ForestConfig {
 }
 
 impl Default for ForestConfig {
-    /// The relocforests defaults: 5 trees of depth 16, 500 frames per tree, 5000 pixels per frame.
+    /// The relocforests defaults (5 trees of depth 16, 500 frames per tree, 5000 pixels per
+    /// frame), and leaves refilled with 20 000 pixels per frame (every pixel up to 160×120).
     fn default() -> Self {
         ForestConfig {
             trees: 5,
             frames_per_tree: 500,
             pixels_per_frame: 5000,
+            refill_pixels_per_frame: 20_000,
             tree: TreeConfig::default(),
             seed: 0,
         }
@@ -155,6 +164,7 @@ pub struct Forest {
 const TREE: u64 = 10;
 const FRAME: u64 = 11;
 const LOCALIZE: u64 = 12;
+const REFILL: u64 = 13;
 
 impl Forest {
     /// Train on `frames` seen by `camera` (see the module docs). Progress bars are drawn on
@@ -199,18 +209,19 @@ impl Forest {
             .map(|&(u, v)| {
                 let d = image.depth(u as usize, v as usize);
                 let cam = camera.backproject(u as f64, v as f64, d as f64);
+                let footprint = d as f64 / camera.fx.min(camera.fy);
                 let modes: Vec<([f64; 3], f32)> = self
                     .trees
                     .iter()
                     .flat_map(|t| t.predict(image, focal, u, v, d))
                     .map(|m| (m.position.map(|x| x as f64), m.weight))
                     .collect();
-                (cam, modes)
+                (cam, footprint, modes)
             })
             .collect();
         let mut obs = Observations::new();
-        for (cam, modes) in per_pixel {
-            obs.push(cam, modes);
+        for (cam, footprint, modes) in per_pixel {
+            obs.push_pixel(cam, footprint, modes);
         }
         obs
     }
@@ -252,21 +263,31 @@ fn train_one_tree<S: FrameSource + ?Sized>(
         chosen.len() as u64,
         &format!("tree {}/{}: frames", t + 1, config.trees),
     );
-    let loaded: Vec<(RgbdImage, Vec<Sample>)> = chosen
+    let loaded: Vec<(TrainingFrame, Vec<Sample>)> = chosen
         .par_iter()
         .enumerate()
         .map(|(local, &i)| {
             let frame = frames.load(i)?;
-            let samples = label_pixels(&frame, &camera, local as u32, config, t, i);
+            let mut rng = derived_rng(config.seed, &[FRAME, t as u64, i as u64]);
+            let samples = label_pixels(
+                &frame.image,
+                &frame.pose,
+                &camera,
+                local as u32,
+                config.pixels_per_frame,
+                &mut rng,
+            );
             loading.inc(1);
-            Ok((frame.image, samples))
+            Ok((frame, samples))
         })
         .collect::<Result<_, ForestError>>()?;
     loading.finish_and_clear();
     let mut images = Vec::with_capacity(loaded.len());
+    let mut poses = Vec::with_capacity(loaded.len());
     let mut samples = Vec::new();
-    for (img, s) in loaded {
-        images.push(img);
+    for (frame, s) in loaded {
+        images.push(frame.image);
+        poses.push(frame.pose);
         samples.extend(s);
     }
     let growing = bar(
@@ -274,41 +295,64 @@ fn train_one_tree<S: FrameSource + ?Sized>(
         &format!("tree {}/{}: pixels in leaves", t + 1, config.trees),
     );
     let seed = derived_seed(config.seed, &[TREE, t as u64, 1]);
+    let refill = config.refill_pixels_per_frame > 0;
     let tree = grow_tree(
         &images,
         camera.focal(),
         &mut samples,
         &config.tree,
         seed,
+        !refill,
         &growing,
     );
     growing.finish_and_clear();
-    Ok(tree)
+    drop(samples);
+    if !refill {
+        return Ok(tree);
+    }
+    let label = |local: usize| {
+        let mut rng = derived_rng(config.seed, &[REFILL, t as u64, chosen[local] as u64]);
+        label_pixels(
+            &images[local],
+            &poses[local],
+            &camera,
+            local as u32,
+            config.refill_pixels_per_frame,
+            &mut rng,
+        )
+    };
+    Ok(refill_leaves(
+        tree,
+        &images,
+        camera.focal(),
+        label,
+        &config.tree.mean_shift,
+        derived_seed(config.seed, &[TREE, t as u64, 2]),
+    ))
 }
 
-/// Up to `pixels_per_frame` random pixels with depth of a frame, with their scene coordinates.
+/// Up to `count` random pixels with depth of an image (stored as image `image_index`) seen from
+/// `pose`, with their scene coordinates.
 fn label_pixels(
-    frame: &TrainingFrame,
+    image: &RgbdImage,
+    pose: &CamToWorld,
     camera: &DepthCamera,
     image_index: u32,
-    config: &ForestConfig,
-    tree: usize,
-    frame_index: usize,
+    count: usize,
+    rng: &mut ChaCha8Rng,
 ) -> Vec<Sample> {
-    let mut rng = derived_rng(config.seed, &[FRAME, tree as u64, frame_index as u64]);
-    let valid = frame.image.valid_pixels();
-    let picked: Vec<usize> = if valid.len() <= config.pixels_per_frame {
+    let valid = image.valid_pixels();
+    let picked: Vec<usize> = if valid.len() <= count {
         (0..valid.len()).collect()
     } else {
-        sample(&mut rng, valid.len(), config.pixels_per_frame).into_vec()
+        sample(rng, valid.len(), count).into_vec()
     };
     picked
         .into_iter()
         .map(|k| {
             let (u, v) = valid[k];
-            let depth = frame.image.depth(u as usize, v as usize);
-            let w = frame
-                .pose
+            let depth = image.depth(u as usize, v as usize);
+            let w = pose
                 .0
                 .transform_point(camera.backproject(u as f64, v as f64, depth as f64));
             Sample {

@@ -8,7 +8,7 @@
 //! * [`forest`]: trees trained on random pixel subsets of training frames, with the
 //!   depth-adaptive depth and RGB split features of [`feature`], splits chosen by the reduction
 //!   in spatial variance of the pixels' scene coordinates ([`train`]), leaves holding mean-shift
-//!   modes ([`meanshift`]);
+//!   modes ([`meanshift`]) of all training pixels that reach them ([`refill`]);
 //! * [`ransac`]: preemptive RANSAC over the leaf modes, with hypotheses from three
 //!   correspondences solved by [`kabsch`], and an explicit "no estimate" outcome;
 //! * [`model_io`]: the compact versioned model file;
@@ -25,6 +25,7 @@ pub mod kabsch;
 pub mod meanshift;
 pub mod model_io;
 pub mod ransac;
+pub mod refill;
 mod seed;
 pub mod train;
 pub mod tree;

@@ -26,7 +26,7 @@ pub struct MeanShiftConfig {
     pub max_modes: usize,
     /// At most this many samples (drawn at random) enter the density estimate.
     pub max_points: usize,
-    /// At most this many of them start a mean-shift climb.
+    /// At most this many mean-shift climbs, from the densest bandwidth-sized cells.
     pub max_seeds: usize,
 }
 
@@ -36,7 +36,7 @@ impl Default for MeanShiftConfig {
             bandwidth_m: 0.05,
             max_modes: 3,
             max_points: 400,
-            max_seeds: 64,
+            max_seeds: 8,
         }
     }
 }
@@ -44,42 +44,40 @@ impl Default for MeanShiftConfig {
 const MAX_ITERATIONS: usize = 50;
 
 /// The modes of `points`, heaviest first; empty when `points` is empty.
+///
+/// The climbs start from the densest cells of a grid of bandwidth-sized cells (at most
+/// `max_seeds` of them, each from the mean of its points) rather than from random points: a
+/// refilled leaf holds hundreds of points, and a few climbs from where the mass is find the
+/// modes that a random seed would mostly re-find. A mode's weight is the share of the points
+/// nearest to it (within three bandwidths).
 pub fn find_modes(points: &[[f32; 3]], config: &MeanShiftConfig, rng: &mut ChaCha8Rng) -> Vec<Mode> {
     if points.is_empty() {
         return Vec::new();
     }
-    let subset = |pts: &[[f32; 3]], k: usize, rng: &mut ChaCha8Rng| -> Vec<[f64; 3]> {
-        let to64 = |p: &[f32; 3]| [p[0] as f64, p[1] as f64, p[2] as f64];
-        if pts.len() <= k {
-            pts.iter().map(to64).collect()
-        } else {
-            sample(rng, pts.len(), k).iter().map(|i| to64(&pts[i])).collect()
-        }
-    };
-    let data = subset(points, config.max_points.max(1), rng);
-    let seeds = if data.len() <= config.max_seeds {
-        data.clone()
+    let to64 = |p: &[f32; 3]| [p[0] as f64, p[1] as f64, p[2] as f64];
+    let k = config.max_points.max(1);
+    let data: Vec<[f64; 3]> = if points.len() <= k {
+        points.iter().map(to64).collect()
     } else {
-        sample(rng, data.len(), config.max_seeds.max(1))
-            .iter()
-            .map(|i| data[i])
-            .collect()
+        sample(rng, points.len(), k).iter().map(|i| to64(&points[i])).collect()
     };
     let h = config.bandwidth_m.max(1e-6) as f64;
+    let seeds = densest_cells(&data, h, config.max_seeds.max(1));
     let inv_two_h2 = 1.0 / (2.0 * h * h);
     let tol_sq = (1e-3 * h).powi(2);
-    // (position, seeds converged there)
-    let mut modes: Vec<([f64; 3], usize)> = Vec::new();
-    for seed in seeds.iter() {
-        let mut x = *seed;
+    let mut modes: Vec<[f64; 3]> = Vec::new();
+    for seed in seeds {
+        let mut x = seed;
         for _ in 0..MAX_ITERATIONS {
             let mut acc = [0.0; 3];
             let mut wsum = 0.0;
             for p in &data {
-                let d2 = dist_sq(&x, p);
-                let w = (-d2 * inv_two_h2).exp();
+                let w = (-dist_sq(&x, p) * inv_two_h2).exp();
                 acc = [acc[0] + w * p[0], acc[1] + w * p[1], acc[2] + w * p[2]];
                 wsum += w;
+            }
+            if wsum <= 0.0 {
+                break;
             }
             let next = [acc[0] / wsum, acc[1] / wsum, acc[2] / wsum];
             let moved = dist_sq(&next, &x);
@@ -88,21 +86,64 @@ pub fn find_modes(points: &[[f32; 3]], config: &MeanShiftConfig, rng: &mut ChaCh
                 break;
             }
         }
-        match modes.iter_mut().find(|(m, _)| dist_sq(m, &x) < 0.25 * h * h) {
-            Some((_, count)) => *count += 1,
-            None => modes.push((x, 1)),
+        if !modes.iter().any(|m| dist_sq(m, &x) < 0.25 * h * h) {
+            modes.push(x);
         }
     }
+    // Each point votes for its nearest mode within three bandwidths.
+    let mut votes = vec![0usize; modes.len()];
+    let reach = 9.0 * h * h;
+    for p in &data {
+        let nearest = modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, dist_sq(m, p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((i, _)) = nearest.filter(|&(_, d)| d <= reach) {
+            votes[i] += 1;
+        }
+    }
+    let mut weighted: Vec<([f64; 3], usize)> = modes.into_iter().zip(votes).filter(|m| m.1 > 0).collect();
     // Heaviest first; equal weights keep discovery order (deterministic for a seed).
-    modes.sort_by_key(|m| std::cmp::Reverse(m.1));
-    modes.truncate(config.max_modes.max(1));
-    let total = seeds.len() as f32;
-    modes
+    weighted.sort_by_key(|m| std::cmp::Reverse(m.1));
+    weighted.truncate(config.max_modes.max(1));
+    let total = data.len() as f32;
+    weighted
         .into_iter()
         .map(|(p, c)| Mode {
             position: [p[0] as f32, p[1] as f32, p[2] as f32],
             weight: c as f32 / total,
         })
+        .collect()
+}
+
+/// The means of the (at most `n`) grid cells of side `h` holding the most points, densest first
+/// (ties in order of first appearance).
+fn densest_cells(data: &[[f64; 3]], h: f64, n: usize) -> Vec<[f64; 3]> {
+    let cell = |p: &[f64; 3]| p.map(|x| (x / h).floor() as i64);
+    let mut keyed: Vec<([i64; 3], usize)> = data.iter().enumerate().map(|(i, p)| (cell(p), i)).collect();
+    keyed.sort_unstable();
+    // (count, first index, sum)
+    let mut cells: Vec<(usize, usize, [f64; 3])> = Vec::new();
+    let mut start = 0;
+    while start < keyed.len() {
+        let mut end = start;
+        let mut sum = [0.0; 3];
+        let mut first = usize::MAX;
+        while end < keyed.len() && keyed[end].0 == keyed[start].0 {
+            let p = data[keyed[end].1];
+            sum = [sum[0] + p[0], sum[1] + p[1], sum[2] + p[2]];
+            first = first.min(keyed[end].1);
+            end += 1;
+        }
+        cells.push((end - start, first, sum));
+        start = end;
+    }
+    cells.sort_by_key(|c| (std::cmp::Reverse(c.0), c.1));
+    cells
+        .into_iter()
+        .take(n)
+        .map(|(count, _, sum)| sum.map(|s| s / count as f64))
         .collect()
 }
 

@@ -24,8 +24,13 @@ pub struct RansacConfig {
     /// Pixels scored per round.
     pub batch_size: usize,
     /// A pixel is an inlier of a pose when a candidate lies within this distance (metres) of its
-    /// transformed camera point.
+    /// transformed camera point…
     pub inlier_threshold_m: f64,
+    /// … or within this many of the pixel's footprints (metres per pixel at its depth, `depth /
+    /// focal`), when that is larger: a leaf cannot resolve the scene finer than the pixels it
+    /// learnt from, so at low resolution or far away a fixed metric threshold would reject right
+    /// predictions.
+    pub inlier_threshold_px: f64,
     /// A final pose with fewer inliers than this is rejected (no estimate for the frame).
     pub min_inliers: usize,
     /// A final pose explaining less than this share of the observations is rejected too: a
@@ -48,10 +53,11 @@ impl Default for RansacConfig {
             hypotheses: 1024,
             batch_size: 500,
             inlier_threshold_m: 0.1,
+            inlier_threshold_px: 0.0,
             min_inliers: 30,
             min_inlier_fraction: 0.1,
             refine_iterations: 10,
-            max_sample_attempts: 20,
+            max_sample_attempts: 100,
             min_sample_separation_m: 0.05,
             rigidity_tolerance_m: 0.1,
         }
@@ -62,6 +68,8 @@ impl Default for RansacConfig {
 #[derive(Debug, Clone, Default)]
 pub struct Observations {
     cam: Vec<Vec3>,
+    /// Metres per pixel at each pixel's depth (0 when unknown).
+    footprint: Vec<f64>,
     /// `offsets[i]..offsets[i + 1]` indexes the candidates of pixel `i`.
     offsets: Vec<u32>,
     world: Vec<Vec3>,
@@ -81,12 +89,37 @@ impl Observations {
     /// without candidates or with only non-positive weights is still scored (it can never be an
     /// inlier) but is never drawn for a hypothesis.
     pub fn push(&mut self, cam: Vec3, candidates: impl IntoIterator<Item = (Vec3, f32)>) {
+        self.push_pixel(cam, 0.0, candidates);
+    }
+
+    /// [`Observations::push`] for a pixel whose footprint at its depth is `footprint_m` metres
+    /// (depth / focal length), which [`RansacConfig::inlier_threshold_px`] scales.
+    pub fn push_pixel(
+        &mut self,
+        cam: Vec3,
+        footprint_m: f64,
+        candidates: impl IntoIterator<Item = (Vec3, f32)>,
+    ) {
         for (w, weight) in candidates {
             self.world.push(w);
             self.weights.push(weight);
         }
         self.cam.push(cam);
+        self.footprint.push(footprint_m);
         self.offsets.push(self.world.len() as u32);
+    }
+
+    /// Squared inlier threshold of every pixel under `config`.
+    fn thresholds_sq(&self, config: &RansacConfig) -> Vec<f64> {
+        self.footprint
+            .iter()
+            .map(|f| {
+                config
+                    .inlier_threshold_m
+                    .max(config.inlier_threshold_px * f)
+                    .powi(2)
+            })
+            .collect()
     }
 
     /// Number of pixels.
@@ -97,6 +130,12 @@ impl Observations {
     /// Whether there are no pixels.
     pub fn is_empty(&self) -> bool {
         self.cam.is_empty()
+    }
+
+    /// Number of pixels that are inliers of `pose` (camera-to-world) under the thresholds of
+    /// `config`: a diagnostic, e.g. how many pixels the ground-truth pose would explain.
+    pub fn count_inliers(&self, pose: &Pose, config: &RansacConfig) -> usize {
+        all_inliers(self, pose, &self.thresholds_sq(config)).len()
     }
 
     fn candidates(&self, i: usize) -> std::ops::Range<usize> {
@@ -188,13 +227,13 @@ pub fn preemptive_ransac(
             attempts: config.hypotheses * config.max_sample_attempts,
         });
     }
-    let threshold_sq = config.inlier_threshold_m * config.inlier_threshold_m;
+    let threshold_sq = obs.thresholds_sq(config);
     let batch_size = config.batch_size.clamp(1, obs.len());
     while hyps.len() > 1 {
         let batch: Vec<usize> = (0..batch_size).map(|_| rng.random_range(0..obs.len())).collect();
         hyps.par_iter_mut().for_each(|h| {
             for &i in &batch {
-                match obs.best_match(i, h.pose.transform_point(obs.cam[i]), threshold_sq) {
+                match obs.best_match(i, h.pose.transform_point(obs.cam[i]), threshold_sq[i]) {
                     Some(c) => h.inliers.push((i as u32, c as u32)),
                     None => h.outliers += 1,
                 }
@@ -210,12 +249,12 @@ pub fn preemptive_ransac(
         });
     }
     let mut pose = hyps[0].pose;
-    let mut inliers = all_inliers(obs, &pose, threshold_sq);
+    let mut inliers = all_inliers(obs, &pose, &threshold_sq);
     for _ in 0..config.refine_iterations {
         let Some(refined) = fit_pairs(obs, inliers.iter().copied()) else {
             break;
         };
-        let next = all_inliers(obs, &refined, threshold_sq);
+        let next = all_inliers(obs, &refined, &threshold_sq);
         if next.len() < inliers.len() {
             break;
         }
@@ -258,6 +297,12 @@ fn sample_hypotheses(obs: &Observations, config: &RansacConfig, rng: &mut ChaCha
 }
 
 /// One hypothesis from three random pixels, or `None` when the draw is degenerate.
+///
+/// The first pixel's world point is one of its candidates drawn by weight; the second and third
+/// pixels take, among all their candidates, the one whose distances to the points chosen before
+/// best match the camera-space distances (a rigid motion preserves them). A pixel with several
+/// modes (one per tree, several per leaf) thus contributes its consistent one, instead of a
+/// random one that is wrong most of the time.
 fn sample_one(obs: &Observations, config: &RansacConfig, rng: &mut ChaCha8Rng) -> Option<Pose> {
     let n = obs.len();
     let idx = [
@@ -268,18 +313,30 @@ fn sample_one(obs: &Observations, config: &RansacConfig, rng: &mut ChaCha8Rng) -
     if idx[0] == idx[1] || idx[0] == idx[2] || idx[1] == idx[2] {
         return None;
     }
-    let mut cam = [[0.0; 3]; 3];
-    let mut world = [[0.0; 3]; 3];
-    for k in 0..3 {
-        cam[k] = obs.cam[idx[k]];
-        world[k] = obs.world[obs.draw_candidate(idx[k], rng)?];
-    }
+    let cam = idx.map(|i| obs.cam[i]);
     for (a, b) in [(0, 1), (0, 2), (1, 2)] {
-        let dc = dist(cam[a], cam[b]);
-        let dw = dist(world[a], world[b]);
-        if dc < config.min_sample_separation_m || (dc - dw).abs() > config.rigidity_tolerance_m {
+        if dist(cam[a], cam[b]) < config.min_sample_separation_m {
             return None;
         }
+    }
+    let mut world = [[0.0; 3]; 3];
+    world[0] = obs.world[obs.draw_candidate(idx[0], rng)?];
+    for k in 1..3 {
+        let mut best: Option<(f64, Vec3)> = None;
+        for c in obs.candidates(idx[k]) {
+            if obs.weights[c] <= 0.0 {
+                continue;
+            }
+            let w = obs.world[c];
+            // Worst rigidity violation against the points chosen so far.
+            let worst = (0..k)
+                .map(|j| (dist(cam[k], cam[j]) - dist(w, world[j])).abs())
+                .fold(0.0, f64::max);
+            if worst <= config.rigidity_tolerance_m && best.is_none_or(|(b, _)| worst < b) {
+                best = Some((worst, w));
+            }
+        }
+        world[k] = best?.1;
     }
     kabsch(&cam, &world)
 }
@@ -289,10 +346,10 @@ fn fit_pairs(obs: &Observations, pairs: impl Iterator<Item = (usize, usize)>) ->
     kabsch(&cam, &world)
 }
 
-fn all_inliers(obs: &Observations, pose: &Pose, threshold_sq: f64) -> Vec<(usize, usize)> {
+fn all_inliers(obs: &Observations, pose: &Pose, threshold_sq: &[f64]) -> Vec<(usize, usize)> {
     (0..obs.len())
         .filter_map(|i| {
-            obs.best_match(i, pose.transform_point(obs.cam[i]), threshold_sq)
+            obs.best_match(i, pose.transform_point(obs.cam[i]), threshold_sq[i])
                 .map(|c| (i, c))
         })
         .collect()
@@ -377,6 +434,37 @@ mod tests {
         let out = preemptive_ransac(&obs, &RansacConfig::default(), &mut rng).expect("pose");
         let err = frame_error(&out.pose, &CamToWorld(truth()));
         assert!(err.translation_m < 0.01 && err.rotation_deg < 0.5, "{err:?}");
+    }
+
+    #[test]
+    fn inlier_threshold_grows_with_the_pixel_footprint() {
+        // Right candidates off by up to 0.15 m per axis (a coarse forest), the metric threshold
+        // 5 cm: the pose is missed. With footprints of 5 cm and a 6-footprint threshold (0.3 m)
+        // it is found to a few centimetres (the refit averages the noise).
+        let t = truth();
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut obs = Observations::new();
+        for _ in 0..1500 {
+            let c = cam_point(&mut rng);
+            let w = t.transform_point(c);
+            let noisy = std::array::from_fn(|k| w[k] + rng.random_range(-0.15..0.15));
+            obs.push_pixel(c, 0.05, [(noisy, 1.0)]);
+        }
+        let strict = RansacConfig {
+            inlier_threshold_m: 0.05,
+            rigidity_tolerance_m: 0.6,
+            ..RansacConfig::default()
+        };
+        let missed = preemptive_ransac(&obs, &strict, &mut ChaCha8Rng::seed_from_u64(1));
+        assert!(missed.is_err(), "{missed:?}");
+        let scaled = RansacConfig {
+            inlier_threshold_px: 6.0,
+            ..strict
+        };
+        let out = preemptive_ransac(&obs, &scaled, &mut ChaCha8Rng::seed_from_u64(1)).expect("pose");
+        let err = frame_error(&out.pose, &CamToWorld(truth()));
+        assert!(err.translation_m < 0.05 && err.rotation_deg < 2.0, "{err:?}");
+        assert_eq!(obs.count_inliers(&t, &scaled), obs.len());
     }
 
     #[test]

@@ -83,6 +83,7 @@ struct Grower<'a> {
     focal: [f32; 2],
     config: &'a TreeConfig,
     seed: u64,
+    leaf_modes: bool,
     progress: &'a ProgressBar,
 }
 
@@ -98,13 +99,15 @@ enum Built {
 }
 
 /// Grow a tree on `samples` (reordered in place) over `images`, whose camera has focal lengths
-/// `focal`. `progress` advances by one per sample as samples settle in leaves.
+/// `focal`. `progress` advances by one per sample as samples settle in leaves. Without
+/// `leaf_modes` the leaves are left empty (for [`crate::refill::refill_leaves`] to fill).
 pub fn grow_tree(
     images: &[RgbdImage],
     focal: [f32; 2],
     samples: &mut [Sample],
     config: &TreeConfig,
     seed: u64,
+    leaf_modes: bool,
     progress: &ProgressBar,
 ) -> Tree {
     let g = Grower {
@@ -112,6 +115,7 @@ pub fn grow_tree(
         focal,
         config,
         seed,
+        leaf_modes,
         progress,
     };
     let built = g.grow(samples, 0, 1);
@@ -256,9 +260,13 @@ impl Grower<'_> {
     }
 
     fn leaf(&self, samples: &[Sample], id: u64) -> Built {
-        let mut rng = derived_rng(self.seed, &[LEAF, id]);
-        let points: Vec<[f32; 3]> = samples.iter().map(|s| s.world).collect();
-        let modes = find_modes(&points, &self.config.mean_shift, &mut rng);
+        let modes = if self.leaf_modes {
+            let mut rng = derived_rng(self.seed, &[LEAF, id]);
+            let points: Vec<[f32; 3]> = samples.iter().map(|s| s.world).collect();
+            find_modes(&points, &self.config.mean_shift, &mut rng)
+        } else {
+            Vec::new()
+        };
         self.progress.inc(samples.len() as u64);
         Built::Leaf(modes)
     }

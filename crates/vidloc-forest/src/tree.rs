@@ -100,6 +100,12 @@ impl Tree {
     /// The modes of the leaf that pixel `(u, v)` (depth `depth` metres) reaches.
     #[inline]
     pub fn predict(&self, image: &RgbdImage, focal: [f32; 2], u: u16, v: u16, depth: f32) -> &[Mode] {
+        &self.leaves[self.leaf_index(image, focal, u, v, depth) as usize]
+    }
+
+    /// Index (into [`Tree::leaves`]) of the leaf that pixel `(u, v)` of depth `depth` reaches.
+    #[inline]
+    pub fn leaf_index(&self, image: &RgbdImage, focal: [f32; 2], u: u16, v: u16, depth: f32) -> u32 {
         let mut i = 0usize;
         loop {
             match self.nodes[i] {
@@ -116,8 +122,17 @@ impl Tree {
                         right as usize
                     };
                 }
-                Node::Leaf(l) => return &self.leaves[l as usize],
+                Node::Leaf(l) => return l,
             }
+        }
+    }
+
+    /// The same split structure with other leaf modes (one entry per leaf, finite).
+    pub(crate) fn with_leaves(self, leaves: Vec<Vec<Mode>>) -> Tree {
+        assert_eq!(leaves.len(), self.leaves.len(), "one mode list per leaf");
+        Tree {
+            nodes: self.nodes,
+            leaves,
         }
     }
 }

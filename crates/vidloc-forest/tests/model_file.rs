@@ -19,6 +19,7 @@ fn small_forest() -> Forest {
             ..TreeConfig::default()
         },
         seed: 3,
+        ..ForestConfig::default()
     };
     Forest::train(frames.as_slice(), common::camera(), &config).unwrap()
 }

@@ -24,6 +24,7 @@ fn config() -> ForestConfig {
             ..TreeConfig::default()
         },
         seed: 1,
+        ..ForestConfig::default()
     }
 }
 

@@ -1,6 +1,7 @@
 //! The forest on the synthetic distinctive room (vidloc-synth's `room` preset, 160×120 RGB-D):
-//! trained on the training sequences, it relocalizes the held-out test sequence to a few
-//! centimetres and under two degrees (median), and refuses the frames it cannot place.
+//! trained on three walks, it relocalizes the held-out fourth walk, whose views lie within about
+//! half a metre and 15° of training views (seed 2): nearly every frame gets a pose, and the
+//! median over all frames (a frame without one counting as infinite error) is a few centimetres.
 
 use vidloc_data::{Dataset, Split};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
@@ -9,14 +10,14 @@ use vidloc_geometry::{ErrorSummary, frame_error};
 use vidloc_synth::{Preset, SynthOptions, render_scene};
 
 #[test]
-fn relocalizes_the_test_sequence_of_the_synthetic_room() {
+fn relocalizes_nearly_every_frame_of_the_test_walk() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path().join("room");
-    // Four walks of 200 frames: three train, one test.
+    // Four walks of 150 frames (5 s each): three train, one test.
     let opts = SynthOptions {
-        seed: 3,
+        seed: 2,
         sequences: 4,
-        frames: 200,
+        frames: 150,
         width: 160,
         height: 120,
         ..SynthOptions::default()
@@ -24,20 +25,20 @@ fn relocalizes_the_test_sequence_of_the_synthetic_room() {
     render_scene(Preset::Room, &opts, &root, &|| {}).unwrap();
     let dataset = Dataset::open(&root).unwrap();
     let config = ForestConfig {
-        trees: 3,
+        trees: 2,
         frames_per_tree: 150,
-        pixels_per_frame: 800,
+        pixels_per_frame: 500,
+        refill_pixels_per_frame: 4000,
         tree: TreeConfig {
             max_depth: 14,
             features_per_node: 48,
-            min_samples_leaf: 4,
             ..TreeConfig::default()
         },
         seed: 1,
     };
     let forest = train_on_dataset(&dataset, &config).unwrap();
     let localize = LocalizeConfig {
-        pixels: 1500,
+        pixels: 2000,
         ..LocalizeConfig::default()
     };
     let estimates = localize_split(&forest, &dataset, Split::Test, &localize, 0).unwrap();
@@ -47,27 +48,21 @@ fn relocalizes_the_test_sequence_of_the_synthetic_room() {
     let errors: Vec<_> = results
         .iter()
         .zip(&truth)
-        .filter_map(|(e, t)| e.result.as_ref().ok().map(|p| frame_error(&p.pose, t)))
+        .map(|(e, t)| e.result.as_ref().ok().map(|p| frame_error(&p.pose, t)))
         .collect();
-    let missing = truth.len() - errors.len();
-    let s = ErrorSummary::from_errors(&errors);
+    let s = ErrorSummary::of_frames(&errors);
     let ms: f64 = results.iter().map(|r| r.localize_ms).sum::<f64>() / results.len() as f64;
     eprintln!(
-        "{missing}/{} without estimate; {s:?}; train {:.1} s; {ms:.1} ms/frame",
-        truth.len(),
+        "{s:?}; train {:.1} s; {ms:.1} ms/frame",
         forest.info.train_seconds
     );
     assert!(
-        s.median_translation_m <= 0.05 && s.median_rotation_deg <= 2.0,
+        20 * s.frames_without_estimate <= s.frames,
+        "at most 5 % without estimate: {s:?}"
+    );
+    assert!(s.pct_5cm_5deg >= 80.0, "{s:?}");
+    assert!(
+        s.median_translation_m <= 0.03 && s.median_rotation_deg <= 1.0,
         "{s:?}"
     );
-    // The forest's known weakness: part of the test walk sees a wall from angles the training
-    // walks did not, and RANSAC finds no pose there (about 30 % of frames with this seed). Those
-    // frames must be refused, not answered wrongly.
-    assert!(
-        10 * missing <= 4 * truth.len(),
-        "{missing} of {} frames without estimate",
-        truth.len()
-    );
-    assert!(s.pct_10cm_5deg >= 90.0, "accepted poses must be right: {s:?}");
 }

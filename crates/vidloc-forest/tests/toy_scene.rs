@@ -26,6 +26,7 @@ fn small_config(trees: usize) -> ForestConfig {
             ..TreeConfig::default()
         },
         seed: 42,
+        ..ForestConfig::default()
     }
 }
 

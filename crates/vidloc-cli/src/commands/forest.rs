@@ -66,9 +66,13 @@ struct TrainArgs {
     /// Training frames drawn for each tree (all frames when there are fewer).
     #[arg(long, default_value_t = ForestConfig::default().frames_per_tree)]
     frames_per_tree: usize,
-    /// Pixels with depth drawn from each of those frames.
+    /// Pixels with depth drawn from each of those frames to grow the splits.
     #[arg(long, default_value_t = ForestConfig::default().pixels_per_frame)]
     pixels_per_frame: usize,
+    /// Pixels with depth per frame pushed down each grown tree to find its leaf modes
+    /// (Shotton et al.'s leaf refill); 0 keeps the modes of the growing pixels.
+    #[arg(long, default_value_t = ForestConfig::default().refill_pixels_per_frame)]
+    refill_pixels_per_frame: usize,
     /// Candidate split features tried at each node.
     #[arg(long, default_value_t = TreeConfig::default().features_per_node)]
     features_per_node: usize,
@@ -122,6 +126,9 @@ struct EvalArgs {
     /// Inlier distance between a predicted and a transformed camera point, metres.
     #[arg(long, default_value_t = RansacConfig::default().inlier_threshold_m)]
     inlier_threshold_m: f64,
+    /// … or this many pixel footprints (depth / focal length) at the pixel's depth, if larger.
+    #[arg(long, default_value_t = RansacConfig::default().inlier_threshold_px)]
+    inlier_threshold_px: f64,
     /// A frame whose best pose has fewer inliers gets no estimate.
     #[arg(long, default_value_t = RansacConfig::default().min_inliers)]
     min_inliers: usize,
@@ -151,6 +158,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
         trees: a.trees,
         frames_per_tree: a.frames_per_tree,
         pixels_per_frame: a.pixels_per_frame,
+        refill_pixels_per_frame: a.refill_pixels_per_frame,
         tree: TreeConfig {
             max_depth: a.depth,
             features_per_node: a.features_per_node,
@@ -216,6 +224,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
             hypotheses: a.hypotheses,
             batch_size: a.batch_size,
             inlier_threshold_m: a.inlier_threshold_m,
+            inlier_threshold_px: a.inlier_threshold_px,
             min_inliers: a.min_inliers,
             min_inlier_fraction: a.min_inlier_fraction,
             ..RansacConfig::default()
@@ -229,6 +238,9 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     }
     if !(config.ransac.inlier_threshold_m.is_finite() && config.ransac.inlier_threshold_m > 0.0) {
         anyhow::bail!("--inlier-threshold-m must be a positive number of metres");
+    }
+    if !(config.ransac.inlier_threshold_px.is_finite() && config.ransac.inlier_threshold_px >= 0.0) {
+        anyhow::bail!("--inlier-threshold-px must be a non-negative number of pixels");
     }
     let estimates = localize_split(&forest, &dataset, a.split, &config, a.seed)?;
     if estimates.iter().all(|s| s.frames.is_empty()) {

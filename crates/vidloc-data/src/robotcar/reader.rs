@@ -324,6 +324,7 @@ pub(crate) fn scan(root: &Path, opts: &RobotCarOptions) -> Result<Scan, DataErro
     Ok(Scan {
         sequences,
         depth_intrinsics: None,
+        color_intrinsics: None,
         problems,
         notes: Vec::new(),
     })
