@@ -59,7 +59,10 @@ pub fn find_modes(points: &[[f32; 3]], config: &MeanShiftConfig, rng: &mut ChaCh
     let data: Vec<[f64; 3]> = if points.len() <= k {
         points.iter().map(to64).collect()
     } else {
-        sample(rng, points.len(), k).iter().map(|i| to64(&points[i])).collect()
+        sample(rng, points.len(), k)
+            .iter()
+            .map(|i| to64(&points[i]))
+            .collect()
     };
     let h = config.bandwidth_m.max(1e-6) as f64;
     let seeds = densest_cells(&data, h, config.max_seeds.max(1));

@@ -233,6 +233,7 @@ impl Plan {
                 ..TreeConfig::default()
             },
             seed,
+            ..ForestConfig::default()
         }
     }
 
