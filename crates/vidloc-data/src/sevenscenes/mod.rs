@@ -22,6 +22,4 @@ pub use pose_txt::{POSE_TXT_TOLERANCE, read_pose_txt};
 pub(crate) use reader::scan;
 pub use reader::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, read_intrinsics_json, read_split_file};
 pub(crate) use writer::write_png;
-pub use writer::{
-    write_color_png, write_depth_png, write_depth_png_mm, write_pose_txt, write_split_file,
-};
+pub use writer::{write_color_png, write_depth_png, write_depth_png_mm, write_pose_txt, write_split_file};
