@@ -10,6 +10,7 @@
 //! implements the trait for a trained network, and each end-to-end command of the CLI is one
 //! function here ([`eval::evaluate`], [`experiment::window_length`], [`demo::run_demo`]), so that
 //! the binary only parses arguments.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 pub mod demo;
 mod error;

@@ -7,6 +7,23 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `print!` that returns the write error instead of panicking (a closed stdout, e.g. `| head`,
+/// ends the command quietly, see [`main`]).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)?
+    }};
+}
+
+/// `println!` that returns the write error instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?
+    }};
+}
+
 mod commands;
 
 /// Learned 6-DoF camera relocalization from video: VidLoc, PoseNet and their baselines.
@@ -51,12 +68,25 @@ fn run() -> anyhow::Result<ExitCode> {
     }
 }
 
+/// Exit status when the command could not do its job (bad usage, bad input, a failed step);
+/// 1 is reserved for "ran fine, found problems" (`dataset check`), as clap's usage errors are 2.
+const EXIT_ERROR: u8 = 2;
+
+/// Whether `e` comes from writing to a closed stdout (the reader, e.g. `head`, has gone).
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
 fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            ExitCode::from(EXIT_ERROR)
         }
     }
 }

@@ -54,10 +54,10 @@ fn check_fails_with(root: &Path, expected_problem: &str) {
     assert!(stderr.starts_with("error: 1 problem(s) in "), "{stderr}");
 }
 
-/// Runs `info` on a broken scene: exit 1 and exactly the error line.
+/// Runs `info` on a broken scene: exit 2 and exactly the error line.
 fn info_fails_with(root: &Path, expected: &str) {
     let out = vidloc(&["dataset", "info", root.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert_eq!(text(&out.stderr), format!("error: {expected}\n"));
 }
 
@@ -151,6 +151,37 @@ fn missing_and_corrupt_colour_images() {
         "{}",
         text(&out.stdout)
     );
+}
+
+/// A truncated image decodes into a plausible picture (the JPEG decoder fills the missing part);
+/// `check` must name it, and training would refuse it the same way (see vidloc-data's tests).
+#[test]
+fn truncated_colour_images_are_problems() {
+    for (suffix, format, what) in [
+        ("color.png", ::image::ImageFormat::Png, "truncated or corrupt PNG"),
+        (
+            "color.jpg",
+            ::image::ImageFormat::Jpeg,
+            "truncated or corrupt JPEG",
+        ),
+    ] {
+        let (_t, root) = scene();
+        let png = frame(&root, 2, 0, "color.png");
+        let target = frame(&root, 2, 0, suffix);
+        let img = ::image::RgbImage::from_fn(64, 48, |x, y| ::image::Rgb([(x * 3) as u8, (y * 5) as u8, 90]));
+        std::fs::remove_file(&png).unwrap();
+        img.save_with_format(&target, format).unwrap();
+        let bytes = std::fs::read(&target).unwrap();
+        std::fs::write(&target, &bytes[..bytes.len().min(500) - 20]).unwrap();
+        let out = vidloc(&["dataset", "check", root.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
+        let expected = format!("problem: {}: {what}", target.display());
+        assert!(
+            text(&out.stdout).lines().any(|l| l.starts_with(&expected)),
+            "{}",
+            text(&out.stdout)
+        );
+    }
 }
 
 #[test]
@@ -257,7 +288,7 @@ fn tum_without_association() {
 fn unknown_layout_and_missing_directory() {
     let tmp = tempfile::tempdir().unwrap();
     let out = vidloc(&["dataset", "info", tmp.path().to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).starts_with(&format!(
         "error: {}: no known dataset layout",
         tmp.path().display()

@@ -24,7 +24,7 @@ fn bench_lstm_on(device: &str) -> Output {
 #[test]
 fn gpu_without_the_feature_is_a_one_line_error_saying_how_to_rebuild() {
     let out = bench_lstm_on("gpu");
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(
         stderr.trim(),
@@ -80,7 +80,7 @@ fn eval_with_gpu_without_the_feature_fails_before_loading_anything() {
         "--device",
         "gpu",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(
         stderr.trim(),

@@ -71,7 +71,7 @@ fn synth_refuses_a_non_empty_directory_and_bad_options_with_one_line() {
         "5",
         "--quiet",
     ]);
-    assert_eq!(r.status.code(), Some(1));
+    assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(
@@ -87,7 +87,7 @@ fn synth_refuses_a_non_empty_directory_and_bad_options_with_one_line() {
         "1",
         "--quiet",
     ]);
-    assert_eq!(r.status.code(), Some(1));
+    assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(
         err.contains("--sequences") && err.trim().lines().count() == 1,

@@ -1,35 +1,131 @@
-//! Atomic file writes: the bytes go to a temporary file in the destination's directory, which is
-//! renamed over the destination only once complete. A crash or a full disk never leaves a
-//! half-written file under the final name.
+//! The one atomic file writer of vidloc: the bytes go to a temporary file in the destination's
+//! directory (so the rename stays on one file system), which is flushed and `fsync`ed, renamed
+//! over the destination, and the directory is `fsync`ed so the rename itself survives a crash.
+//! A kill or a full disk never leaves a half-written file under the final name; a failed write
+//! removes its temporary file.
+//!
+//! The functions return [`std::io::Error`] so that every crate wraps it in its own error type
+//! with the path it concerns.
 
 use std::io::Write;
 use std::path::Path;
 
 use crate::DataError;
 
-/// Writes the file at `path` atomically with whatever `fill` writes into the given writer.
+fn parent(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Make the last rename in `dir` durable (a no-op where directories cannot be opened).
+fn sync_dir(dir: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    std::fs::File::open(dir)?.sync_all()?;
+    #[cfg(not(unix))]
+    let _ = dir;
+    Ok(())
+}
+
+/// Writes `path` atomically with whatever `fill` writes; parent directories are created.
+pub fn write_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = parent(path);
+    std::fs::create_dir_all(dir)?;
+    let mut tmp = tempfile::Builder::new().prefix(".tmp-").tempfile_in(dir)?;
+    {
+        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
+        fill(&mut w)?;
+        w.flush()?;
+    }
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    sync_dir(dir)
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_with(path, |w| w.write_all(bytes))
+}
+
+/// Writes `path` atomically through a library that wants a file name (an image encoder that
+/// picks the format from the extension): `write` gets a temporary path in the same directory
+/// with the same extension; when it succeeds the file is synced and renamed into place.
+pub fn write_via_path<E>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+    io_error: impl Fn(std::io::Error) -> E,
+) -> Result<(), E> {
+    let dir = parent(path);
+    std::fs::create_dir_all(dir).map_err(&io_error)?;
+    let suffix = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    let tmp = tempfile::Builder::new()
+        .prefix(".tmp-")
+        .suffix(&suffix)
+        .tempfile_in(dir)
+        .map_err(&io_error)?;
+    write(tmp.path())?;
+    let finish = || -> std::io::Result<()> {
+        std::fs::File::open(tmp.path())?.sync_all()?;
+        tmp.persist(path).map_err(|e| e.error)?;
+        sync_dir(dir)
+    };
+    finish().map_err(io_error)
+}
+
+/// [`write_with`], the error naming `path`.
 pub(crate) fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), DataError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".tmp-")
-        .tempfile_in(dir)
-        .map_err(|e| DataError::io(path, e))?;
-    {
-        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
-        fill(&mut w).map_err(|e| DataError::io(path, e))?;
-        w.flush().map_err(|e| DataError::io(path, e))?;
-    }
-    tmp.persist(path).map_err(|e| DataError::io(path, e.error))?;
-    Ok(())
+    write_with(path, fill).map_err(|e| DataError::io(path, e))
 }
 
-/// Writes `bytes` to `path` atomically.
+/// [`write_bytes`], the error naming `path`.
 pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
-    write_atomic(path, |w| w.write_all(bytes))
+    write_bytes(path, bytes).map_err(|e| DataError::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replaces_the_file_and_leaves_no_temporary_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub").join("a.txt");
+        write_bytes(&path, b"one").unwrap();
+        write_bytes(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        let failed = write_with(&path, |w| {
+            w.write_all(b"half")?;
+            Err(std::io::Error::other("disk full"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        let names: Vec<_> = std::fs::read_dir(path.parent().unwrap()).unwrap().collect();
+        assert_eq!(names.len(), 1);
+    }
+
+    #[test]
+    fn a_path_writer_keeps_the_extension_until_the_rename() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("plot.png");
+        write_via_path(
+            &path,
+            |tmp| {
+                assert_eq!(tmp.extension().unwrap(), "png");
+                std::fs::write(tmp, b"png")
+            },
+            |e| e,
+        )
+        .unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"png");
+    }
 }

@@ -11,8 +11,9 @@
 //! * [`summary`]: counts, image sizes and spatial extent; deep validation for `vidloc dataset check`.
 //!
 //! All poses are camera-to-world ([`vidloc_geometry::CamToWorld`]). Every error names its file.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
-mod atomic;
+pub mod atomic;
 pub mod cache;
 pub mod cambridge;
 pub mod clips;
@@ -21,6 +22,7 @@ mod error;
 pub mod image;
 pub mod progress;
 mod scan;
+pub mod seed;
 pub mod sevenscenes;
 mod stats;
 pub mod summary;

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use vidloc_geometry::Vec3;
 
-use crate::image::image_header;
+use crate::image::{image_header, verify_image};
 use crate::{DataError, Dataset, Frame, Intrinsics, Layout, OpenOptions, Split};
 
 /// Axis-aligned bounding box of camera positions, metres.
@@ -203,7 +203,7 @@ type ImageSize = (u32, u32);
 /// single channel.
 fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataError>) {
     let mut problems = Vec::new();
-    let color = match image_header(&f.color) {
+    let color = match verify_image(&f.color) {
         Ok(h) if h.bits_per_channel != 8 => {
             problems.push(DataError::Image {
                 path: f.color.clone(),
@@ -217,7 +217,7 @@ fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataErro
             None
         }
     };
-    let depth = f.depth.as_ref().and_then(|d| match image_header(d) {
+    let depth = f.depth.as_ref().and_then(|d| match verify_image(d) {
         Ok(h) if h.bits_per_channel != 16 || h.channels != 1 => {
             problems.push(DataError::Image {
                 path: d.clone(),
@@ -238,7 +238,8 @@ fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataErro
 }
 
 /// Reads a dataset leniently and validates every file: parses every pose and list line, reads
-/// every image header and checks the depth bit depth. Structural errors (no known layout, a
+/// every image header, checks that every PNG/JPEG file is complete (a truncated one is a problem
+/// naming it) and checks the depth bit depth. Structural errors (no known layout, a
 /// missing split file) are the `Err`.
 pub fn check(root: &Path, options: &OpenOptions) -> Result<CheckReport, DataError> {
     let scan = Dataset::scan(root, options)?;

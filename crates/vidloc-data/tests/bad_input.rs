@@ -74,9 +74,10 @@ fn corrupt_colour_image() {
     // Opening lists files and parses poses only; decoding and `check` find the corruption.
     let ds = Dataset::open(&root).unwrap();
     let frame = ds.frames(Split::Train).find(|f| f.color == png).unwrap();
+    // A PNG signature followed by garbage has no IEND chunk: refused before decoding.
     let e = load_rgb(&frame.color).unwrap_err().to_string();
     assert!(
-        e.starts_with(&format!("{}: cannot decode image", png.display())),
+        e.starts_with(&format!("{}: truncated or corrupt PNG", png.display())),
         "{e}"
     );
     let report = check(&root, &OpenOptions::default()).unwrap();

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -24,7 +24,7 @@ pub enum EvalError {
         message: String,
     },
     /// Serialising JSON failed.
-    #[error("{path}: cannot serialise JSON: {source}")]
+    #[error("{path}: cannot serialise JSON")]
     Json {
         /// The file being written.
         path: PathBuf,

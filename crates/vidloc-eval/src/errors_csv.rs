@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::atomic::write_atomic;
+use crate::csv_file::{fixed, write_csv};
 use crate::{EvalError, MethodResult};
 
 /// The CSV header line.
@@ -12,33 +12,22 @@ pub const ERRORS_CSV_HEADER: &str = "method,sequence,frame,timestamp,translation
 
 /// Write the per-frame errors of every method, atomically.
 pub fn write_errors_csv(path: &Path, methods: &[MethodResult]) -> Result<(), EvalError> {
-    write_atomic(path, |w| {
-        writeln!(w, "{ERRORS_CSV_HEADER}")?;
-        for m in methods {
-            for s in &m.sequences {
-                for f in &s.frames {
-                    let name = csv_field(&m.method);
-                    let seq = csv_field(&s.sequence);
-                    match f.error() {
-                        Some(e) => writeln!(
-                            w,
-                            "{name},{seq},{},{:.6},{:.6},{:.6},true",
-                            f.index, f.timestamp, e.translation_m, e.rotation_deg
-                        )?,
-                        None => writeln!(w, "{name},{seq},{},{:.6},,,false", f.index, f.timestamp)?,
-                    }
-                }
-            }
-        }
-        Ok(())
-    })
-}
-
-/// Quote a field if it holds a comma or a quote.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+    let header: Vec<&str> = ERRORS_CSV_HEADER.split(',').collect();
+    let rows = methods.iter().flat_map(|m| {
+        m.sequences.iter().flat_map(move |s| {
+            s.frames.iter().map(move |f| {
+                let e = f.error();
+                vec![
+                    m.method.clone(),
+                    s.sequence.clone(),
+                    f.index.to_string(),
+                    format!("{:.6}", f.timestamp),
+                    fixed(e.map(|e| e.translation_m), 6),
+                    fixed(e.map(|e| e.rotation_deg), 6),
+                    e.is_some().to_string(),
+                ]
+            })
+        })
+    });
+    write_csv(path, &header, rows)
 }

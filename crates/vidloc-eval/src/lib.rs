@@ -16,9 +16,11 @@
 //!
 //! Methods hand their results over as [`MethodResult`]s: per test frame its ground truth and an
 //! optional estimate. Nothing here knows how an estimate was made.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod atomic;
 pub mod bayesian;
+pub mod csv_file;
 mod dataset;
 mod error;
 mod errors_csv;

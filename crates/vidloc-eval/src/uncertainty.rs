@@ -13,7 +13,8 @@
 use std::path::Path;
 
 use crate::EvalError;
-use crate::atomic::{write_atomic, write_string_atomic};
+use crate::atomic::write_string_atomic;
+use crate::csv_file::write_csv;
 
 /// Probability mass within ±1σ of a 1-D Gaussian: erf(1/√2).
 pub const ONE_SIGMA: f64 = 0.6826894921370859;
@@ -244,32 +245,34 @@ pub fn write_mixtures_json(path: &Path, frames: &[FrameMixture]) -> Result<(), E
 /// Save per-frame mixtures as CSV, one row per component:
 /// `sequence,frame,timestamp,component,weight,mean_x,mean_y,mean_z,sigma_x,sigma_y,sigma_z,truth_x,truth_y,truth_z`.
 pub fn write_mixtures_csv(path: &Path, frames: &[FrameMixture]) -> Result<(), EvalError> {
-    write_atomic(path, |w| {
-        writeln!(
-            w,
-            "sequence,frame,timestamp,component,weight,mean_x,mean_y,mean_z,sigma_x,sigma_y,sigma_z,truth_x,truth_y,truth_z"
-        )?;
-        for f in frames {
-            for (k, c) in f.components.iter().enumerate() {
-                writeln!(
-                    w,
-                    "{},{},{:.6},{k},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                    f.sequence,
-                    f.index,
-                    f.timestamp,
-                    c.weight,
-                    c.mean[0],
-                    c.mean[1],
-                    c.mean[2],
-                    c.sigma[0],
-                    c.sigma[1],
-                    c.sigma[2],
-                    f.truth[0],
-                    f.truth[1],
-                    f.truth[2]
-                )?;
-            }
-        }
-        Ok(())
-    })
+    let header = [
+        "sequence",
+        "frame",
+        "timestamp",
+        "component",
+        "weight",
+        "mean_x",
+        "mean_y",
+        "mean_z",
+        "sigma_x",
+        "sigma_y",
+        "sigma_z",
+        "truth_x",
+        "truth_y",
+        "truth_z",
+    ];
+    let rows = frames.iter().flat_map(|f| {
+        f.components.iter().enumerate().map(move |(k, c)| {
+            let mut row = vec![
+                f.sequence.clone(),
+                f.index.to_string(),
+                format!("{:.6}", f.timestamp),
+                k.to_string(),
+            ];
+            let values = [c.weight].into_iter().chain(c.mean).chain(c.sigma).chain(f.truth);
+            row.extend(values.map(|v| format!("{v:.6}")));
+            row
+        })
+    });
+    write_csv(path, &header, rows)
 }

@@ -7,7 +7,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use crate::atomic::write_atomic;
+use crate::csv_file::{fixed, write_csv};
 use crate::{EvalError, MethodMetrics, MethodResult};
 
 /// One point of the study.
@@ -82,28 +82,28 @@ pub fn window_study(results: &[(usize, MethodResult)]) -> Result<Vec<WindowRow>,
 /// Write the study as CSV: `length,frames,median_translation_m,mean_translation_m,
 /// median_rotation_deg,mean_rotation_deg,pct_5cm_5deg`.
 pub fn write_window_csv(path: &Path, rows: &[WindowRow]) -> Result<(), EvalError> {
-    let f = |v: Option<f64>| v.map(|v| format!("{v:.6}")).unwrap_or_default();
-    write_atomic(path, |w| {
-        writeln!(
-            w,
-            "length,frames,median_translation_m,mean_translation_m,median_rotation_deg,mean_rotation_deg,pct_5cm_5deg"
-        )?;
-        for r in rows {
-            let m = &r.metrics;
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{:.3}",
-                r.length,
-                m.frames - m.frames_without_estimate,
-                f(m.median_translation_m),
-                f(m.mean_translation_m),
-                f(m.median_rotation_deg),
-                f(m.mean_rotation_deg),
-                m.pct_5cm_5deg
-            )?;
-        }
-        Ok(())
-    })
+    let header = [
+        "length",
+        "frames",
+        "median_translation_m",
+        "mean_translation_m",
+        "median_rotation_deg",
+        "mean_rotation_deg",
+        "pct_5cm_5deg",
+    ];
+    let records = rows.iter().map(|r| {
+        let m = &r.metrics;
+        vec![
+            r.length.to_string(),
+            (m.frames - m.frames_without_estimate).to_string(),
+            fixed(m.median_translation_m, 6),
+            fixed(m.mean_translation_m, 6),
+            fixed(m.median_rotation_deg, 6),
+            fixed(m.mean_rotation_deg, 6),
+            format!("{:.3}", m.pct_5cm_5deg),
+        ]
+    });
+    write_csv(path, &header, records)
 }
 
 /// The study as a Markdown table.

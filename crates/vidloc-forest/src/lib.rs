@@ -15,6 +15,7 @@
 //! * [`dataset`]: training and localizing on any RGB-D [`vidloc_data::Dataset`].
 //!
 //! It has no dependency on the neural-network stack.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 pub mod dataset;
 pub mod error;

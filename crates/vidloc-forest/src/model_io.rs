@@ -21,7 +21,6 @@
 //! silently wrong model. Saving writes a temporary file beside the target and renames it.
 
 use std::fs;
-use std::io::Write;
 use std::path::Path;
 
 use crate::ForestError;
@@ -110,35 +109,13 @@ fn put_u32(b: &mut Vec<u8>, x: u32) {
     b.extend_from_slice(&x.to_le_bytes());
 }
 
-/// Write `forest` to `path` atomically: a temporary file in the same directory, then a rename.
+/// Write `forest` to `path` atomically ([`vidloc_data::atomic`]).
 pub fn save(forest: &Forest, path: &Path) -> Result<(), ForestError> {
-    fn io<'a>(action: &'static str, p: &'a Path) -> impl FnOnce(std::io::Error) -> ForestError + 'a {
-        move |error| ForestError::Io {
-            action,
-            path: p.to_path_buf(),
-            error,
-        }
-    }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "model".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let write = || -> Result<(), ForestError> {
-        let mut f = fs::File::create(&tmp).map_err(io("create", &tmp))?;
-        f.write_all(&to_bytes(forest)).map_err(io("write", &tmp))?;
-        f.sync_all().map_err(io("write", &tmp))?;
-        fs::rename(&tmp, path).map_err(io("write", path))
-    };
-    let result = write();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    vidloc_data::atomic::write_bytes(path, &to_bytes(forest)).map_err(|error| ForestError::Io {
+        action: "write",
+        path: path.to_path_buf(),
+        error,
+    })
 }
 
 /// Read a model written by [`save`].

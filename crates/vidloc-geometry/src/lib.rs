@@ -16,6 +16,7 @@
 //!   world); a [`WorldToCam`] pose is its inverse (the extrinsics of a projection). The two are
 //!   distinct types so that one is never used as the other.
 //! * **Camera axes** follow 7-Scenes/OpenCV: x right, y down, z forward.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod error;
 mod matrix;

@@ -9,10 +9,14 @@
 //! * [`heads`], [`model`], [`loss`]: PoseNet (CNN + FC), VidLoc (CNN → BiLSTM → linear, or a
 //!   mixture density output) and the paper's pose loss / mixture NLL.
 //! * [`config`], [`train`]: TOML-configured training with checkpoints, resume and metrics.
+//! * [`checkpoint`]: the run-directory layout; [`pipeline`]: the frame → tensor chain shared by
+//!   training and prediction (so that prediction never depends on `train`).
 //! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation.
 //! * [`device`]: picks Flex (CPU) or a physical wgpu GPU; [`bench`]: the reference workloads.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 pub mod backbone;
 pub mod bench;
+pub mod checkpoint;
 pub mod config;
 pub mod device;
 mod flex_buffers;
@@ -20,6 +24,7 @@ pub mod heads;
 pub mod loss;
 pub mod lstm;
 pub mod model;
+pub mod pipeline;
 pub mod predict;
 pub mod train;
 pub mod weights;

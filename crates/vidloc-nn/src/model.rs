@@ -215,3 +215,14 @@ impl PoseNormalizer {
         [self.scale(); 3]
     }
 }
+
+/// VidLoc's sequence head on precomputed frame features.
+///
+/// - `features`: `[batch, time, features]`
+/// - returns per-step poses `[batch, time, 7]` or mixture parameters
+pub fn head_forward(net: &VidLoc, features: Tensor<3>, mode: Stochastic) -> SequenceOutput {
+    match &net.head {
+        SequenceHead::Pose(head) => SequenceOutput::Pose(head.forward(features, mode)),
+        SequenceHead::Mixture(head) => SequenceOutput::Mixture(head.forward(features, mode)),
+    }
+}

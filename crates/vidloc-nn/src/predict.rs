@@ -25,7 +25,7 @@
 //!   sequence head runs per window.
 //! * **Mixture** output per frame is taken from the first window containing the frame
 //!   (mixtures are not averaged).
-//! * Inputs are prepared as in training ([`crate::train::pipeline`], centre crop); translations
+//! * Inputs are prepared as in training ([`crate::pipeline`], centre crop); translations
 //!   are de-normalised with the run's `pose_stats.json`.
 //! * **MC dropout** (Bayesian PoseNet): `n` forward passes with dropout on (batch-norm still in
 //!   inference mode), device generator seeded with `seed + pass`; per frame the mean pose of the
@@ -41,11 +41,12 @@ use vidloc_data::{DataError, PoseStats, Sequence, clips};
 use vidloc_geometry::{CamToWorld, Pose, Quat, mean_quaternion, mean_translation};
 
 use crate::backbone::Backbone;
+use crate::checkpoint::{self, CheckpointError};
 use crate::config::{ConfigError, TrainConfig};
 use crate::heads::{MixtureParams, POSE_DIM, Stochastic};
+use crate::model::head_forward;
 use crate::model::{Network, PoseNormalizer, SequenceOutput};
-use crate::train::checkpoint::{self, CheckpointError};
-use crate::train::{features, pipeline};
+use crate::pipeline;
 
 /// Frames per forward pass of PoseNet (it has no temporal window).
 const POSENET_CHUNK: usize = 32;
@@ -279,7 +280,7 @@ impl TrainedModel {
                         TensorData::new(values, [group.len(), length, dim]),
                         &self.device,
                     );
-                    let output = features::head_forward(net, input, mode);
+                    let output = head_forward(net, input, mode);
                     scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
                 }
             }

@@ -5,8 +5,9 @@
 use std::path::PathBuf;
 
 use burn::tensor::{Device, Tensor, TensorData};
-use vidloc_nn::backbone::{Backbone, BackboneConfig, BackboneKind, load_pretrained};
+use vidloc_nn::backbone::{Backbone, BackboneConfig, BackboneKind};
 use vidloc_nn::weights::WeightsError;
+use vidloc_nn::weights::load_pretrained;
 
 const TOLERANCE: f32 = 1e-4;
 

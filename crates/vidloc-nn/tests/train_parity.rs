@@ -10,11 +10,12 @@ use burn::nn::Linear;
 use burn::prelude::*;
 use lstm_support::{Golden, assert_close, values};
 use serde_json::Value;
-use vidloc_nn::backbone::{Backbone, BackboneConfig, BackboneKind, load_pretrained};
+use vidloc_nn::backbone::{Backbone, BackboneConfig, BackboneKind};
 use vidloc_nn::heads::{Stochastic, VidLocHead};
 use vidloc_nn::loss::{LossWeights, pose_loss};
 use vidloc_nn::lstm::{FusedBiLstm, PytorchDirection};
 use vidloc_nn::model::{Network, SequenceHead, SequenceOutput, VidLoc};
+use vidloc_nn::weights::load_pretrained;
 
 const TOL: f32 = 1e-4;
 

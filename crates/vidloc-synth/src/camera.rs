@@ -7,6 +7,7 @@
 //! pixel with the recorded intrinsics lands exactly where it was rendered from.
 
 use serde::{Deserialize, Serialize};
+use vidloc_data::Intrinsics;
 use vidloc_geometry::{CamToWorld, Pose, Quat, Vec3};
 
 use crate::SynthError;
@@ -16,16 +17,18 @@ const SEVEN_SCENES_FOCAL: f64 = 585.0;
 /// 7-Scenes image width the focal length refers to.
 const SEVEN_SCENES_WIDTH: f64 = 640.0;
 
-/// Pinhole intrinsics in pixels (the same fields as `vidloc_data::Intrinsics`, which the data
-/// reader reads back from `scene.json`).
+/// The renderer's pinhole camera: `vidloc_data::Intrinsics` (read through `Deref`: `camera.fx`,
+/// …), which is also what `scene.json` records and the data reader reads back.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Camera {
-    pub fx: f64,
-    pub fy: f64,
-    pub cx: f64,
-    pub cy: f64,
-    pub width: u32,
-    pub height: u32,
+#[serde(transparent)]
+pub struct Camera(pub Intrinsics);
+
+impl std::ops::Deref for Camera {
+    type Target = Intrinsics;
+
+    fn deref(&self) -> &Intrinsics {
+        &self.0
+    }
 }
 
 impl Camera {
@@ -38,14 +41,14 @@ impl Camera {
             )));
         }
         let f = SEVEN_SCENES_FOCAL * width as f64 / SEVEN_SCENES_WIDTH;
-        Ok(Camera {
+        Ok(Camera(Intrinsics {
             fx: f,
             fy: f,
             cx: (width as f64 - 1.0) / 2.0,
             cy: (height as f64 - 1.0) / 2.0,
             width,
             height,
-        })
+        }))
     }
 
     /// Number of pixels.

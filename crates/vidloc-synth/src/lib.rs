@@ -17,6 +17,7 @@
 //! World frame: metres, z up, floor at z = 0. Poses are camera-to-world with 7-Scenes camera axes
 //! (x right, y down, z forward). Depth is the distance along the optical axis. Same seed, same
 //! bytes: every random stream is seeded from `(seed, sequence, frame)`.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 pub mod aliasing;
 pub mod camera;

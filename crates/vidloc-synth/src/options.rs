@@ -2,14 +2,17 @@
 
 use std::path::PathBuf;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::SynthError;
 
-/// Options of one generation run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Options of one generation run. Read from TOML (the demo's plan, `[synth]`), `seed` and
+/// `force` may be left out (0 and false).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SynthOptions {
     /// Seed of every random choice (trajectories, appearance, sensor noise).
+    #[serde(default)]
     pub seed: u64,
     /// Number of sequences (at least 2: the last third, at least one, is the test split).
     pub sequences: usize,
@@ -24,6 +27,7 @@ pub struct SynthOptions {
     /// Add per-frame sensor noise to the colour images.
     pub sensor_noise: bool,
     /// Replace an existing non-empty output directory (only one that holds a `scene.json`).
+    #[serde(default)]
     pub force: bool,
 }
 

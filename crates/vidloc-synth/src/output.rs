@@ -104,7 +104,7 @@ pub fn render_scene(
         preset,
         seed: opts.seed,
         options: opts,
-        intrinsics: intrinsics(&camera),
+        intrinsics: camera.0,
         frame_rate_hz: spec.trajectory.fps,
         world_frame: "metres, z up, floor at z = 0; poses are camera-to-world, camera x right, y down, z forward",
         sequences: &plans,
@@ -127,18 +127,6 @@ pub fn render_scene(
         render_seconds,
         frames_per_second: frames as f64 / render_seconds.max(1e-9),
     })
-}
-
-/// The data crate's intrinsics record of the camera.
-fn intrinsics(c: &Camera) -> Intrinsics {
-    Intrinsics {
-        fx: c.fx,
-        fy: c.fy,
-        cx: c.cx,
-        cy: c.cy,
-        width: c.width,
-        height: c.height,
-    }
 }
 
 /// Refuses an output path that is a file, or a non-empty directory without `force`, or (even with

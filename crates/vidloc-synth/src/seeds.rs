@@ -1,6 +1,9 @@
 //! Seeds for every random stream, derived from the run's seed and the stream's coordinates
 //! (what, sequence, frame) by hashing, so that no stream depends on the order in which others are
 //! drawn (or on which thread renders which frame).
+//!
+//! `derive(seed, what, a, b)` is `vidloc_data::seed::derived_seed(seed, &[what, a, b])`, the same
+//! hash chain this module computed itself before, so rendered scenes are unchanged.
 
 /// What a derived seed is for.
 #[derive(Debug, Clone, Copy)]
@@ -14,17 +17,10 @@ pub(crate) enum Stream {
     Starts = 3,
 }
 
-/// SplitMix64 finaliser: a bijective, well-mixed 64-bit hash.
-fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// The seed of stream `what` at coordinates `(a, b)` of a run seeded with `seed`.
+/// The seed of stream `what` at coordinates `(a, b)` of a run seeded with `seed`
+/// ([`vidloc_data::seed`], the workspace's one seed hash).
 pub(crate) fn derive(seed: u64, what: Stream, a: u64, b: u64) -> u64 {
-    mix(mix(mix(mix(seed) ^ what as u64) ^ a) ^ b)
+    vidloc_data::seed::derived_seed(seed, &[what as u64, a, b])
 }
 
 #[cfg(test)]

@@ -17,18 +17,6 @@ pub const FULL: &str = include_str!("../../../../configs/demo/full.toml");
 /// `configs/demo/quick.toml`.
 pub const QUICK: &str = include_str!("../../../../configs/demo/quick.toml");
 
-/// `[synth]`: the rendered scene.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SynthPlan {
-    pub sequences: usize,
-    pub frames: usize,
-    pub width: u32,
-    pub height: u32,
-    pub frame_rate_hz: f64,
-    pub sensor_noise: bool,
-}
-
 /// `[frames]`: the network input.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -95,7 +83,8 @@ pub struct ForestPlan {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plan {
-    pub synth: SynthPlan,
+    /// `[synth]`: the rendered scene (`seed` and `force` are set by the demo).
+    pub synth: SynthOptions,
     pub frames: FramesPlan,
     pub network: NetworkPlan,
     pub clip: ClipPlan,
@@ -209,16 +198,10 @@ impl PlanFile {
 impl Plan {
     /// The renderer's options.
     pub fn synth_options(&self, seed: u64) -> SynthOptions {
-        let s = &self.synth;
         SynthOptions {
             seed,
-            sequences: s.sequences,
-            frames: s.frames,
-            width: s.width,
-            height: s.height,
-            frame_rate_hz: s.frame_rate_hz,
-            sensor_noise: s.sensor_noise,
             force: true,
+            ..self.synth.clone()
         }
     }
 

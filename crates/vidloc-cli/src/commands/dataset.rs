@@ -97,7 +97,7 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
         DatasetCommand::Check(a) => run_check(&a),
         DatasetCommand::Info(a) => {
             let ds = Dataset::open_with(&a.dir, &a.options()?)?;
-            print!("{}", summarize(&ds).render());
+            out!("{}", summarize(&ds).render());
             Ok(ExitCode::SUCCESS)
         }
         DatasetCommand::BenchLoad(a) => run_bench(&a),
@@ -105,7 +105,7 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
             let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
             let stats = PoseStats::from_dataset(&ds)?;
             stats.save(&a.out)?;
-            println!(
+            outln!(
                 "training frames {}: mean [{:.4}, {:.4}, {:.4}] m, std [{:.4}, {:.4}, {:.4}] m -> {}",
                 ds.frame_count(Split::Train),
                 stats.mean[0],
@@ -122,15 +122,25 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn run_check(a: &DirArgs) -> anyhow::Result<ExitCode> {
-    let report = check(&a.dir, &a.options()?)?;
-    print!("{}", report.summary.render());
+    // A dataset that cannot even be scanned is what `check` is there to find: a problem (exit 1),
+    // not a failure of the command (exit 2).
+    let report = match check(&a.dir, &a.options()?) {
+        Ok(report) => report,
+        Err(e) => {
+            let e = anyhow::Error::from(e);
+            outln!("problem: {e:#}");
+            eprintln!("error: {e:#}");
+            return Ok(ExitCode::FAILURE);
+        }
+    };
+    out!("{}", report.summary.render());
     let sizes = |m: &std::collections::BTreeMap<(u32, u32), usize>| {
         m.iter()
             .map(|((w, h), n)| format!("{w}x{h} ({n})"))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    println!(
+    outln!(
         "colour sizes      {}",
         if report.color_sizes.is_empty() {
             "-".into()
@@ -138,7 +148,7 @@ fn run_check(a: &DirArgs) -> anyhow::Result<ExitCode> {
             sizes(&report.color_sizes)
         }
     );
-    println!(
+    outln!(
         "depth sizes       {}",
         if report.depth_sizes.is_empty() {
             "-".into()
@@ -147,16 +157,16 @@ fn run_check(a: &DirArgs) -> anyhow::Result<ExitCode> {
         }
     );
     for note in &report.notes {
-        println!("note: {note}");
+        outln!("note: {note}");
     }
     if !report.notes.is_empty() {
-        println!("{} frame(s) left out without an association", report.notes.len());
+        outln!("{} frame(s) left out without an association", report.notes.len());
     }
     for p in &report.problems {
-        println!("problem: {p}");
+        outln!("problem: {p}");
     }
     if report.problems.is_empty() {
-        println!("ok: no problems");
+        outln!("ok: no problems");
         Ok(ExitCode::SUCCESS)
     } else {
         eprintln!(
@@ -196,7 +206,7 @@ fn run_bench(a: &BenchLoadArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let b = bench_load(&ds, a.split, &spec, &view, &cache_dir, a.seed)?;
-    println!(
+    outln!(
         "{} {} split: {} frames, stored {}x{} {}, tensors {}x{}x{}, cache {:.1} MiB, {} CPU threads",
         ds.name,
         a.split,
@@ -215,12 +225,13 @@ fn run_bench(a: &BenchLoadArgs) -> anyhow::Result<ExitCode> {
     } else {
         "first pass (decode)"
     };
-    println!("{first_label:<28} {:>10.1} frames/s", b.first_pass_fps);
-    println!(
+    outln!("{first_label:<28} {:>10.1} frames/s", b.first_pass_fps);
+    outln!(
         "{:<28} {:>10.1} frames/s",
-        "cached pass (file read)", b.cached_pass_fps
+        "cached pass (file read)",
+        b.cached_pass_fps
     );
-    println!("{:<28} {:>10.1} frames/s", "in-memory epoch", b.in_memory_fps);
+    outln!("{:<28} {:>10.1} frames/s", "in-memory epoch", b.in_memory_fps);
     Ok(ExitCode::SUCCESS)
 }
 

@@ -55,6 +55,6 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
         seed: args.seed,
         scenes: args.scenes,
     };
-    print!("{}", run_demo(&request, &device)?);
+    out!("{}", run_demo(&request, &device)?);
     Ok(ExitCode::SUCCESS)
 }

@@ -70,7 +70,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         },
     };
     let table = evaluate(&request, &device)?;
-    print!("{table}");
+    out!("{table}");
     eprintln!("wrote {}", request.out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -52,7 +52,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             for n in &study.notes {
                 eprintln!("note: {n}");
             }
-            print!("{}", window_markdown(&study.rows));
+            out!("{}", window_markdown(&study.rows));
             eprintln!("wrote {}", a.out.display());
             Ok(ExitCode::SUCCESS)
         }

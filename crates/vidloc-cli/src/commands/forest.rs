@@ -179,14 +179,14 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let leaves: usize = forest.trees.iter().map(|t| t.leaves().len()).sum();
     let depth = forest.trees.iter().map(|t| t.depth()).max().unwrap_or(0);
     let size = std::fs::metadata(&a.out).map(|m| m.len()).unwrap_or(0);
-    println!(
+    outln!(
         "trained {} trees on {} ({} training frames): {nodes} nodes, {leaves} leaves, depth {depth}, {:.1} s",
         forest.trees.len(),
         dataset.name,
         dataset.frame_count(Split::Train),
         forest.info.train_seconds
     );
-    println!("wrote {} ({:.1} KiB)", a.out.display(), size as f64 / 1024.0);
+    outln!("wrote {} ({:.1} KiB)", a.out.display(), size as f64 / 1024.0);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -276,7 +276,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let fmt = |v: Option<f64>, scale: f64, unit: &str| {
         v.map_or("n/a".into(), |x| format!("{:.2} {unit}", x * scale))
     };
-    println!(
+    outln!(
         "{} ({} split, {} frames): median {} / {}, mean {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2°",
         dataset.name,
         a.split,
@@ -288,7 +288,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
         shared.pct_5cm_5deg,
         shared.pct_2cm_2deg,
     );
-    println!(
+    outln!(
         "no estimate for {} of {} frames ({:.1} %); localization {:.1} ms/frame (median), training took {:.1} s",
         shared.frames_without_estimate,
         shared.frames,
@@ -296,7 +296,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
         metrics.test_ms_per_frame_median,
         forest.info.train_seconds
     );
-    println!("wrote {}", a.out.display());
+    outln!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
 }
 

@@ -84,7 +84,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     };
     let report = render_with_progress(args.scene, &opts, &args.out, args.quiet)?;
     let list = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
-    println!(
+    outln!(
         "rendered {} frames of '{}' ({} sequences: train {}, test {}; {} aliased frames) to {} in {:.1} s: {:.0} frames/s",
         report.frames,
         args.scene,

@@ -77,7 +77,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     let outcome = train(config, &options, &selected.device)
         .with_context(|| format!("training into {}", run_dir.display()))?;
     if let Some(last) = outcome.epochs.last() {
-        println!(
+        outln!(
             "trained {} epochs into {}: final loss {:.5}, validation median {:.3} m / {:.2}°",
             last.epoch,
             run_dir.display(),

@@ -31,9 +31,9 @@ pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// The only non-empty line of stderr, which must be an error; the exit code must be 1.
+/// The only non-empty line of stderr, which must be an error; the exit code must be 2.
 pub fn error_line(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "stdout: {}", text(&out.stdout));
+    assert_eq!(out.status.code(), Some(2), "stdout: {}", text(&out.stdout));
     let err = text(&out.stderr);
     let lines: Vec<_> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "one error line: {err}");

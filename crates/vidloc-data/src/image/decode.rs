@@ -69,8 +69,48 @@ pub fn image_size(path: &Path) -> Result<(u32, u32), DataError> {
     image_header(path).map(|h| (h.width, h.height))
 }
 
+/// PNG's last chunk: length 0, `IEND`, its CRC.
+const PNG_IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
+const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+
+/// Why `bytes` are not a complete PNG or JPEG file, if they are not. Decoders are lenient about a
+/// missing end (the JPEG decoder fills the missing part of the image with grey), so a truncated
+/// file would otherwise be decoded into a plausible-looking image and used silently: a PNG must
+/// end with its `IEND` chunk, a JPEG with its end-of-image marker (trailing zero padding allowed).
+fn incomplete(bytes: &[u8]) -> Option<&'static str> {
+    if bytes.starts_with(&PNG_SIGNATURE) {
+        (!bytes.ends_with(&PNG_IEND))
+            .then_some("truncated or corrupt PNG: the file does not end with the IEND chunk")
+    } else if bytes.starts_with(&[0xFF, 0xD8]) {
+        let end = bytes.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+        (!bytes[..end].ends_with(&[0xFF, 0xD9]))
+            .then_some("truncated or corrupt JPEG: the file does not end with the end-of-image marker")
+    } else {
+        None
+    }
+}
+
+/// Reads `path` whole and refuses an incomplete PNG or JPEG (see [`incomplete`]).
+fn read_complete(path: &Path) -> Result<Vec<u8>, DataError> {
+    let bytes = std::fs::read(path).map_err(|e| DataError::io(path, e))?;
+    match incomplete(&bytes) {
+        Some(reason) => Err(DataError::image(path, reason.to_string())),
+        None => Ok(bytes),
+    }
+}
+
+/// Checks that the image file is complete (see [`incomplete`]) and returns its header: what
+/// `vidloc dataset check` runs on every image.
+pub fn verify_image(path: &Path) -> Result<ImageHeader, DataError> {
+    read_complete(path)?;
+    image_header(path)
+}
+
 fn decode(path: &Path) -> Result<DynamicImage, DataError> {
-    reader(path)?
+    let bytes = read_complete(path)?;
+    ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| DataError::io(path, e))?
         .decode()
         .map_err(|e| DataError::image(path, format!("cannot decode image: {e}")))
 }
@@ -120,4 +160,68 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
         })
         .collect();
     Ok(DepthImage { width, height, data })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn encoded(format: ::image::ImageFormat) -> Vec<u8> {
+        let img =
+            ::image::RgbImage::from_fn(32, 24, |x, y| ::image::Rgb([(x * 7) as u8, (y * 9) as u8, 128]));
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut bytes, format).unwrap();
+        bytes.into_inner()
+    }
+
+    fn check_truncation(name: &str, format: ::image::ImageFormat, what: &str) {
+        let dir = tempfile::tempdir().unwrap();
+        let bytes = encoded(format);
+        let whole = dir.path().join(format!("whole.{name}"));
+        std::fs::write(&whole, &bytes).unwrap();
+        assert_eq!(load_rgb(&whole).unwrap().width, 32);
+        assert!(verify_image(&whole).is_ok());
+        let cut = dir.path().join(format!("cut.{name}"));
+        std::fs::write(&cut, &bytes[..bytes.len().min(500).min(bytes.len() - 3)]).unwrap();
+        for e in [load_rgb(&cut).unwrap_err(), verify_image(&cut).unwrap_err()] {
+            let msg = e.to_string();
+            assert!(msg.contains("cut.") && msg.contains(what), "{msg}");
+        }
+    }
+
+    #[test]
+    fn a_truncated_jpeg_is_an_error_naming_the_file() {
+        check_truncation("jpg", ::image::ImageFormat::Jpeg, "truncated or corrupt JPEG");
+    }
+
+    #[test]
+    fn a_truncated_png_is_an_error_naming_the_file() {
+        check_truncation("png", ::image::ImageFormat::Png, "truncated or corrupt PNG");
+    }
+
+    #[test]
+    fn a_truncated_depth_png_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let img = ::image::ImageBuffer::<::image::Luma<u16>, _>::from_fn(16, 8, |x, _| {
+            ::image::Luma([1000 + x as u16])
+        });
+        let path = dir.path().join("depth.png");
+        img.save(&path).unwrap();
+        assert!(load_depth_m(&path).is_ok());
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 12]).unwrap();
+        assert!(
+            load_depth_m(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("truncated or corrupt PNG")
+        );
+    }
+
+    #[test]
+    fn jpeg_zero_padding_after_the_end_marker_is_accepted() {
+        let mut bytes = encoded(::image::ImageFormat::Jpeg);
+        bytes.extend_from_slice(&[0, 0, 0]);
+        assert_eq!(incomplete(&bytes), None);
+    }
 }

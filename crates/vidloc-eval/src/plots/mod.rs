@@ -23,7 +23,6 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 
-use crate::atomic::{finish_temp, temp_path_keep_ext};
 use crate::{EvalError, MethodResult, SequenceResult};
 
 /// Whether figures carry text (captions, tick labels, legends).
@@ -71,25 +70,23 @@ pub(crate) fn render<F>(path: &Path, size: (u32, u32), draw: F) -> Result<(), Ev
 where
     F: FnOnce(&Area<'_>) -> DrawResult,
 {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| EvalError::io(dir, e))?;
-    }
-    let tmp = temp_path_keep_ext(path);
-    let result = (|| -> DrawResult {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE)?;
-        draw(&root)?;
-        root.present()?;
-        Ok(())
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(EvalError::Plot {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        });
-    }
-    finish_temp(&tmp, path)
+    vidloc_data::atomic::write_via_path(
+        path,
+        |tmp| {
+            let drawn = (|| -> DrawResult {
+                let root = BitMapBackend::new(tmp, size).into_drawing_area();
+                root.fill(&WHITE)?;
+                draw(&root)?;
+                root.present()?;
+                Ok(())
+            })();
+            drawn.map_err(|e| EvalError::Plot {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })
+        },
+        |e| EvalError::io(path, e),
+    )
 }
 
 /// A chart on `area` with a caption and label areas when `style.labels`.

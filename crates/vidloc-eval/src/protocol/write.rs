@@ -17,6 +17,7 @@ use serde::Serialize;
 
 use super::names::{VIDLOC_MIXTURE, sort_columns};
 use super::scene::{SceneEvaluation, SmoothingChoice};
+use crate::csv_file::{fixed, write_csv};
 use crate::plots::{PlotStyle, plot_density};
 use crate::uncertainty::{
     Calibration, FrameMixture, calibration, calibration_markdown, scale_sigmas, write_mixtures_csv,
@@ -93,15 +94,23 @@ pub fn write_scene(
         report.paragraph(&smoothing_note(choice));
     }
     if !scene.bayesian_spread.is_empty() {
-        let mut csv = String::from("sequence,frame,var_x_m2,var_y_m2,var_z_m2,rotation_std_deg\n");
-        for (seq, est) in &scene.bayesian_spread {
-            for (i, e) in est.iter().enumerate() {
-                let v = e.translation_var;
-                let r = e.rotation_std_deg.map_or(String::new(), |r| format!("{r:.4}"));
-                csv += &format!("{seq},{i},{:.6e},{:.6e},{:.6e},{r}\n", v[0], v[1], v[2]);
-            }
-        }
-        write_string_atomic(&dir.join("bayesian_variance.csv"), &csv)?;
+        let header = [
+            "sequence",
+            "frame",
+            "var_x_m2",
+            "var_y_m2",
+            "var_z_m2",
+            "rotation_std_deg",
+        ];
+        let rows = scene.bayesian_spread.iter().flat_map(|(seq, est)| {
+            est.iter().enumerate().map(move |(i, e)| {
+                let mut row = vec![seq.clone(), i.to_string()];
+                row.extend(e.translation_var.iter().map(|v| format!("{v:.6e}")));
+                row.push(fixed(e.rotation_std_deg, 4));
+                row
+            })
+        });
+        write_csv(&dir.join("bayesian_variance.csv"), &header, rows)?;
     }
     for (p, caption) in &outputs.plots {
         report.image(&rel(p), caption);

@@ -5,7 +5,8 @@
 //!
 //! Input convention: RGB scaled to [-1, 1] (`pixel / 127.5 - 1`), which is what both pretrained
 //! weight sets expect (torchvision GoogLeNet with `transform_input`, TF EfficientNet-Lite's
-//! `(x - 127) / 128`); see [`input`].
+//! `(x - 127) / 128`); see [`input`]. Pretrained weights are loaded by
+//! [`crate::weights`], which depends on this module (never the other way round).
 
 mod batch_norm;
 mod conv_bn;
@@ -52,7 +53,7 @@ pub struct BackboneConfig {
 // and burn's Module derive does not see through a Box.
 #[allow(clippy::large_enum_variant)]
 #[derive(Module, Debug)]
-enum Network {
+pub(crate) enum Network {
     Small(SmallCnn),
     GoogLeNet(GoogLeNet),
     EfficientNetLite0(EfficientNetLite0),
@@ -65,9 +66,9 @@ enum Network {
 /// apart (see [`with_grid`](Self::with_grid)).
 #[derive(Module, Debug)]
 pub struct Backbone {
-    network: Network,
+    pub(crate) network: Network,
     #[module(skip)]
-    grid: [usize; 2],
+    pub(crate) grid: [usize; 2],
 }
 
 impl Backbone {
@@ -147,19 +148,4 @@ impl Backbone {
         };
         format!("{name} with {} input channels", self.in_channels())
     }
-
-    /// Loads every parameter from `dict` under the source framework's names.
-    pub(crate) fn load_state(self, dict: &mut crate::weights::StateDict) -> Backbone {
-        let network = match self.network {
-            Network::Small(net) => Network::Small(net.load_state(dict)),
-            Network::GoogLeNet(net) => Network::GoogLeNet(net.load_state(dict)),
-            Network::EfficientNetLite0(net) => Network::EfficientNetLite0(net.load_state(dict)),
-        };
-        Backbone {
-            network,
-            grid: self.grid,
-        }
-    }
 }
-
-pub use crate::weights::load_pretrained;

@@ -22,8 +22,8 @@ use vidloc_data::image::View;
 use crate::backbone::Backbone;
 use crate::heads::{POSE_DIM, Stochastic, dropout};
 use crate::loss::{LossWeights, mixture_nll, pose_loss};
-use crate::model::{Network, SequenceHead, SequenceOutput, VidLoc};
-use crate::train::pipeline;
+use crate::model::{Network, SequenceOutput, head_forward};
+use crate::pipeline;
 use crate::train::samples::EpochData;
 
 /// Frames per backbone pass when features are computed.
@@ -179,17 +179,6 @@ pub fn training_features(
         rng,
         device,
     ))
-}
-
-/// VidLoc's sequence head on precomputed frame features.
-///
-/// - `features`: `[batch, time, features]`
-/// - returns per-step poses `[batch, time, 7]` or mixture parameters
-pub fn head_forward(net: &VidLoc, features: Tensor<3>, mode: Stochastic) -> SequenceOutput {
-    match &net.head {
-        SequenceHead::Pose(head) => SequenceOutput::Pose(head.forward(features, mode)),
-        SequenceHead::Mixture(head) => SequenceOutput::Mixture(head.forward(features, mode)),
-    }
 }
 
 /// The training loss of `network`'s head on a batch of features (dropout on, also on the

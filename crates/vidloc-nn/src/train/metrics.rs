@@ -39,14 +39,12 @@ pub fn read(path: &Path) -> Result<Vec<EpochMetrics>, String> {
 /// Rewrites `metrics.jsonl` atomically with `metrics` (used on resume to drop epochs after the
 /// checkpoint).
 pub fn rewrite(path: &Path, metrics: &[EpochMetrics]) -> std::io::Result<()> {
-    let tmp = path.with_extension("jsonl.tmp");
     let mut text = String::new();
     for m in metrics {
-        text.push_str(&serde_json::to_string(m).expect("metrics serialise"));
+        text.push_str(&serde_json::to_string(m).map_err(std::io::Error::other)?);
         text.push('\n');
     }
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path)
+    vidloc_data::atomic::write_bytes(path, text.as_bytes())
 }
 
 /// Appends one line (flushed and synced, so a kill right after leaves the line complete).

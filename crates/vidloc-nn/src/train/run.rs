@@ -20,16 +20,18 @@ use vidloc_data::cache::CacheStatus;
 use vidloc_data::{DataError, Dataset, PoseStats};
 use vidloc_geometry::{ErrorSummary, frame_error};
 
-use crate::backbone::{Backbone, BackboneConfig, load_pretrained};
+use crate::backbone::{Backbone, BackboneConfig};
+use crate::checkpoint::{self, CheckpointError, CheckpointState};
 use crate::config::{ConfigError, TrainConfig};
 use crate::heads::Stochastic;
 use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceOutput};
+use crate::pipeline;
 use crate::predict::{FrameSource, PredictError, TrainedModel};
-use crate::train::checkpoint::{self, CheckpointError, CheckpointState};
+use crate::train::features;
 use crate::train::metrics::{self, EpochMetrics, RunLog};
 use crate::train::samples::{self, EpochData, ValidationSet};
-use crate::train::{features, pipeline};
+use crate::weights::load_pretrained;
 
 /// How to run a training.
 #[derive(Debug, Clone)]
@@ -389,9 +391,7 @@ fn progress_bar(enabled: bool, frames: u64, epoch: usize, epochs: usize) -> Prog
     bar
 }
 
-/// Writes `bytes` to `path` via a temporary file in the same directory and a rename.
+/// Writes `bytes` to `path` atomically ([`vidloc_data::atomic`]).
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), TrainError> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| run_error(&tmp, e.to_string()))?;
-    std::fs::rename(&tmp, path).map_err(|e| run_error(path, e.to_string()))
+    vidloc_data::atomic::write_bytes(path, bytes).map_err(|e| run_error(path, e.to_string()))
 }

@@ -20,7 +20,7 @@ use vidloc_geometry::CamToWorld;
 use crate::config::{TrainConfig, ValidationRule};
 use crate::heads::POSE_DIM;
 use crate::model::PoseNormalizer;
-use crate::train::pipeline;
+use crate::pipeline;
 
 /// Frames of one validation sequence inside a store.
 #[derive(Debug, Clone)]

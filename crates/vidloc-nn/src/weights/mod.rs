@@ -12,7 +12,7 @@ mod state_dict;
 
 use std::path::Path;
 
-use crate::backbone::{Backbone, ConvBn};
+use crate::backbone::{Backbone, ConvBn, Network};
 
 pub use efficientnet::load_efficientnet_classifier;
 pub use error::{Mismatch, WeightsError};
@@ -38,6 +38,21 @@ fn load_conv_bn(
     block.bn.running_mean = dict.running(&format!("{bn_name}.running_mean"), block.bn.running_mean);
     block.bn.running_var = dict.running(&format!("{bn_name}.running_var"), block.bn.running_var);
     block
+}
+
+impl Backbone {
+    /// Loads every parameter from `dict` under the source framework's names.
+    fn load_state(self, dict: &mut StateDict) -> Backbone {
+        let network = match self.network {
+            Network::Small(net) => Network::Small(net.load_state(dict)),
+            Network::GoogLeNet(net) => Network::GoogLeNet(net.load_state(dict)),
+            Network::EfficientNetLite0(net) => Network::EfficientNetLite0(net.load_state(dict)),
+        };
+        Backbone {
+            network,
+            grid: self.grid,
+        }
+    }
 }
 
 /// Replaces `backbone`'s parameters with those in `path` (safetensors or a PyTorch checkpoint)
