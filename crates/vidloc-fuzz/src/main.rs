@@ -1,0 +1,59 @@
+//! `vidloc-fuzz [TARGET|all] [INPUTS] [SEED]`: run the structured random-input harness (see the
+//! library) and print, per target, the inputs run, how many were accepted and the panics found.
+//! Exit 1 when any target panicked (the first panicking input is written to
+//! `fuzz-crash-<target>.bin`).
+
+use std::process::ExitCode;
+
+use vidloc_fuzz::{Target, run};
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let which = args.first().map(String::as_str).unwrap_or("all");
+    let n: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let targets: Vec<Target> = Target::ALL
+        .into_iter()
+        .filter(|t| which == "all" || which == t.name())
+        .collect();
+    if targets.is_empty() {
+        let names: Vec<&str> = Target::ALL.iter().map(|t| t.name()).collect();
+        eprintln!(
+            "error: unknown target {which:?} (expected all or one of {})",
+            names.join(", ")
+        );
+        return ExitCode::from(2);
+    }
+    let mut crashed = false;
+    for t in targets {
+        let start = std::time::Instant::now();
+        match run(t, n, seed, |s| eprint!("\r{} {} inputs", t.name(), s.inputs)) {
+            Ok(s) => {
+                eprint!("\r");
+                println!(
+                    "{}: {} inputs, {} accepted, {} panics ({:.1} s)",
+                    t.name(),
+                    s.inputs,
+                    s.accepted,
+                    s.panics,
+                    start.elapsed().as_secs_f64()
+                );
+                if let Some((input, msg)) = s.first_panic {
+                    crashed = true;
+                    let file = format!("fuzz-crash-{}.bin", t.name());
+                    let _ = std::fs::write(&file, &input);
+                    println!("  first panic: {msg} (input in {file})");
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {}: {e}", t.name());
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if crashed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
