@@ -16,6 +16,7 @@
 //! * [`summary`]: counts, image sizes and spatial extent; deep validation for `vidloc dataset check`.
 //!
 //! All poses are camera-to-world ([`vidloc_geometry::CamToWorld`]). Every error names its file.
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 pub mod atomic;
 pub mod cache;
@@ -31,6 +32,7 @@ pub mod ownsplit;
 pub mod progress;
 pub mod robotcar;
 mod scan;
+pub mod seed;
 pub mod sevenscenes;
 mod stats;
 pub mod summary;

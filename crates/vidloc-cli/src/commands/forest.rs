@@ -187,14 +187,14 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let leaves: usize = forest.trees.iter().map(|t| t.leaves().len()).sum();
     let depth = forest.trees.iter().map(|t| t.depth()).max().unwrap_or(0);
     let size = std::fs::metadata(&a.out).map(|m| m.len()).unwrap_or(0);
-    println!(
+    outln!(
         "trained {} trees on {} ({} training frames): {nodes} nodes, {leaves} leaves, depth {depth}, {:.1} s",
         forest.trees.len(),
         dataset.name,
         dataset.frame_count(Split::Train),
         forest.info.train_seconds
     );
-    println!("wrote {} ({:.1} KiB)", a.out.display(), size as f64 / 1024.0);
+    outln!("wrote {} ({:.1} KiB)", a.out.display(), size as f64 / 1024.0);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -291,7 +291,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     };
     let fmt = |v, scale, unit| fmt_or(v, scale, unit, "∞");
     let fmt_answered = |v, scale, unit| fmt_or(v, scale, unit, "n/a");
-    println!(
+    outln!(
         "{} ({} split, {} frames): median over all frames {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2° (all frames)",
         dataset.name,
         a.split,
@@ -301,7 +301,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
         shared.pct_5cm_5deg,
         shared.pct_2cm_2deg,
     );
-    println!(
+    outln!(
         "no estimate for {} of {} frames ({:.1} %); over the answered frames only: median {} / {}, mean {} / {}",
         shared.frames_without_estimate,
         shared.frames,
@@ -315,7 +315,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
         "localization {:.1} ms/frame (median), training took {:.1} s",
         metrics.test_ms_per_frame_median, forest.info.train_seconds
     );
-    println!("wrote {}", a.out.display());
+    outln!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
 }
 

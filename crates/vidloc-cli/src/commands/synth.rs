@@ -119,7 +119,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let list = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
-    println!(
+    outln!(
         "rendered {} frames of '{}' ({} sequences: train {}, test {}; {} aliased frames) to {} in {:.1} s: {:.0} frames/s",
         report.frames,
         args.scene,

@@ -81,7 +81,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             (Some(t), Some(r)) => format!("validation median {t:.3} m / {r:.2}°"),
             _ => "no validation (data.validation = \"none\")".to_string(),
         };
-        println!(
+        outln!(
             "trained {} epochs into {}: final loss {:.5}, {validated}",
             last.epoch,
             run_dir.display(),

@@ -22,7 +22,7 @@ use vidloc_geometry::CamToWorld;
 use crate::config::TrainConfig;
 use crate::heads::POSE_DIM;
 use crate::model::PoseNormalizer;
-use crate::train::pipeline;
+use crate::pipeline;
 
 /// Frames of one validation sequence inside a store.
 #[derive(Debug, Clone)]

@@ -48,7 +48,7 @@ use self::route::{Drive, Driving, Loop};
 use self::weather::Weather;
 use crate::camera::Camera;
 use crate::lighting::Appearance;
-use crate::output::{check_destination, intrinsics, publish, staging_dir};
+use crate::output::{check_destination, publish, staging_dir};
 use crate::render::Renderer;
 use crate::seeds::{Stream, derive};
 use crate::{SynthError, SynthOptions, SynthReport};
@@ -349,7 +349,7 @@ pub fn render_street(
         layout: "Oxford RobotCar",
         seed: opts.seed,
         options: opts,
-        intrinsics: intrinsics(&camera),
+        intrinsics: camera.0,
         frame_rate_hz: opts.frame_rate_hz,
         ins_rate_hz: INS_RATE_HZ,
         utm_origin_ned: UTM_ORIGIN,
