@@ -9,7 +9,8 @@
 //! * [`heads`], [`model`], [`loss`]: PoseNet (CNN + FC), VidLoc (CNN → BiLSTM → linear, or a
 //!   mixture density output) and the paper's pose loss / mixture NLL.
 //! * [`config`], [`train`]: TOML-configured training with checkpoints, resume and metrics.
-//! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation.
+//! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation, and the
+//!   frame-at-a-time [`predict::Relocalizer`] (streaming with a lag) of `vidloc predict`/`serve`.
 //! * [`device`]: picks Flex (CPU) or a physical wgpu GPU; [`bench`]: the reference workloads.
 pub mod backbone;
 pub mod bench;

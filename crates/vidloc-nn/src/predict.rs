@@ -1,4 +1,5 @@
-//! Inference with a trained run: what `vidloc eval`, `vidloc demo` and validation call.
+//! Inference with a trained run: what `vidloc eval`, `vidloc demo` and validation call, and
+//! the frame-at-a-time [`Relocalizer`] of `vidloc predict` and `vidloc serve` (see [`stream`]).
 //!
 //! ```no_run
 //! # use burn::prelude::Device;
@@ -43,9 +44,12 @@ use vidloc_geometry::{CamToWorld, Pose, Quat, mean_quaternion, mean_translation}
 use crate::backbone::Backbone;
 use crate::config::{ConfigError, TrainConfig};
 use crate::heads::{MixtureParams, POSE_DIM, Stochastic};
-use crate::model::{Network, PoseNormalizer, SequenceOutput};
+use crate::model::{Network, PoseNormalizer, SequenceOutput, VidLoc};
 use crate::train::checkpoint::{self, CheckpointError};
 use crate::train::{features, pipeline};
+
+pub mod stream;
+pub use stream::{Estimate, InputFrame, Relocalizer, StreamOptions, Uncertainty};
 
 /// Frames per forward pass of PoseNet (it has no temporal window).
 const POSENET_CHUNK: usize = 32;
@@ -256,35 +260,12 @@ impl TrainedModel {
         if window == 0 {
             return Err(PredictError::Usage("window length must be at least 1".into()));
         }
-        let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
         if let Network::VidLoc(net) = &self.network {
             // The CNN sees every frame once; only the head runs per window.
             let per_frame_features = self.frame_features(source, &net.backbone)?;
-            let dim = net.backbone.out_dim();
-            let skip = self.config.clip.skip.max(1).min(n);
-            for offset in 0..skip {
-                // Frames `offset, offset + skip, …`: the spacing the head was trained on.
-                let frames: Vec<usize> = (offset..n).step_by(skip).collect();
-                let length = window.min(frames.len());
-                let windows: Vec<Vec<usize>> = clips::covering_windows(frames.len(), length)?
-                    .into_iter()
-                    .map(|w| w.into_iter().map(|i| frames[i]).collect())
-                    .collect();
-                for group in windows.chunks((HEAD_FRAMES_PER_PASS / length).max(1)) {
-                    let mut values = Vec::with_capacity(group.len() * length * dim);
-                    for &i in group.iter().flatten() {
-                        values.extend_from_slice(&per_frame_features[i * dim..(i + 1) * dim]);
-                    }
-                    let input = Tensor::<3>::from_data(
-                        TensorData::new(values, [group.len(), length, dim]),
-                        &self.device,
-                    );
-                    let output = features::head_forward(net, input, mode);
-                    scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
-                }
-            }
-            return Ok(per_frame);
+            return self.head_windows(net, &per_frame_features, n, window, mode);
         }
+        let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
         let window = POSENET_CHUNK.min(n);
         let windows = clips::covering_windows(n, window)?;
         let per_pass = (FRAMES_PER_PASS / window).max(1);
@@ -295,6 +276,47 @@ impl TrainedModel {
             let clips = images.reshape([group.len(), window, channels, height, width]);
             let output = self.network.forward(clips, mode);
             scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
+        }
+        Ok(per_frame)
+    }
+
+    /// VidLoc's head over the covering windows of `n` frames whose backbone features are
+    /// `frame_features` (`[n × dim]` row-major); per frame, the outputs of every window containing it.
+    pub(crate) fn head_windows(
+        &self,
+        net: &VidLoc,
+        frame_features: &[f32],
+        n: usize,
+        window: usize,
+        mode: Stochastic,
+    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+        let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
+        if n == 0 {
+            return Ok(per_frame);
+        }
+        if window == 0 {
+            return Err(PredictError::Usage("window length must be at least 1".into()));
+        }
+        let dim = net.backbone.out_dim();
+        let skip = self.config.clip.skip.max(1).min(n);
+        for offset in 0..skip {
+            // Frames `offset, offset + skip, …`: the spacing the head was trained on.
+            let frames: Vec<usize> = (offset..n).step_by(skip).collect();
+            let length = window.min(frames.len());
+            let windows: Vec<Vec<usize>> = clips::covering_windows(frames.len(), length)?
+                .into_iter()
+                .map(|w| w.into_iter().map(|i| frames[i]).collect())
+                .collect();
+            for group in windows.chunks((HEAD_FRAMES_PER_PASS / length).max(1)) {
+                let mut values = Vec::with_capacity(group.len() * length * dim);
+                for &i in group.iter().flatten() {
+                    values.extend_from_slice(&frame_features[i * dim..(i + 1) * dim]);
+                }
+                let input =
+                    Tensor::<3>::from_data(TensorData::new(values, [group.len(), length, dim]), &self.device);
+                let output = features::head_forward(net, input, mode);
+                scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
+            }
         }
         Ok(per_frame)
     }

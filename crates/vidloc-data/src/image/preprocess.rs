@@ -46,11 +46,7 @@ impl StoreSpec {
     /// PNG scale of the dataset ([`crate::Dataset::depth_units_per_metre`]).
     pub fn decode_frame(&self, frame: &Frame, depth_units_per_metre: f64) -> Result<StoredFrame, DataError> {
         let rgb = if self.mode.uses_color() {
-            let img = load_rgb(&frame.color)?;
-            let (w, h) = cover_size(img.width, img.height, self.width, self.height);
-            let img = resize_rgb(&img, w, h);
-            let origin = crop_origin(w, h, self.width, self.height, CropMode::Centre, &mut NoRng);
-            Some(img.crop(origin, self.width, self.height))
+            Some(load_rgb(&frame.color)?)
         } else {
             None
         };
@@ -61,15 +57,30 @@ impl StoreSpec {
                     format!("frame has no depth image but input mode {} needs one", self.mode),
                 )
             })?;
-            let img = load_depth_scaled(path, depth_units_per_metre)?;
-            let (w, h) = cover_size(img.width, img.height, self.width, self.height);
-            let img = resize_depth_nearest(&img, w, h);
-            let origin = crop_origin(w, h, self.width, self.height, CropMode::Centre, &mut NoRng);
-            Some(img.crop(origin, self.width, self.height))
+            Some(load_depth_scaled(path, depth_units_per_metre)?)
         } else {
             None
         };
-        Ok(StoredFrame { rgb, depth })
+        Ok(self.fit(rgb.as_ref(), depth.as_ref()))
+    }
+
+    /// Brings decoded images (of any size) to the stored size: resized to cover it, aspect
+    /// preserved, then centre-cropped. Images the mode does not use are dropped; a missing one
+    /// the mode needs stays missing (callers check, naming their source).
+    pub fn fit(&self, rgb: Option<&RgbImage>, depth: Option<&DepthImage>) -> StoredFrame {
+        let rgb = rgb.filter(|_| self.mode.uses_color()).map(|img| {
+            let (w, h) = cover_size(img.width, img.height, self.width, self.height);
+            let img = resize_rgb(img, w, h);
+            let origin = crop_origin(w, h, self.width, self.height, CropMode::Centre, &mut NoRng);
+            img.crop(origin, self.width, self.height)
+        });
+        let depth = depth.filter(|_| self.mode.uses_depth()).map(|img| {
+            let (w, h) = cover_size(img.width, img.height, self.width, self.height);
+            let img = resize_depth_nearest(img, w, h);
+            let origin = crop_origin(w, h, self.width, self.height, CropMode::Centre, &mut NoRng);
+            img.crop(origin, self.width, self.height)
+        });
+        StoredFrame { rgb, depth }
     }
 }
 

@@ -29,16 +29,22 @@ pub fn store_spec(config: &TrainConfig, frame: &Frame) -> Result<StoreSpec, Data
         })?;
         image_size(path)?
     };
-    let spec = StoreSpec::shorter_side(width, height, config.data.resize, mode);
+    store_spec_for_size(config, width, height).map_err(|reason| DataError::File {
+        path: frame.color.clone(),
+        reason,
+    })
+}
+
+/// The stored size for frames of `width × height` pixels; an error when `data.crop` does not
+/// fit inside it.
+pub fn store_spec_for_size(config: &TrainConfig, width: u32, height: u32) -> Result<StoreSpec, String> {
+    let spec = StoreSpec::shorter_side(width, height, config.data.resize, config.data.input);
     let [cw, ch] = config.data.crop;
     if cw > spec.width || ch > spec.height {
-        return Err(DataError::File {
-            path: frame.color.clone(),
-            reason: format!(
-                "data.crop {cw}x{ch} is larger than the stored frame {}x{} (data.resize = {})",
-                spec.width, spec.height, config.data.resize
-            ),
-        });
+        return Err(format!(
+            "data.crop {cw}x{ch} is larger than the stored frame {}x{} (data.resize = {})",
+            spec.width, spec.height, config.data.resize
+        ));
     }
     Ok(spec)
 }
