@@ -35,6 +35,8 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Train PoseNet or VidLoc from a TOML config.
     Train(commands::train::TrainArgs),
+    /// Apply a trained run to new frames (folder, list, sequence, stdin): poses + uncertainty.
+    Predict(commands::predict::PredictArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -48,6 +50,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Forest(args) => commands::forest::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Train(args) => commands::train::run(args),
+        Command::Predict(args) => commands::predict::run(args),
     }
 }
 

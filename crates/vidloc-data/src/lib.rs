@@ -4,6 +4,8 @@
 //!
 //! * Layouts, detected by [`Dataset::open`]: [`sevenscenes`] (Microsoft 7-Scenes and vidloc's
 //!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D).
+//! * [`frames`]: frames without ground truth (folders, lists, sequences, standard input) for
+//!   applying a trained model.
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
@@ -18,6 +20,7 @@ pub mod cambridge;
 pub mod clips;
 mod dataset;
 mod error;
+pub mod frames;
 pub mod image;
 mod scan;
 pub mod sevenscenes;

@@ -12,18 +12,26 @@ use crate::{EvalError, SequenceResult};
 /// Write `(timestamp, pose)` pairs as a TUM trajectory, atomically.
 pub fn write_tum(path: &Path, poses: &[(f64, CamToWorld)]) -> Result<(), EvalError> {
     write_atomic(path, |w| {
-        writeln!(w, "# timestamp tx ty tz qx qy qz qw")?;
+        writeln!(w, "{TUM_HEADER}")?;
         for (t, pose) in poses {
-            let p = pose.position();
-            let q = pose.orientation().canonical().to_xyzw();
-            writeln!(
-                w,
-                "{t:.6} {:.9} {:.9} {:.9} {:.9} {:.9} {:.9} {:.9}",
-                p[0], p[1], p[2], q[0], q[1], q[2], q[3]
-            )?;
+            writeln!(w, "{}", tum_line(*t, pose))?;
         }
         Ok(())
     })
+}
+
+/// The TUM header line `# timestamp tx ty tz qx qy qz qw`.
+pub const TUM_HEADER: &str = "# timestamp tx ty tz qx qy qz qw";
+
+/// One line of a TUM trajectory (no newline): `timestamp tx ty tz qx qy qz qw`, canonical
+/// quaternion.
+pub fn tum_line(t: f64, pose: &CamToWorld) -> String {
+    let p = pose.position();
+    let q = pose.orientation().canonical().to_xyzw();
+    format!(
+        "{t:.6} {:.9} {:.9} {:.9} {:.9} {:.9} {:.9} {:.9}",
+        p[0], p[1], p[2], q[0], q[1], q[2], q[3]
+    )
 }
 
 /// Write the estimates of one sequence (frames without one are left out).

@@ -6,5 +6,6 @@ pub mod device;
 pub mod eval;
 pub mod experiment;
 pub mod forest;
+pub mod predict;
 pub mod synth;
 pub mod train;

@@ -121,3 +121,20 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
         .collect();
     Ok(DepthImage { width, height, data })
 }
+
+/// Decodes an encoded colour image held in memory (PNG or JPEG, by its signature) into 8-bit
+/// RGB; the error says why, for the caller to prefix with where the bytes came from.
+pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, String> {
+    let format = ::image::guess_format(bytes).map_err(|_| "not a PNG or JPEG image".to_string())?;
+    if !matches!(format, ::image::ImageFormat::Png | ::image::ImageFormat::Jpeg) {
+        return Err(format!("a {format:?} image; expected PNG or JPEG"));
+    }
+    let img = ::image::load_from_memory_with_format(bytes, format)
+        .map_err(|e| format!("cannot decode image: {e}"))?
+        .into_rgb8();
+    Ok(RgbImage {
+        width: img.width(),
+        height: img.height(),
+        data: img.into_raw(),
+    })
+}

@@ -16,6 +16,7 @@ mod tensor;
 
 pub use decode::{
     DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m, load_depth_scaled, load_rgb,
+    rgb_from_bytes,
 };
 pub use geometry::{
     CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb, resize_shorter_side,

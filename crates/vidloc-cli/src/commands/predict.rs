@@ -1,0 +1,185 @@
+//! `vidloc predict`: apply a trained run to frames without poses — a folder of images, a list
+//! file, a dataset sequence, or a live stream on standard input — and write a pose per frame.
+//! The work is `vidloc_predict::predict`; this file parses arguments and reports.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use vidloc_data::frames::{self, SourceOptions};
+use vidloc_nn::predict::{StreamOptions, TrainedModel};
+use vidloc_predict::{FrameRecord, PredictOptions, predict};
+
+use super::device::DeviceArgs;
+
+/// Apply a trained run to new frames: a TUM pose log, per-frame records with the model's
+/// uncertainty, and with `--score` the errors against the sequence's ground truth.
+#[derive(Args)]
+pub struct PredictArgs {
+    /// Run directory written by `vidloc train`.
+    #[arg(long)]
+    run: PathBuf,
+    /// Frames: a folder of images, a list file, a dataset sequence directory, or `-` for
+    /// PNG/JPEG (or `--raw`) frames on standard input.
+    #[arg(long)]
+    input: PathBuf,
+    /// Output directory (poses.txt, frames.jsonl; metrics.json and score/ with --score).
+    #[arg(long, default_value = "out/predict")]
+    out: PathBuf,
+    /// VidLoc: emit the pose of frame t−L after frame t (0: causal, the newest frame's pose).
+    #[arg(long, default_value_t = 0)]
+    lag: usize,
+    /// VidLoc: frames the BiLSTM reads (default: the run's clip length).
+    #[arg(long)]
+    window: Option<usize>,
+    /// The offline protocol of `vidloc eval` (covering windows over the whole input, averaged)
+    /// instead of streaming; poses come at the end.
+    #[arg(long, conflicts_with = "lag")]
+    offline: bool,
+    /// Monte-Carlo dropout passes per frame (Bayesian PoseNet; 0: none).
+    #[arg(long, default_value_t = 0)]
+    mc_samples: usize,
+    /// Seed of the dropout passes.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Frame rate of inputs without timestamps (default 30).
+    #[arg(long)]
+    fps: Option<f64>,
+    /// Timestamps (seconds, one per line and frame) for a folder or an unstamped list.
+    #[arg(long)]
+    timestamps: Option<PathBuf>,
+    /// Standard input carries raw RGB frames of WxH pixels (e.g. 640x480) instead of PNG/JPEG.
+    #[arg(long, value_parser = parse_size, value_name = "WxH")]
+    raw: Option<(u32, u32)>,
+    /// Depth PNG units per metre for folders and lists (1000: millimetres; TUM: 5000).
+    #[arg(long, default_value_t = 1000.0)]
+    depth_scale: f64,
+    /// Compare with the ground truth of a dataset sequence (same metrics as `vidloc eval`).
+    #[arg(long)]
+    score: bool,
+    /// Also write every record to standard output, one line each, flushed per frame.
+    #[arg(long, value_enum)]
+    format: Option<Format>,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+/// Records on standard output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// One JSON object per frame (the lines of frames.jsonl).
+    Jsonl,
+    /// One TUM pose line per estimated frame (the lines of poses.txt).
+    Tum,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{s:?}: expected WxH, e.g. 640x480"))?;
+    let parse = |v: &str| {
+        v.parse::<u32>()
+            .map_err(|_| format!("{s:?}: expected WxH, e.g. 640x480"))
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// Run `vidloc predict`.
+pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
+    let device = args.device.select()?.device;
+    let model = TrainedModel::load(&args.run, &device)
+        .with_context(|| format!("loading trained run {}", args.run.display()))?;
+    let input_mode = model.config().data.input;
+    let source = frames::open(
+        &args.input,
+        &SourceOptions {
+            fps: args.fps,
+            timestamps: args.timestamps.clone(),
+            raw: args.raw,
+            depth_units_per_metre: args.depth_scale,
+            load_color: input_mode.uses_color(),
+            load_depth: input_mode.uses_depth(),
+        },
+    )?;
+    let description = source.description.clone();
+    let bar = progress(source.len());
+    let stdout = std::io::stdout();
+    let format = args.format;
+    let mut on_record = |r: &FrameRecord| -> std::io::Result<()> {
+        bar.inc(1);
+        let line = match format {
+            None => return Ok(()),
+            Some(Format::Jsonl) => Some(r.to_json_line()),
+            Some(Format::Tum) => r.tum_line(),
+        };
+        if let Some(line) = line {
+            let mut out = stdout.lock();
+            writeln!(out, "{line}")?;
+            out.flush()?;
+        }
+        Ok(())
+    };
+    let options = PredictOptions {
+        stream: StreamOptions {
+            lag: args.lag,
+            window: args.window,
+            mc_samples: args.mc_samples,
+            seed: args.seed,
+        },
+        offline: args.offline,
+        score: args.score,
+    };
+    let summary = predict(Arc::new(model), source, &args.out, &options, &mut on_record)?;
+    bar.finish_and_clear();
+    eprintln!(
+        "{description}: {} frames, {} estimated, {:.1} frames/s; compute per frame p50 {:.2} ms, p99 {:.2} ms",
+        summary.frames,
+        summary.estimated,
+        summary.frames as f64 / summary.seconds.max(1e-9),
+        summary.compute_ms_p50,
+        summary.compute_ms_p99
+    );
+    if let Some((name, m)) = &summary.score {
+        let fmt = |v: Option<f64>, unit: &str| v.map_or("n/a".into(), |v| format!("{v:.3} {unit}"));
+        eprintln!(
+            "{name}: median error {}, {}; {:.1} % within 5 cm/5° ({} frames, {} without estimate)",
+            fmt(m.median_translation_m, "m"),
+            fmt(m.median_rotation_deg, "°"),
+            m.pct_5cm_5deg,
+            m.frames,
+            m.frames_without_estimate
+        );
+    }
+    eprintln!("wrote {}", args.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Frames/s progress on stderr for inputs of known length, a spinner for streams (hidden when
+/// stderr is not a terminal).
+fn progress(len: Option<usize>) -> ProgressBar {
+    match len {
+        Some(n) => {
+            let pb = ProgressBar::new(n as u64);
+            pb.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} predicting [{bar:30}] {pos}/{len} {per_sec} {elapsed}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            pb
+        }
+        None => {
+            let pb = ProgressBar::new_spinner();
+            pb.set_style(
+                ProgressStyle::with_template("{spinner} predicting {pos} frames {per_sec} {elapsed}")
+                    .expect("valid template"),
+            );
+            pb
+        }
+    }
+}

@@ -1,0 +1,54 @@
+//! Applying a trained run to frames it has never seen — the library behind `vidloc predict`.
+//!
+//! Frames come from [`vidloc_data::frames`] (folders, list files, dataset sequences, standard
+//! input), go through [`vidloc_nn::predict::Relocalizer`] one at a time (streaming with a lag,
+//! or the offline protocol of `vidloc eval`) and come out as
+//!
+//! ```text
+//! <out>/poses.txt       TUM pose log (timestamp tx ty tz qx qy qz qw), a line per estimate
+//! <out>/frames.jsonl    a FrameRecord per frame: pose, uncertainty, compute time, error
+//! <out>/metrics.json    with --score: the metrics vidloc eval computes, for this sequence
+//! <out>/score/          with --score: vidloc eval's pose logs, errors.csv and figures
+//! ```
+//!
+//! Both logs grow while the stream runs (each line flushed) under a `.partial` name until the
+//! source ends. The score goes through the same functions as `vidloc eval`
+//! ([`vidloc_eval::sequence_result`], [`vidloc_eval::MethodMetrics`],
+//! [`vidloc_eval::write_scene_outputs`]), so the numbers are the same for the same estimates.
+
+mod growing;
+mod record;
+mod run;
+
+use std::path::{Path, PathBuf};
+
+pub use growing::GrowingFile;
+pub use record::{ComponentRecord, ErrorRecord, FrameRecord, PoseRecord, UncertaintyRecord};
+pub use run::{
+    FRAMES_FILE, METRICS_FILE, POSES_FILE, PredictOptions, PredictSummary, SCORE_DIR, method_name,
+    percentile, predict,
+};
+
+/// Why a prediction run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PredictError {
+    #[error(transparent)]
+    Model(#[from] vidloc_nn::predict::PredictError),
+    #[error(transparent)]
+    Data(#[from] vidloc_data::DataError),
+    #[error(transparent)]
+    Eval(#[from] vidloc_eval::EvalError),
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: std::io::Error },
+    #[error("{0}")]
+    Usage(String),
+}
+
+impl PredictError {
+    pub(crate) fn io(path: &Path, error: std::io::Error) -> PredictError {
+        PredictError::Io {
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+}

@@ -1,0 +1,222 @@
+//! The loop of `vidloc predict`: frames from a [`FrameSource`] through a [`Relocalizer`] into
+//! the output files, record by record.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use vidloc_data::frames::FrameSource;
+use vidloc_eval::plots::PlotStyle;
+use vidloc_eval::tum::TUM_HEADER;
+use vidloc_eval::{MethodMetrics, MethodResult, MetricsFile, sequence_result, write_scene_outputs};
+use vidloc_geometry::CamToWorld;
+use vidloc_nn::config::ModelKind;
+use vidloc_nn::predict::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel};
+
+use crate::growing::GrowingFile;
+use crate::{FrameRecord, PredictError};
+
+/// The TUM pose log, one line per estimated frame.
+pub const POSES_FILE: &str = "poses.txt";
+/// The per-frame records, JSON lines.
+pub const FRAMES_FILE: &str = "frames.jsonl";
+/// With `--score`: the metrics of the sequence, as `vidloc eval` writes them.
+pub const METRICS_FILE: &str = "metrics.json";
+/// With `--score`: `vidloc eval`'s per-scene outputs (pose logs, errors.csv, plots).
+pub const SCORE_DIR: &str = "score";
+
+/// How `predict` runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PredictOptions {
+    /// Lag, window and MC dropout of the relocalizer.
+    pub stream: StreamOptions,
+    /// The offline sequence protocol of `vidloc eval` instead of streaming.
+    pub offline: bool,
+    /// Compare against the source's ground truth (dataset sequences only).
+    pub score: bool,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PredictSummary {
+    /// Frames read.
+    pub frames: usize,
+    /// Frames with an estimate.
+    pub estimated: usize,
+    /// Wall time of the whole run (decoding included), seconds.
+    pub seconds: f64,
+    /// Per-step compute time, milliseconds, median and 99th percentile (decode excluded).
+    pub compute_ms_p50: f64,
+    pub compute_ms_p99: f64,
+    /// With `--score`: the method's name and metrics.
+    pub score: Option<(String, MethodMetrics)>,
+    /// Files written, relative to the output directory.
+    pub written: Vec<PathBuf>,
+}
+
+/// The column name `vidloc eval` gives the run's output.
+pub fn method_name(model: &TrainedModel, mc_samples: usize) -> &'static str {
+    match (model.config().model.kind, mc_samples > 0) {
+        (ModelKind::PoseNet, false) => "PoseNet",
+        (ModelKind::PoseNet, true) => "Bayesian PoseNet",
+        (ModelKind::VidLoc, _) => "VidLoc",
+        (ModelKind::VidLocMdn, _) => "VidLoc (mixture)",
+    }
+}
+
+/// A frame read but not yet estimated.
+struct Pending {
+    index: usize,
+    name: String,
+    truth: Option<CamToWorld>,
+}
+
+/// Runs `model` over `source`, writing `poses.txt` and `frames.jsonl` into `out` as the
+/// estimates come (each line flushed; the files carry a `.partial` suffix until the source
+/// ends), then, with `options.score`, the metrics and `vidloc eval`'s per-sequence outputs.
+/// `on_record` sees every record as soon as it is written (for `--format jsonl` and progress).
+pub fn predict(
+    model: Arc<TrainedModel>,
+    mut source: FrameSource,
+    out: &Path,
+    options: &PredictOptions,
+    on_record: &mut dyn FnMut(&FrameRecord) -> std::io::Result<()>,
+) -> Result<PredictSummary, PredictError> {
+    let sequence = source.sequence.take();
+    if options.score && sequence.is_none() {
+        return Err(PredictError::Usage(format!(
+            "--score needs a dataset sequence with ground truth; the input is a {}",
+            source.description
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|e| PredictError::io(out, e))?;
+    let name = method_name(&model, options.stream.mc_samples);
+    let mut relocalizer = if options.offline {
+        Relocalizer::offline(model, options.stream)?
+    } else {
+        Relocalizer::streaming(model, options.stream)?
+    };
+    let mut poses = GrowingFile::create(&out.join(POSES_FILE))?;
+    poses.line(TUM_HEADER)?;
+    let mut records = GrowingFile::create(&out.join(FRAMES_FILE))?;
+    let mut sink = Sink {
+        pending: VecDeque::new(),
+        estimates: Vec::new(),
+        compute_ms: Vec::new(),
+        poses: &mut poses,
+        records: &mut records,
+        on_record,
+    };
+    let start = Instant::now();
+    let mut frames = 0;
+    for frame in source.by_ref() {
+        let frame = frame?;
+        sink.pending.push_back(Pending {
+            index: frame.index,
+            name: frame.name,
+            truth: frame.truth,
+        });
+        let input = InputFrame {
+            rgb: frame.rgb,
+            depth: frame.depth,
+            timestamp: frame.timestamp,
+        };
+        let step = Instant::now();
+        let estimate = relocalizer.push(&input)?;
+        let ms = step.elapsed().as_secs_f64() * 1e3;
+        sink.compute_ms.push(ms);
+        frames += 1;
+        if let Some(e) = estimate {
+            sink.emit(&e, ms)?;
+        }
+    }
+    let step = Instant::now();
+    let rest = relocalizer.finish()?;
+    let ms = step.elapsed().as_secs_f64() * 1e3;
+    for e in &rest {
+        sink.emit(e, ms)?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    if frames == 0 {
+        return Err(PredictError::Usage(format!(
+            "{} has no frames",
+            source.description
+        )));
+    }
+    let mut compute_ms = std::mem::take(&mut sink.compute_ms);
+    let estimates = std::mem::take(&mut sink.estimates);
+    poses.finish()?;
+    records.finish()?;
+    let mut written = vec![PathBuf::from(POSES_FILE), PathBuf::from(FRAMES_FILE)];
+    let score = match (&sequence, options.score) {
+        (Some(seq), true) => {
+            let result = MethodResult {
+                method: name.to_string(),
+                sequences: vec![sequence_result(seq, &estimates)?],
+            };
+            let outputs = write_scene_outputs(
+                &out.join(SCORE_DIR),
+                std::slice::from_ref(&result),
+                &PlotStyle::detect(),
+            )?;
+            written.extend(outputs.pose_logs.iter().map(|p| Path::new(SCORE_DIR).join(p)));
+            written.push(Path::new(SCORE_DIR).join(&outputs.errors_csv));
+            written.extend(outputs.plots.iter().map(|(p, _)| Path::new(SCORE_DIR).join(p)));
+            let mut metrics = MetricsFile::default();
+            metrics.add_scene(&seq.name, std::slice::from_ref(&result));
+            metrics.write(&out.join(METRICS_FILE))?;
+            written.push(PathBuf::from(METRICS_FILE));
+            Some((name.to_string(), MethodMetrics::of(&result)))
+        }
+        _ => None,
+    };
+    compute_ms.sort_by(f64::total_cmp);
+    Ok(PredictSummary {
+        frames,
+        estimated: estimates.iter().filter(|e| e.is_some()).count(),
+        seconds,
+        compute_ms_p50: percentile(&compute_ms, 0.5),
+        compute_ms_p99: percentile(&compute_ms, 0.99),
+        score,
+        written,
+    })
+}
+
+/// Nearest-rank percentile of sorted values (NaN when empty).
+pub fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+/// Where estimates go as they come.
+struct Sink<'a> {
+    pending: VecDeque<Pending>,
+    /// Per frame in order: the estimate (kept for the score).
+    estimates: Vec<Option<CamToWorld>>,
+    compute_ms: Vec<f64>,
+    poses: &'a mut GrowingFile,
+    records: &'a mut GrowingFile,
+    on_record: &'a mut dyn FnMut(&FrameRecord) -> std::io::Result<()>,
+}
+
+impl Sink<'_> {
+    fn emit(&mut self, estimate: &Estimate, ms: f64) -> Result<(), PredictError> {
+        let pending = self
+            .pending
+            .pop_front()
+            .expect("every estimate is of a frame read before");
+        debug_assert_eq!(pending.index, estimate.frame, "estimates come in frame order");
+        let record = FrameRecord::of(estimate, pending.name, pending.truth.as_ref(), ms);
+        if let Some(line) = record.tum_line() {
+            self.poses.line(&line)?;
+        }
+        self.records.line(&record.to_json_line())?;
+        self.estimates.push(record.estimate);
+        (self.on_record)(&record).map_err(|e| PredictError::io(Path::new("<stdout>"), e))?;
+        Ok(())
+    }
+}
