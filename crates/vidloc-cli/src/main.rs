@@ -37,6 +37,8 @@ enum Command {
     Train(commands::train::TrainArgs),
     /// Apply a trained run to new frames (folder, list, sequence, stdin): poses + uncertainty.
     Predict(commands::predict::PredictArgs),
+    /// Serve a trained run over HTTP: sessions of camera frames in, poses out.
+    Serve(commands::serve::ServeArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -51,6 +53,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Bench(args) => commands::bench::run(args),
         Command::Train(args) => commands::train::run(args),
         Command::Predict(args) => commands::predict::run(args),
+        Command::Serve(args) => commands::serve::run(args),
     }
 }
 

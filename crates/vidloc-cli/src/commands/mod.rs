@@ -7,5 +7,6 @@ pub mod eval;
 pub mod experiment;
 pub mod forest;
 pub mod predict;
+pub mod serve;
 pub mod synth;
 pub mod train;
