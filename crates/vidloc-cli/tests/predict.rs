@@ -157,9 +157,9 @@ fn every_input_kind_gives_the_same_poses_and_score_matches_eval() {
     assert_eq!(a["frames"], b["frames"]);
     for key in [
         "median_translation_m",
-        "mean_translation_m",
+        "answered_mean_translation_m",
         "median_rotation_deg",
-        "mean_rotation_deg",
+        "answered_mean_rotation_deg",
     ] {
         let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
         assert!(

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use vidloc_geometry::Vec3;
 
+use crate::image::bayer::{BayerPattern, raw_header_problem};
 use crate::image::image_header;
 use crate::{DataError, Dataset, Frame, Intrinsics, Layout, OpenOptions, Split};
 
@@ -74,6 +75,7 @@ pub struct Summary {
     pub layout: Layout,
     pub sequences: Vec<SequenceSummary>,
     pub depth_intrinsics: Option<Intrinsics>,
+    pub color_intrinsics: Option<Intrinsics>,
     /// Over all frames of both splits.
     pub extent: Option<SpatialExtent>,
 }
@@ -109,6 +111,7 @@ pub fn summarize(dataset: &Dataset) -> Summary {
         layout: dataset.layout,
         sequences,
         depth_intrinsics: dataset.depth_intrinsics,
+        color_intrinsics: dataset.color_intrinsics,
         extent,
     }
 }
@@ -157,15 +160,23 @@ impl Summary {
                 &size_text(s.depth_size),
             ));
         }
-        match &self.depth_intrinsics {
-            Some(k) => {
-                let _ = writeln!(
-                    out,
-                    "depth intrinsics  fx {} fy {} cx {} cy {} at {}x{}",
-                    k.fx, k.fy, k.cx, k.cy, k.width, k.height
-                );
+        for (label, k) in [
+            ("colour", &self.color_intrinsics),
+            ("depth", &self.depth_intrinsics),
+        ] {
+            let label = format!("{label} intrinsics");
+            match k {
+                Some(k) => {
+                    let _ = writeln!(
+                        out,
+                        "{label:<17} fx {} fy {} cx {} cy {} at {}x{}",
+                        k.fx, k.fy, k.cx, k.cy, k.width, k.height
+                    );
+                }
+                None => {
+                    let _ = writeln!(out, "{label:<17} none");
+                }
             }
-            None => out.push_str("depth intrinsics  none\n"),
         }
         match &self.extent {
             Some(e) => {
@@ -199,11 +210,19 @@ pub struct CheckReport {
 /// Width and height, pixels.
 type ImageSize = (u32, u32);
 
-/// Header checks of one frame: the colour image must decode as 8-bit, the depth image as 16-bit
-/// single channel.
+/// Header checks of one frame: the colour image must decode as 8-bit (a raw RobotCar image as
+/// 8-bit single channel of even size), the depth image as 16-bit single channel.
 fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataError>) {
     let mut problems = Vec::new();
+    let raw = BayerPattern::of_robotcar_path(&f.color).is_some();
     let color = match image_header(&f.color) {
+        Ok(h) if raw && raw_header_problem(&h).is_some() => {
+            problems.push(DataError::Image {
+                path: f.color.clone(),
+                reason: raw_header_problem(&h).unwrap_or_default(),
+            });
+            None
+        }
         Ok(h) if h.bits_per_channel != 8 => {
             problems.push(DataError::Image {
                 path: f.color.clone(),

@@ -6,10 +6,13 @@
 //! * Baselines: the spline smoothing of Kroeger & Van Gool ([`smoothing`], on the Reinsch-form
 //!   [`SmoothingSpline`] that matches scipy's `make_smoothing_spline`) and the aggregation of
 //!   MC-dropout samples for Bayesian PoseNet ([`bayesian`]).
-//! * Experiments: the window-length study ([`window`]) and the calibration of the mixture-density
-//!   output ([`uncertainty`]).
-//! * Figures ([`plots`]): top views, error CDF/histogram, six pose coordinates against time,
+//! * Experiments: the window-length study ([`window`]), the RobotCar trajectory figures
+//!   ([`trajectories`]) and the calibration of the mixture-density output ([`uncertainty`]).
+//! * Figures ([`plots`]): top views (equal axis scales), error CDF/histogram, six pose coordinates against time,
 //!   the density heat map, the window-length curve.
+//!
+//! * The protocol ([`protocol`]): which methods each trained run yields, the selection of λ,
+//!   window and σ scale on held-out training frames, Table 1's order, every artefact.
 //!
 //! Methods hand their results over as [`MethodResult`]s: per test frame its ground truth and an
 //! optional estimate. Nothing here knows how an estimate was made.
@@ -24,11 +27,13 @@ mod metrics;
 mod outputs;
 pub mod pipeline;
 pub mod plots;
+pub mod protocol;
 mod report;
 pub mod smoothing;
 mod spline;
 mod table;
 mod track;
+pub mod trajectories;
 pub mod tum;
 pub mod uncertainty;
 pub mod window;

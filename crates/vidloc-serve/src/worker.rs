@@ -96,8 +96,7 @@ pub fn start(
             };
             let mut sessions: HashMap<SessionId, Session> = HashMap::new();
             while let Some(job) = rx.blocking_recv() {
-                handle(job, &model, &config, &mut sessions);
-                metrics.sessions.store(sessions.len() as u64, Ordering::Relaxed);
+                handle(job, &model, &config, &mut sessions, &metrics);
             }
         })
         .map_err(|e| PredictError::Usage(format!("cannot start the worker thread: {e}")))?;
@@ -115,7 +114,12 @@ fn handle(
     model: &Arc<TrainedModel>,
     config: &WorkerConfig,
     sessions: &mut HashMap<SessionId, Session>,
+    metrics: &Metrics,
 ) {
+    // The gauge is set before a reply goes out, so a client that saw its answer sees the count.
+    let gauge = |sessions: &HashMap<SessionId, Session>| {
+        metrics.sessions.store(sessions.len() as u64, Ordering::Relaxed);
+    };
     match job {
         Job::Create { reply } => {
             let result = if sessions.len() >= config.max_sessions {
@@ -136,6 +140,7 @@ fn handle(
                     Err(e) => Err(JobError::Unusable(e.to_string())),
                 }
             };
+            gauge(sessions);
             let _ = reply.send(result);
         }
         Job::Frame {
@@ -175,11 +180,13 @@ fn handle(
                     .finish()
                     .map_err(|e| JobError::Unusable(e.to_string())),
             };
+            gauge(sessions);
             let _ = reply.send(result);
         }
         Job::Expire => {
             let ttl = config.session_ttl;
             sessions.retain(|_, s| s.last_used.elapsed() <= ttl);
+            gauge(sessions);
         }
     }
 }

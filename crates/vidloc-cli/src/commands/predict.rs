@@ -6,10 +6,10 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::Instant;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
 use vidloc_data::frames::{self, SourceOptions};
 use vidloc_nn::predict::{StreamOptions, TrainedModel};
 use vidloc_predict::{FrameRecord, PredictOptions, predict};
@@ -106,11 +106,22 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
         },
     )?;
     let description = source.description.clone();
-    let bar = progress(source.len());
+    // The one progress policy (vidloc_data::progress); frames/s in the message. A stream's
+    // length grows with it.
+    let stream = source.len().is_none();
+    let bar = vidloc_data::progress::bar(source.len().unwrap_or(0) as u64, "predicting");
+    let started = Instant::now();
     let stdout = std::io::stdout();
     let format = args.format;
     let mut on_record = |r: &FrameRecord| -> std::io::Result<()> {
+        if stream {
+            bar.inc_length(1);
+        }
         bar.inc(1);
+        if bar.position().is_multiple_of(10) {
+            let rate = bar.position() as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("predicting, {rate:.1} frames/s"));
+        }
         let line = match format {
             None => return Ok(()),
             Some(Format::Jsonl) => Some(r.to_json_line()),
@@ -156,30 +167,4 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
     }
     eprintln!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
-}
-
-/// Frames/s progress on stderr for inputs of known length, a spinner for streams (hidden when
-/// stderr is not a terminal).
-fn progress(len: Option<usize>) -> ProgressBar {
-    match len {
-        Some(n) => {
-            let pb = ProgressBar::new(n as u64);
-            pb.set_style(
-                ProgressStyle::with_template(
-                    "{spinner} predicting [{bar:30}] {pos}/{len} {per_sec} {elapsed}",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
-            );
-            pb
-        }
-        None => {
-            let pb = ProgressBar::new_spinner();
-            pb.set_style(
-                ProgressStyle::with_template("{spinner} predicting {pos} frames {per_sec} {elapsed}")
-                    .expect("valid template"),
-            );
-            pb
-        }
-    }
 }

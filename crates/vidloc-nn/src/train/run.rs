@@ -148,6 +148,13 @@ pub fn train(
             CacheStatus::Loaded => "read from the cache",
         }
     ));
+    if let Some(warning) = &data.validation.warning {
+        // On stderr even with progress off: the user must see that the test split selects.
+        log.line(warning);
+        if !options.progress {
+            eprintln!("{warning}");
+        }
+    }
 
     let train_device = device.clone().autodiff();
     train_device.seed(config.seed);
@@ -187,18 +194,22 @@ pub fn train(
     };
     let frozen = if config.model.freeze_backbone {
         let started = Instant::now();
-        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        rng.set_stream(2);
-        let cache = features::training_features(&network, &data, &config, &mut rng, device)
-            .map_err(|reason| run_error(run_dir, reason))?;
+        let source = backbone_source(&config)?;
+        let (cache, status, file) =
+            features::training_features(&network, &data, &config, &dataset, &source, &cache_dir, device)
+                .map_err(|reason| run_error(run_dir, reason))?;
         let (mean, std) = cache.scale_summary();
+        let origin = match status {
+            CacheStatus::Built => format!("computed in {:.1} s", started.elapsed().as_secs_f64()),
+            CacheStatus::Loaded => "read from the feature cache".to_string(),
+        };
         log.line(&format!(
             "backbone frozen: {} views × {} frames of {} features (mean {mean:.3}, std {std:.3} per \
-             dimension) computed in {:.1} s; training the head only",
+             dimension) {origin} ({}); training the head only",
             cache.views,
             cache.frames,
             cache.dim,
-            started.elapsed().as_secs_f64()
+            file.display()
         ));
         Some(cache)
     } else {
@@ -248,22 +259,34 @@ pub fn train(
         bar.finish_and_clear();
         let train_seconds = started.elapsed().as_secs_f64();
 
-        let (val_t, val_r) = validate(&network, &data, &config, state.depth_units_per_metre, device)?;
+        let validation = if data.validation.sequences.is_empty() {
+            None
+        } else {
+            Some(validate(
+                &network,
+                &data,
+                &config,
+                state.depth_units_per_metre,
+                device,
+            )?)
+        };
         let metrics = EpochMetrics {
             epoch: epoch + 1,
             train_loss: loss_sum / batch_count as f64,
-            val_median_translation_m: val_t,
-            val_median_rotation_deg: val_r,
+            val_median_translation_m: validation.map(|v| v.0),
+            val_median_rotation_deg: validation.map(|v| v.1),
             seconds: started.elapsed().as_secs_f64(),
             frames_per_second: frames_total as f64 / train_seconds,
         };
+        let validated = match validation {
+            Some((t, r)) => format!("validation median {t:.3} m {r:.2}°"),
+            None => "no validation".to_string(),
+        };
         log.line(&format!(
-            "epoch {}/{}: loss {:.5}, validation median {:.3} m {:.2}°, {:.1} s, {:.1} frames/s",
+            "epoch {}/{}: loss {:.5}, {validated}, {:.1} s, {:.1} frames/s",
             metrics.epoch,
             config.train.epochs,
             metrics.train_loss,
-            val_t,
-            val_r,
             metrics.seconds,
             metrics.frames_per_second
         ));
@@ -271,21 +294,37 @@ pub fn train(
         history.push(metrics);
 
         state.epochs_done = epoch + 1;
-        if state.best.is_none_or(|(best, _): (f64, usize)| val_t < best) {
+        if let Some((val_t, _)) = validation
+            && state.best.is_none_or(|(best, _): (f64, usize)| val_t < best)
+        {
             state.best = Some((val_t, epoch + 1));
             checkpoint::save(run_dir, checkpoint::BEST, &network, &optimizer, &state)?;
         }
         checkpoint::save(run_dir, checkpoint::LAST, &network, &optimizer, &state)?;
     }
-    if let Some((best, epoch)) = state.best {
-        log.line(&format!(
+    match state.best {
+        Some((best, epoch)) => log.line(&format!(
             "done: best validation median translation {best:.3} m at epoch {epoch}"
-        ));
+        )),
+        None => log.line("done: no validation, the last epoch is the model"),
     }
     Ok(TrainOutcome {
         epochs: history,
         cache_status: data.cache_status,
     })
+}
+
+/// The file a frozen backbone's weights come from: `model.weights`, or the checkpoint model of
+/// `model.init_backbone_from`.
+fn backbone_source(config: &TrainConfig) -> Result<PathBuf, TrainError> {
+    match (&config.model.weights, &config.model.init_backbone_from) {
+        (Some(weights), _) => Ok(weights.clone()),
+        (None, Some(run)) => checkpoint::source_model(run)
+            .ok_or_else(|| run_error(run, "model.init_backbone_from: the run has no checkpoint")),
+        (None, None) => Err(TrainError::Weights(
+            "model.freeze_backbone needs model.weights or model.init_backbone_from".into(),
+        )),
+    }
 }
 
 /// A fresh network, with pretrained backbone weights when the config names them.
@@ -334,6 +373,7 @@ fn backbone_of_run(config: &TrainConfig, run_dir: &Path, device: &Device) -> Res
     let dir = checkpoint::existing(run_dir, checkpoint::BEST)
         .or_else(|| checkpoint::existing(run_dir, checkpoint::LAST))
         .ok_or_else(|| run_error(run_dir, "model.init_backbone_from: the run has no checkpoint"))?;
+    // (`checkpoint::source_model` names the model file of this same checkpoint.)
     let network = Network::new(&source.model, source.data.input.channels(), device);
     Ok(match checkpoint::load_network(&dir, network)? {
         Network::PoseNet(net) => net.backbone,
