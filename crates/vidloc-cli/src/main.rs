@@ -52,6 +52,10 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Train PoseNet or VidLoc from a TOML config.
     Train(commands::train::TrainArgs),
+    /// Apply a trained run to new frames (folder, list, sequence, stdin): poses + uncertainty.
+    Predict(commands::predict::PredictArgs),
+    /// Serve a trained run over HTTP: sessions of camera frames in, poses out.
+    Serve(commands::serve::ServeArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -65,6 +69,8 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Forest(args) => commands::forest::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Train(args) => commands::train::run(args),
+        Command::Predict(args) => commands::predict::run(args),
+        Command::Serve(args) => commands::serve::run(args),
     }
 }
 

@@ -6,6 +6,8 @@
 //!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D), [`robotcar`]
 //!   (Oxford RobotCar, and vidloc's synthetic street), and for own data [`colmap`] (COLMAP text
 //!   model) and [`transforms`] (`transforms.json`), whose sequences and splits [`ownsplit`] derives.
+//! * [`frames`]: frames without ground truth (folders, lists, sequences, video, standard input)
+//!   for applying a trained model.
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
@@ -26,6 +28,7 @@ pub mod colmap;
 mod dataset;
 mod dir_splits;
 mod error;
+pub mod frames;
 pub mod holdout;
 pub mod image;
 pub mod ownsplit;

@@ -11,7 +11,8 @@
 //! * [`config`], [`train`]: TOML-configured training with checkpoints, resume and metrics.
 //! * [`checkpoint`]: the run-directory layout; [`pipeline`]: the frame → tensor chain shared by
 //!   training and prediction (so that prediction never depends on `train`).
-//! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation.
+//! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation, and the
+//!   frame-at-a-time [`predict::Relocalizer`] (streaming with a lag) of `vidloc predict`/`serve`.
 //! * [`device`]: picks Flex (CPU) or a physical wgpu GPU; [`bench`]: the reference workloads.
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 pub mod backbone;
