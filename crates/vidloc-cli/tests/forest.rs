@@ -76,7 +76,7 @@ fn trains_and_relocalizes_the_synthetic_room() {
     assert!(num("median_translation_m") <= 0.05, "{m}");
     assert!(num("median_rotation_deg") <= 2.0, "{m}");
     // Part of the test walk sees a wall from angles no training walk did; the forest gives no
-    // pose there (29 % of frames with this seed) rather than a wrong one.
+    // pose there (27.5 % of frames with this seed) rather than a wrong one.
     assert!(num("fraction_without_estimate") <= 0.4, "{m}");
     assert!(num("pct_5cm_5deg") >= 55.0, "{m}");
     assert!(
