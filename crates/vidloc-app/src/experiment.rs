@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use vidloc_eval::plots::PlotStyle;
 use vidloc_data::progress::bar;
-use vidloc_eval::protocol::{WindowStudy, window_length_study};
-use vidloc_eval::trajectories::{TrajectoryStudy, trajectory_study};
+use vidloc_eval::plots::PlotStyle;
+use vidloc_eval::protocol::{TrainedRun, WindowStudy, window_length_study};
+use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
 use vidloc_nn::Device;
 
 use crate::eval::open_dataset;
@@ -32,24 +32,23 @@ pub fn window_length(
 }
 
 /// The paper's RobotCar figures for the VidLoc run in `run_dir` on the test split of `data`:
-/// trajectories at each of `lengths` over the ground truth, the error CDF and histogram at
-/// `cdf_length`, and the CSV behind every figure, written into `out`.
+/// trajectories at each of `spec`'s lengths over the ground truth, the error CDF and histogram
+/// at `spec.distribution_at`, and the CSV behind every figure, written into `out`.
 pub fn trajectories(
     run_dir: &Path,
     data: &Path,
-    lengths: &[usize],
-    cdf_length: usize,
+    spec: &TrajectorySpec,
     out: &Path,
     device: &Device,
 ) -> Result<TrajectoryStudy, AppError> {
     let dataset = open_dataset(data)?;
     let run = LoadedRun::load(run_dir, device)?;
-    let pb = bar(lengths.len() as u64, "window lengths");
+    let pb = bar(spec.lengths.len() as u64, "window lengths");
     let study = trajectory_study(
+        run.kind().method_name(),
         &run,
         &dataset,
-        lengths,
-        cdf_length,
+        spec,
         out,
         &PlotStyle::detect(),
         |t| {

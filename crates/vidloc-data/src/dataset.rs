@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 
 use crate::scan::Scan;
 use crate::{
-    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, robotcar, sevenscenes, transforms,
-    tum,
+    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, robotcar, sevenscenes,
+    transforms, tum,
 };
 
 /// All sequences of one scene, with their frames and ground truth.
@@ -169,9 +169,11 @@ impl Dataset {
     pub fn depth_units_per_metre(&self) -> f64 {
         match self.layout {
             Layout::Tum => tum::DEPTH_UNITS_PER_METRE,
-            Layout::SevenScenes | Layout::Cambridge | Layout::RobotCar | Layout::Colmap | Layout::Transforms => {
-                1000.0
-            }
+            Layout::SevenScenes
+            | Layout::Cambridge
+            | Layout::RobotCar
+            | Layout::Colmap
+            | Layout::Transforms => 1000.0,
         }
     }
 }

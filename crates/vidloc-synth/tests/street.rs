@@ -37,6 +37,9 @@ fn reader_recovers_the_rendered_poses() {
     };
     let vo = Dataset::open_with(&out, &vo_opts).unwrap();
     assert_eq!(ins.layout, Layout::RobotCar);
+    // The rendering camera, from scene.json.
+    let k = ins.color_intrinsics.expect("scene.json intrinsics");
+    assert_eq!((k.width, k.height, k.fx), (32, 24, 585.0 * 32.0 / 640.0));
     let splits: Vec<Split> = ins.sequences.iter().map(|s| s.split).collect();
     assert_eq!(splits, [Split::Train, Split::Train, Split::Test]);
     // The reader's origin: the first INS line of the first training traversal, 0.2 s before its

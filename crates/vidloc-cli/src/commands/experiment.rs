@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
 use vidloc_app::experiment::{trajectories, window_length};
+use vidloc_eval::trajectories::TrajectorySpec;
 use vidloc_eval::window::window_markdown;
 
 use super::device::DeviceArgs;
@@ -84,14 +85,11 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         }
         ExperimentCommand::Trajectories(a) => {
             let device = a.device.select()?.device;
-            let study = trajectories(
-                &a.run,
-                &a.data,
-                &a.lengths,
-                a.distribution_at,
-                &a.out,
-                &device,
-            )?;
+            let spec = TrajectorySpec {
+                lengths: a.lengths,
+                distribution_at: a.distribution_at,
+            };
+            let study = trajectories(&a.run, &a.data, &spec, &a.out, &device)?;
             for n in &study.notes {
                 eprintln!("note: {n}");
             }
