@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use vidloc_data::holdout::{HoldOut, SelectionFrames};
+use vidloc_data::image::InputMode;
 use vidloc_data::{Dataset, Sequence};
 use vidloc_eval::EvalError;
 use vidloc_eval::bayesian::{McEstimate, aggregate_samples};
@@ -59,6 +60,10 @@ impl TrainedRun for LoadedRun {
     /// The run's own `data.validation` rule applied to `dataset`, as training applied it
     /// (`vidloc_nn::train::samples` calls the same [`HoldOut::new`]); its warning, if any, is
     /// printed.
+    fn input(&self) -> Option<InputMode> {
+        Some(self.model.config().data.input)
+    }
+
     fn selection(&self, dataset: &Dataset) -> Result<SelectionFrames, EvalError> {
         let hold_out = HoldOut::new(dataset, &self.model.config().data.validation)
             .map_err(|e| EvalError::model(format!("the validation frames of {}", self.dir.display()), e))?;

@@ -19,11 +19,11 @@ fn quick_demo_writes_the_table_the_figures_and_the_report() {
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     for column in [
         "SCoRe Forest",
-        "PoseNet",
-        "Bayesian PoseNet",
-        "Smoothing baseline",
-        "VidLoc",
-        "VidLoc (mixture)",
+        "PoseNet (RGB)",
+        "Bayesian PoseNet (RGB)",
+        "Smoothing baseline (RGB)",
+        "VidLoc (RGB)",
+        "VidLoc (mixture) (RGB)",
     ] {
         assert!(
             table.lines().next().unwrap().contains(&format!(" {column} |")),
@@ -45,9 +45,15 @@ fn quick_demo_writes_the_table_the_figures_and_the_report() {
     for (scene, methods) in [("room", 5), ("aliased", 6)] {
         let m = &metrics["scenes"][scene];
         assert_eq!(m.as_object().unwrap().len(), methods, "{scene}: {m}");
-        let frames = m["VidLoc"]["frames"].as_u64().unwrap();
-        assert!(frames > 0 && m["VidLoc"]["frames_without_estimate"] == 0);
-        assert!(m["PoseNet"]["median_translation_m"].as_f64().unwrap().is_finite());
+        // Columns carry the runs' input mode, as in the paper's Table 1.
+        let frames = m["VidLoc (RGB)"]["frames"].as_u64().unwrap();
+        assert!(frames > 0 && m["VidLoc (RGB)"]["frames_without_estimate"] == 0);
+        assert!(
+            m["PoseNet (RGB)"]["median_translation_m"]
+                .as_f64()
+                .unwrap()
+                .is_finite()
+        );
     }
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
@@ -81,5 +87,5 @@ fn quick_demo_writes_the_table_the_figures_and_the_report() {
         "the held-out training sequence"
     );
     assert!(out.join("aliased/uncertainty/mixtures.csv").is_file());
-    assert!(out.join("room/poses/posenet").is_dir() && out.join("room/errors.csv").is_file());
+    assert!(out.join("room/poses/posenet-rgb").is_dir() && out.join("room/errors.csv").is_file());
 }

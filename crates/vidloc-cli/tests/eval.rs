@@ -125,7 +125,7 @@ fn other_methods_pose_logs_are_scored_and_bayesian_spread_includes_rotation() {
     assert!(m["median_translation_m"].as_f64().unwrap() < 1e-4, "{m}");
     assert!(m["median_rotation_deg"].as_f64().unwrap() < 0.01, "{m}");
     assert!(
-        metrics["scenes"]["room"]["PoseNet"]["median_translation_m"]
+        metrics["scenes"]["room"]["PoseNet (RGB)"]["median_translation_m"]
             .as_f64()
             .unwrap()
             > 1e-3

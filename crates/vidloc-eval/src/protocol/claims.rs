@@ -2,7 +2,7 @@
 
 use std::collections::BTreeSet;
 
-use super::names::{POSENET, SMOOTHING, VIDLOC};
+use super::names::{POSENET, SMOOTHING, VIDLOC, is_method};
 use super::scene::SceneEvaluation;
 use crate::{MethodMetrics, WindowRow};
 
@@ -15,7 +15,7 @@ pub fn claims(scene: &SceneEvaluation, window: Option<&[WindowRow]>) -> Vec<Stri
         scene
             .methods
             .iter()
-            .find(|m| m.method == name)
+            .find(|m| is_method(&m.method, name))
             .and_then(|m| MethodMetrics::of(m).median_translation_m)
     };
     let verdict = |holds: bool| if holds { "holds" } else { "does NOT hold" };

@@ -4,7 +4,7 @@
 //!
 //! * which methods each run yields ([`evaluate_scene`]): a PoseNet run gives **PoseNet**,
 //!   **Bayesian PoseNet** (MC dropout) and the **Smoothing baseline** (λ chosen on the run's
-//!   held-out training sequence); a VidLoc run gives **VidLoc**; a mixture-density run gives
+//!   held-out training frames); a VidLoc run gives **VidLoc**; a mixture-density run gives
 //!   **VidLoc (mixture)** and its calibration, with a σ scale fitted on held-out training frames;
 //! * Table 1's names and column order ([`names`]);
 //! * the choice of VidLoc's evaluation window on held-out training frames ([`choose_window`]);

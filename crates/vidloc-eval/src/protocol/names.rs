@@ -1,4 +1,11 @@
 //! The method names of the paper's Table 1 and their column order.
+//!
+//! A trained run that reports its input mode gets it in its columns, as in the paper's Table 1:
+//! `VidLoc (RGB)`, `VidLoc (RGB-D)`, `VidLoc (Depth)`, `PoseNet (RGB)`, and the methods derived
+//! from a run carry its input too (`Smoothing baseline (RGB)`). Columns sort by their base name
+//! in the paper's order, then by input (RGB, RGB-D, Depth).
+
+use vidloc_data::image::InputMode;
 
 use crate::MethodResult;
 
@@ -25,9 +32,42 @@ pub const ORDER: [&str; 6] = [
     VIDLOC_MIXTURE,
 ];
 
-/// The column position of `name` (names outside [`ORDER`] share the last place).
+/// The input modes in column order, with their labels.
+const INPUTS: [(InputMode, &str); 3] = [
+    (InputMode::Rgb, "RGB"),
+    (InputMode::Rgbd, "RGB-D"),
+    (InputMode::Depth, "Depth"),
+];
+
+/// The column of method `base` on a run with input `input` (`None`: the base name alone).
+pub fn with_input(base: &str, input: Option<InputMode>) -> String {
+    match input.and_then(|m| INPUTS.iter().find(|(i, _)| *i == m)) {
+        Some((_, label)) => format!("{base} ({label})"),
+        None => base.to_string(),
+    }
+}
+
+/// The base name of a column and the position of its input suffix (0 without one).
+pub fn split_input(name: &str) -> (&str, usize) {
+    for (k, (_, label)) in INPUTS.iter().enumerate() {
+        if let Some(base) = name.strip_suffix(&format!(" ({label})")) {
+            return (base, k + 1);
+        }
+    }
+    (name, 0)
+}
+
+/// Whether column `name` is method `base` on any input.
+pub fn is_method(name: &str, base: &str) -> bool {
+    split_input(name).0 == base
+}
+
+/// The column position of `name`: its base name's place in [`ORDER`] (others share the last
+/// place), then its input.
 pub fn rank(name: &str) -> usize {
-    ORDER.iter().position(|o| *o == name).unwrap_or(ORDER.len())
+    let (base, input) = split_input(name);
+    let place = ORDER.iter().position(|o| *o == base).unwrap_or(ORDER.len());
+    place * (INPUTS.len() + 1) + input
 }
 
 /// Sort names into table order (stable: unknown names keep their order).
@@ -59,6 +99,39 @@ mod tests {
             .collect();
         sort_columns(&mut names);
         assert_eq!(names, [SCORE_FOREST, POSENET, VIDLOC, "zeta", "alpha"]);
+    }
+
+    #[test]
+    fn input_modes_name_and_order_the_columns() {
+        assert_eq!(with_input(VIDLOC, Some(InputMode::Rgbd)), "VidLoc (RGB-D)");
+        assert_eq!(with_input(POSENET, Some(InputMode::Rgb)), "PoseNet (RGB)");
+        assert_eq!(with_input(VIDLOC, Some(InputMode::Depth)), "VidLoc (Depth)");
+        assert_eq!(with_input(VIDLOC, None), "VidLoc");
+        assert_eq!(split_input("VidLoc (mixture) (RGB)"), (VIDLOC_MIXTURE, 1));
+        assert!(is_method("VidLoc (Depth)", VIDLOC) && !is_method("VidLoc (mixture)", VIDLOC));
+        let mut names: Vec<String> = [
+            "VidLoc (Depth)",
+            "VidLoc (RGB)",
+            "Smoothing baseline (RGB)",
+            "VidLoc (RGB-D)",
+            "PoseNet (RGB)",
+            SCORE_FOREST,
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        sort_columns(&mut names);
+        assert_eq!(
+            names,
+            [
+                SCORE_FOREST,
+                "PoseNet (RGB)",
+                "Smoothing baseline (RGB)",
+                "VidLoc (RGB)",
+                "VidLoc (RGB-D)",
+                "VidLoc (Depth)"
+            ]
+        );
     }
 
     #[test]

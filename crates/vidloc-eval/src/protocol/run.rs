@@ -4,6 +4,7 @@ use std::path::Path;
 
 use vidloc_data::Dataset;
 use vidloc_data::holdout::SelectionFrames;
+use vidloc_data::image::InputMode;
 
 use super::names::{POSENET, VIDLOC, VIDLOC_MIXTURE};
 use crate::EvalError;
@@ -48,4 +49,9 @@ pub trait TrainedRun: PoseRegressor + McSampler + MixtureModel {
     /// held nothing out, its training frames (`held_out` false); the test split only under the
     /// explicit `"test"` rule. Hyper-parameters of the derived methods are chosen on these.
     fn selection(&self, dataset: &Dataset) -> Result<SelectionFrames, EvalError>;
+    /// The input the run reads, which names its columns (`VidLoc (RGB-D)`, see
+    /// [`super::names`]); `None` (the default) leaves the plain method names.
+    fn input(&self) -> Option<InputMode> {
+        None
+    }
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
 
-use super::names::{BAYESIAN_POSENET, SMOOTHING, dedup_names, rank};
+use super::names::{BAYESIAN_POSENET, SMOOTHING, dedup_names, rank, with_input};
 use super::run::{RunKind, TrainedRun};
 use crate::bayesian::McEstimate;
 use crate::pipeline::{bayesian, mixtures, mixtures_of, regress, smoothing_baseline};
@@ -97,12 +97,19 @@ fn evaluate_run<R: TrainedRun>(
 ) -> Result<(), EvalError> {
     let kind = run.kind();
     let window = if kind.is_sequence() { options.window } else { None };
-    let own = regress(kind.method_name(), run, dataset, Split::Test, window)?;
+    let name = |base: &str| with_input(base, run.input());
+    let own = regress(&name(kind.method_name()), run, dataset, Split::Test, window)?;
     match kind {
         RunKind::PoseNet => {
             if options.mc_samples > 0 {
                 status(format!("{BAYESIAN_POSENET} ({} samples)", options.mc_samples));
-                let (b, spread) = bayesian(BAYESIAN_POSENET, run, dataset, options.mc_samples, options.seed)?;
+                let (b, spread) = bayesian(
+                    &name(BAYESIAN_POSENET),
+                    run,
+                    dataset,
+                    options.mc_samples,
+                    options.seed,
+                )?;
                 scene.methods.push(b);
                 scene.bayesian_spread = spread;
             }
@@ -116,7 +123,8 @@ fn evaluate_run<R: TrainedRun>(
                     crate::sequence_result(s, &est)
                 })
                 .collect::<Result<Vec<SequenceResult>, EvalError>>()?;
-            let (smoothed, search) = smoothing_baseline(SMOOTHING, &own, &selection, &default_lambda_grid())?;
+            let (smoothed, search) =
+                smoothing_baseline(&name(SMOOTHING), &own, &selection, &default_lambda_grid())?;
             scene.methods.push(smoothed);
             scene.smoothing = Some(SmoothingChoice {
                 search,

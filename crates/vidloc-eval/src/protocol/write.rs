@@ -119,9 +119,9 @@ fn smoothing_note(choice: &SmoothingChoice) -> String {
          λ_translation = {:.3e}, λ_rotation = {:.3e} (median error there {:.3} m).",
         choice.sequences.join(", "),
         if choice.held_out {
-            "the training sequence held out from training"
+            "held out from training"
         } else {
-            "the training split"
+            "trained on: the run held nothing out"
         },
         search.grid.len(),
         search.chosen.translation,
