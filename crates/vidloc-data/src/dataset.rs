@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use crate::scan::Scan;
 use crate::{
-    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, sevenscenes, transforms, tum,
+    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, robotcar, sevenscenes,
+    transforms, tum,
 };
 
 /// All sequences of one scene, with their frames and ground truth.
@@ -29,12 +30,15 @@ pub struct Dataset {
 pub struct OpenOptions {
     /// TUM RGB-D association tolerance, seconds.
     pub tum_tolerance_s: f64,
+    /// Camera, pose source, origin, extrinsics and subsampling of a RobotCar root.
+    pub robotcar: robotcar::RobotCarOptions,
 }
 
 impl Default for OpenOptions {
     fn default() -> Self {
         OpenOptions {
             tum_tolerance_s: tum::DEFAULT_TOLERANCE_S,
+            robotcar: robotcar::RobotCarOptions::default(),
         }
     }
 }
@@ -62,6 +66,10 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     if has(cambridge::TRAIN_LIST) || has(cambridge::TEST_LIST) {
         return Ok(Layout::Cambridge);
     }
+    // Before 7-Scenes: a RobotCar root may hold TrainSplit.txt / TestSplit.txt too.
+    if robotcar::is_traversal_dir(root) || !robotcar::traversal_subdirs(root).is_empty() {
+        return Ok(Layout::RobotCar);
+    }
     if colmap::model_dir(root).is_some() {
         return Ok(Layout::Colmap);
     }
@@ -81,7 +89,8 @@ pub fn detect_layout(root: &Path) -> Result<Layout, DataError> {
     Err(DataError::Layout {
         path: root.to_path_buf(),
         reason: "no known dataset layout (expected 7-Scenes TrainSplit.txt/seq-NN, Cambridge \
-                 dataset_train.txt, TUM rgb.txt + groundtruth.txt, COLMAP sparse/0/images.txt, or transforms.json)"
+                 dataset_train.txt, TUM rgb.txt + groundtruth.txt, RobotCar stereo.timestamps, COLMAP \
+                 sparse/0/images.txt, or transforms.json)"
             .into(),
     })
 }
@@ -115,6 +124,7 @@ impl Dataset {
             Layout::SevenScenes => sevenscenes::scan(root)?,
             Layout::Cambridge => cambridge::scan(root)?,
             Layout::Tum => tum::scan(root, options.tum_tolerance_s)?,
+            Layout::RobotCar => robotcar::scan(root, &options.robotcar)?,
             Layout::Colmap => colmap::scan(root)?,
             Layout::Transforms => transforms::scan(root)?,
         };
@@ -159,7 +169,11 @@ impl Dataset {
     pub fn depth_units_per_metre(&self) -> f64 {
         match self.layout {
             Layout::Tum => tum::DEPTH_UNITS_PER_METRE,
-            Layout::SevenScenes | Layout::Cambridge | Layout::Colmap | Layout::Transforms => 1000.0,
+            Layout::SevenScenes
+            | Layout::Cambridge
+            | Layout::RobotCar
+            | Layout::Colmap
+            | Layout::Transforms => 1000.0,
         }
     }
 }
