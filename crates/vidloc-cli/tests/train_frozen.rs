@@ -235,7 +235,7 @@ fn pretrained_features_are_cached_reused_and_recomputed_for_other_weights() {
     assert_eq!(feature_files().len(), 4);
 
     // The frozen runs keep the pretrained backbone exactly.
-    let pretrained = vidloc_nn::backbone::load_pretrained(
+    let pretrained = vidloc_nn::weights::load_pretrained(
         Backbone::new(
             &vidloc_nn::backbone::BackboneConfig {
                 kind: vidloc_nn::backbone::BackboneKind::Small,

@@ -12,8 +12,6 @@ use std::path::Path;
 
 use crate::DataError;
 
-use crate::DataError;
-
 fn parent(path: &Path) -> &Path {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -79,19 +77,6 @@ pub fn write_via_path<E>(
         sync_dir(dir)
     };
     finish().map_err(io_error)
-}
-
-/// [`write_with`], the error naming `path`.
-pub(crate) fn write_atomic(
-    path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), DataError> {
-    write_with(path, fill).map_err(|e| DataError::io(path, e))
-}
-
-/// [`write_bytes`], the error naming `path`.
-pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
-    write_bytes(path, bytes).map_err(|e| DataError::io(path, e))
 }
 
 /// [`write_with`] with the error as a [`DataError`] naming `path` (vidloc-data's own writers).
