@@ -80,7 +80,7 @@ pub fn write_via_path<E>(
 }
 
 /// [`write_with`], the error naming `path`.
-pub(crate) fn write_atomic(
+pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), DataError> {
@@ -88,7 +88,7 @@ pub(crate) fn write_atomic(
 }
 
 /// [`write_bytes`], the error naming `path`.
-pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
     write_bytes(path, bytes).map_err(|e| DataError::io(path, e))
 }
 

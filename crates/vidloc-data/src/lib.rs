@@ -3,10 +3,15 @@
 //! network input.
 //!
 //! * Layouts, detected by [`Dataset::open`]: [`sevenscenes`] (Microsoft 7-Scenes and vidloc's
-//!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D).
+//!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D), [`robotcar`]
+//!   (Oxford RobotCar, and vidloc's synthetic street), and for own data [`colmap`] (COLMAP text
+//!   model) and [`transforms`] (`transforms.json`), whose sequences and splits [`ownsplit`] derives.
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
+//! * [`tum_export`]: any RGB-D dataset as TUM RGB-D folders (for tools that read only TUM).
+//! * [`holdout`]: which training frames validate (the one validation rule of training and
+//!   evaluation).
 //! * [`PoseStats`]: training-split translation statistics, an explicit artefact.
 //! * [`summary`]: counts, image sizes and spatial extent; deep validation for `vidloc dataset check`.
 //!
@@ -17,17 +22,24 @@ pub mod atomic;
 pub mod cache;
 pub mod cambridge;
 pub mod clips;
+pub mod colmap;
 mod dataset;
+mod dir_splits;
 mod error;
+pub mod holdout;
 pub mod image;
+pub mod ownsplit;
 pub mod progress;
+pub mod robotcar;
 mod scan;
 pub mod seed;
 pub mod sevenscenes;
 mod stats;
 pub mod summary;
 mod text;
+pub mod transforms;
 pub mod tum;
+pub mod tum_export;
 mod types;
 
 pub use dataset::{Dataset, DatasetScan, OpenOptions, detect_layout};

@@ -79,16 +79,17 @@ pub fn window_study(results: &[(usize, MethodResult)]) -> Result<Vec<WindowRow>,
     Ok(rows)
 }
 
-/// Write the study as CSV: `length,frames,median_translation_m,mean_translation_m,
-/// median_rotation_deg,mean_rotation_deg,pct_5cm_5deg`.
+/// Write the study as CSV: `length,frames,median_translation_m,answered_mean_translation_m,
+/// median_rotation_deg,answered_mean_rotation_deg,pct_5cm_5deg` (`frames`: frames with an
+/// estimate; medians over all frames, empty when infinite; means over the answered frames).
 pub fn write_window_csv(path: &Path, rows: &[WindowRow]) -> Result<(), EvalError> {
     let header = [
         "length",
         "frames",
         "median_translation_m",
-        "mean_translation_m",
+        "answered_mean_translation_m",
         "median_rotation_deg",
-        "mean_rotation_deg",
+        "answered_mean_rotation_deg",
         "pct_5cm_5deg",
     ];
     let records = rows.iter().map(|r| {
@@ -97,9 +98,9 @@ pub fn write_window_csv(path: &Path, rows: &[WindowRow]) -> Result<(), EvalError
             r.length.to_string(),
             (m.frames - m.frames_without_estimate).to_string(),
             fixed(m.median_translation_m, 6),
-            fixed(m.mean_translation_m, 6),
+            fixed(m.answered_mean_translation_m, 6),
             fixed(m.median_rotation_deg, 6),
-            fixed(m.mean_rotation_deg, 6),
+            fixed(m.answered_mean_rotation_deg, 6),
             format!("{:.3}", m.pct_5cm_5deg),
         ]
     });

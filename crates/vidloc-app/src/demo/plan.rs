@@ -216,6 +216,7 @@ impl Plan {
                 ..TreeConfig::default()
             },
             seed,
+            ..ForestConfig::default()
         }
     }
 

@@ -66,9 +66,13 @@ struct TrainArgs {
     /// Training frames drawn for each tree (all frames when there are fewer).
     #[arg(long, default_value_t = ForestConfig::default().frames_per_tree)]
     frames_per_tree: usize,
-    /// Pixels with depth drawn from each of those frames.
+    /// Pixels with depth drawn from each of those frames to grow the splits.
     #[arg(long, default_value_t = ForestConfig::default().pixels_per_frame)]
     pixels_per_frame: usize,
+    /// Pixels with depth per frame pushed down each grown tree to find its leaf modes
+    /// (Shotton et al.'s leaf refill); 0 keeps the modes of the growing pixels.
+    #[arg(long, default_value_t = ForestConfig::default().refill_pixels_per_frame)]
+    refill_pixels_per_frame: usize,
     /// Candidate split features tried at each node.
     #[arg(long, default_value_t = TreeConfig::default().features_per_node)]
     features_per_node: usize,
@@ -122,6 +126,9 @@ struct EvalArgs {
     /// Inlier distance between a predicted and a transformed camera point, metres.
     #[arg(long, default_value_t = RansacConfig::default().inlier_threshold_m)]
     inlier_threshold_m: f64,
+    /// … or this many pixel footprints (depth / focal length) at the pixel's depth, if larger.
+    #[arg(long, default_value_t = RansacConfig::default().inlier_threshold_px)]
+    inlier_threshold_px: f64,
     /// A frame whose best pose has fewer inliers gets no estimate.
     #[arg(long, default_value_t = RansacConfig::default().min_inliers)]
     min_inliers: usize,
@@ -151,6 +158,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
         trees: a.trees,
         frames_per_tree: a.frames_per_tree,
         pixels_per_frame: a.pixels_per_frame,
+        refill_pixels_per_frame: a.refill_pixels_per_frame,
         tree: TreeConfig {
             max_depth: a.depth,
             features_per_node: a.features_per_node,
@@ -216,6 +224,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
             hypotheses: a.hypotheses,
             batch_size: a.batch_size,
             inlier_threshold_m: a.inlier_threshold_m,
+            inlier_threshold_px: a.inlier_threshold_px,
             min_inliers: a.min_inliers,
             min_inlier_fraction: a.min_inlier_fraction,
             ..RansacConfig::default()
@@ -229,6 +238,9 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     }
     if !(config.ransac.inlier_threshold_m.is_finite() && config.ransac.inlier_threshold_m > 0.0) {
         anyhow::bail!("--inlier-threshold-m must be a positive number of metres");
+    }
+    if !(config.ransac.inlier_threshold_px.is_finite() && config.ransac.inlier_threshold_px >= 0.0) {
+        anyhow::bail!("--inlier-threshold-px must be a non-negative number of pixels");
     }
     let estimates = localize_split(&forest, &dataset, a.split, &config, a.seed)?;
     if estimates.iter().all(|s| s.frames.is_empty()) {
@@ -273,28 +285,35 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let metrics_path = a.out.join("metrics.json");
     write_string_atomic(&metrics_path, &(serde_json::to_string_pretty(&file)? + "\n"))?;
 
-    let fmt = |v: Option<f64>, scale: f64, unit: &str| {
-        v.map_or("n/a".into(), |x| format!("{:.2} {unit}", x * scale))
+    // An all-frames median is `None` when infinite; an answered-frames one when nothing answered.
+    let fmt_or = |v: Option<f64>, scale: f64, unit: &str, none: &str| {
+        v.map_or(none.to_string(), |x| format!("{:.2} {unit}", x * scale))
     };
+    let fmt = |v, scale, unit| fmt_or(v, scale, unit, "∞");
+    let fmt_answered = |v, scale, unit| fmt_or(v, scale, unit, "n/a");
     outln!(
-        "{} ({} split, {} frames): median {} / {}, mean {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2°",
+        "{} ({} split, {} frames): median over all frames {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2° (all frames)",
         dataset.name,
         a.split,
         shared.frames,
         fmt(shared.median_translation_m, 100.0, "cm"),
         fmt(shared.median_rotation_deg, 1.0, "°"),
-        fmt(shared.mean_translation_m, 100.0, "cm"),
-        fmt(shared.mean_rotation_deg, 1.0, "°"),
         shared.pct_5cm_5deg,
         shared.pct_2cm_2deg,
     );
     outln!(
-        "no estimate for {} of {} frames ({:.1} %); localization {:.1} ms/frame (median), training took {:.1} s",
+        "no estimate for {} of {} frames ({:.1} %); over the answered frames only: median {} / {}, mean {} / {}",
         shared.frames_without_estimate,
         shared.frames,
         100.0 * metrics.fraction_without_estimate,
-        metrics.test_ms_per_frame_median,
-        forest.info.train_seconds
+        fmt_answered(shared.answered_median_translation_m, 100.0, "cm"),
+        fmt_answered(shared.answered_median_rotation_deg, 1.0, "°"),
+        fmt_answered(shared.answered_mean_translation_m, 100.0, "cm"),
+        fmt_answered(shared.answered_mean_rotation_deg, 1.0, "°"),
+    );
+    println!(
+        "localization {:.1} ms/frame (median), training took {:.1} s",
+        metrics.test_ms_per_frame_median, forest.info.train_seconds
     );
     outln!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)

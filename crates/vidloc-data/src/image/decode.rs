@@ -4,6 +4,7 @@ use std::path::Path;
 
 use ::image::{DynamicImage, ImageDecoder, ImageReader};
 
+use super::bayer::{BayerPattern, load_bayer};
 use crate::DataError;
 
 /// Largest depth sample meaning a reading; 65535 and 0 mean "no reading".
@@ -106,7 +107,7 @@ pub fn verify_image(path: &Path) -> Result<ImageHeader, DataError> {
     image_header(path)
 }
 
-fn decode(path: &Path) -> Result<DynamicImage, DataError> {
+pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
     let bytes = read_complete(path)?;
     ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
@@ -115,8 +116,12 @@ fn decode(path: &Path) -> Result<DynamicImage, DataError> {
         .map_err(|e| DataError::image(path, format!("cannot decode image: {e}")))
 }
 
-/// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB.
+/// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB. A raw image of a
+/// RobotCar camera (recognised by its directory, see [`super::bayer`]) is demosaiced.
 pub fn load_rgb(path: &Path) -> Result<RgbImage, DataError> {
+    if let Some(pattern) = BayerPattern::of_robotcar_path(path) {
+        return load_bayer(path, pattern);
+    }
     let img = decode(path)?.into_rgb8();
     Ok(RgbImage {
         width: img.width(),

@@ -2,9 +2,11 @@
 
 use std::path::Path;
 
-use vidloc_data::{Dataset, Sequence};
+use vidloc_data::Dataset;
+use vidloc_data::holdout::SelectionFrames;
 
 use super::names::{POSENET, VIDLOC, VIDLOC_MIXTURE};
+use crate::EvalError;
 use crate::pipeline::{McSampler, MixtureModel, PoseRegressor};
 
 /// The kind of a trained run, which decides the methods it yields.
@@ -41,13 +43,9 @@ pub trait TrainedRun: PoseRegressor + McSampler + MixtureModel {
     fn dir(&self) -> &Path;
     /// What the run is.
     fn kind(&self) -> RunKind;
-    /// The training sequences the run did not train on (its validation sequences) and `true`,
-    /// or, when it trained on all of them, every training sequence and `false`. Hyper-parameters
-    /// of the derived methods are chosen on these, never on the test split.
-    fn selection_sequences<'a>(&self, dataset: &'a Dataset) -> (Vec<&'a Sequence>, bool);
-}
-
-/// The sequence names, comma separated.
-pub(crate) fn names(seqs: &[&Sequence]) -> Vec<String> {
-    seqs.iter().map(|s| s.name.clone()).collect()
+    /// The frames the run validated on under its own `data.validation` rule
+    /// ([`vidloc_data::holdout::HoldOut::selection`]): held-out training frames, or, when it
+    /// held nothing out, its training frames (`held_out` false); the test split only under the
+    /// explicit `"test"` rule. Hyper-parameters of the derived methods are chosen on these.
+    fn selection(&self, dataset: &Dataset) -> Result<SelectionFrames, EvalError>;
 }
