@@ -10,7 +10,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use vidloc_data::image::{load_depth_scaled, load_rgb, resize_rgb};
 use vidloc_data::{Dataset, Frame, Intrinsics, Split};
 
@@ -143,11 +142,7 @@ pub fn localize_split(
     let intrinsics = depth_intrinsics(dataset)?;
     let camera = depth_camera(&intrinsics);
     let units = dataset.depth_units_per_metre();
-    let bar = ProgressBar::new(dataset.frame_count(split) as u64).with_style(
-        ProgressStyle::with_template("localizing [{bar:30}] {pos}/{len} ({elapsed}, eta {eta})")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
+    let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");
     let mut out = Vec::new();
     for (s, seq) in dataset.sequences(split).enumerate() {
         let mut frames = Vec::with_capacity(seq.frames.len());

@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -367,10 +367,5 @@ fn label_pixels(
 }
 
 fn bar(len: u64, message: &str) -> ProgressBar {
-    let style = ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
-        .expect("valid template")
-        .progress_chars("=> ");
-    ProgressBar::new(len)
-        .with_style(style)
-        .with_message(message.to_string())
+    vidloc_data::progress::bar(len, message)
 }

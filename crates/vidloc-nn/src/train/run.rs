@@ -12,7 +12,7 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -416,19 +416,12 @@ fn validate(
     Ok((summary.median_translation_m, summary.median_rotation_deg))
 }
 
+/// The epoch's bar ([`vidloc_data::progress`], the workspace's one progress policy).
 fn progress_bar(enabled: bool, frames: u64, epoch: usize, epochs: usize) -> ProgressBar {
     if !enabled {
         return ProgressBar::hidden();
     }
-    let bar = ProgressBar::new(frames);
-    let style = ProgressStyle::with_template(
-        "epoch {prefix} [{bar:30}] {pos}/{len} frames, {per_sec}, ETA {eta} {msg}",
-    )
-    .expect("valid template")
-    .progress_chars("=> ");
-    bar.set_style(style);
-    bar.set_prefix(format!("{epoch}/{epochs}"));
-    bar
+    vidloc_data::progress::bar(frames, &format!("epoch {epoch}/{epochs} (frames)"))
 }
 
 /// Writes `bytes` to `path` atomically ([`vidloc_data::atomic`]).
