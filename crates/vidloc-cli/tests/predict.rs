@@ -150,9 +150,14 @@ fn every_input_kind_gives_the_same_poses_and_score_matches_eval() {
     );
     let ours: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(scored.join("metrics.json")).unwrap()).unwrap();
+    // predict scores one method, under the column name `vidloc eval` gives the run.
+    let scored_methods = ours["scenes"][seq.name.as_str()].as_object().unwrap();
+    assert_eq!(scored_methods.len(), 1, "{scored_methods:?}");
+    let method = scored_methods.keys().next().unwrap();
+    assert!(method.starts_with("VidLoc ("), "{method}");
     let (a, b) = (
-        &eval["scenes"]["room"]["VidLoc"],
-        &ours["scenes"][seq.name.as_str()]["VidLoc"],
+        &eval["scenes"]["room"][method.as_str()],
+        &ours["scenes"][seq.name.as_str()][method.as_str()],
     );
     assert_eq!(a["frames"], b["frames"]);
     for key in [

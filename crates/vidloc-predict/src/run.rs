@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use vidloc_data::frames::FrameSource;
 use vidloc_eval::plots::PlotStyle;
+use vidloc_eval::protocol::names;
 use vidloc_eval::tum::TUM_HEADER;
 use vidloc_eval::{MethodMetrics, MethodResult, MetricsFile, sequence_result, write_scene_outputs};
 use vidloc_geometry::CamToWorld;
@@ -55,14 +56,16 @@ pub struct PredictSummary {
     pub written: Vec<PathBuf>,
 }
 
-/// The column name `vidloc eval` gives the run's output.
-pub fn method_name(model: &TrainedModel, mc_samples: usize) -> &'static str {
-    match (model.config().model.kind, mc_samples > 0) {
-        (ModelKind::PoseNet, false) => "PoseNet",
-        (ModelKind::PoseNet, true) => "Bayesian PoseNet",
-        (ModelKind::VidLoc, _) => "VidLoc",
-        (ModelKind::VidLocMdn, _) => "VidLoc (mixture)",
-    }
+/// The column name `vidloc eval` gives the run's output (its base name with the run's input
+/// mode, [`names::with_input`]).
+pub fn method_name(model: &TrainedModel, mc_samples: usize) -> String {
+    let base = match (model.config().model.kind, mc_samples > 0) {
+        (ModelKind::PoseNet, false) => names::POSENET,
+        (ModelKind::PoseNet, true) => names::BAYESIAN_POSENET,
+        (ModelKind::VidLoc, _) => names::VIDLOC,
+        (ModelKind::VidLocMdn, _) => names::VIDLOC_MIXTURE,
+    };
+    names::with_input(base, Some(model.config().data.input))
 }
 
 /// A frame read but not yet estimated.
@@ -152,7 +155,7 @@ pub fn predict(
     let score = match (&sequence, options.score) {
         (Some(seq), true) => {
             let result = MethodResult {
-                method: name.to_string(),
+                method: name.clone(),
                 sequences: vec![sequence_result(seq, &estimates)?],
             };
             let outputs = write_scene_outputs(
@@ -167,7 +170,7 @@ pub fn predict(
             metrics.add_scene(&seq.name, std::slice::from_ref(&result));
             metrics.write(&out.join(METRICS_FILE))?;
             written.push(PathBuf::from(METRICS_FILE));
-            Some((name.to_string(), MethodMetrics::of(&result)))
+            Some((name, MethodMetrics::of(&result)))
         }
         _ => None,
     };
