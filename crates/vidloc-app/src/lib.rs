@@ -8,7 +8,8 @@
 //! [`TrainedRun`](vidloc_eval::protocol::TrainedRun) trait; `vidloc-nn` owns the networks and
 //! knows nothing of the protocol. This crate is the one place that sees both: [`LoadedRun`]
 //! implements the trait for a trained network, and each end-to-end command of the CLI is one
-//! function here ([`eval::evaluate`], [`experiment::window_length`], [`demo::run_demo`]), so that
+//! function here ([`eval::evaluate`], [`experiment::window_length`], [`forest::evaluate_forest`],
+//! [`demo::run_demo`]), so that
 //! the binary only parses arguments.
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
@@ -16,6 +17,7 @@ pub mod demo;
 mod error;
 pub mod eval;
 pub mod experiment;
+pub mod forest;
 mod run;
 
 pub use error::AppError;

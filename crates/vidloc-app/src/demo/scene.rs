@@ -6,11 +6,10 @@ use std::path::Path;
 use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
 use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::protocol::names::SCORE_FOREST;
 use vidloc_eval::protocol::{
     EvalOptions, SceneEvaluation, WindowStudy, choose_window, evaluate_scene, window_length_study,
 };
-use vidloc_eval::{EvalError, MethodResult, method_result, slug};
+use vidloc_eval::{EvalError, MethodResult, slug};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_nn::Device;
 use vidloc_nn::config::{ModelKind, TrainConfig, ValidationRule};
@@ -21,6 +20,7 @@ use vidloc_synth::{Camera, Preset, Renderer, render_scene};
 use super::Timings;
 use super::plan::Plan;
 use crate::eval::open_dataset;
+use crate::forest::forest_method_result;
 use crate::{AppError, LoadedRun};
 
 /// What a scene adds to the report besides its evaluation.
@@ -181,17 +181,7 @@ fn score_forest(dataset: &Dataset, plan: &Plan, seed: u64) -> Result<MethodResul
                 source,
             }
         })?;
-    Ok(method_result(SCORE_FOREST, dataset, Split::Test, |seq| {
-        let est = estimates.iter().find(|s| s.sequence == seq.name).ok_or_else(|| {
-            EvalError::Invalid(format!("the forest did not localize sequence {}", seq.name))
-        })?;
-        Ok::<_, EvalError>(
-            est.frames
-                .iter()
-                .map(|f| f.result.as_ref().ok().map(|p| p.pose))
-                .collect(),
-        )
-    })?)
+    Ok(forest_method_result(dataset, Split::Test, &estimates)?)
 }
 
 /// Test frames of the aliased scene whose view shows only a twin room (the same image exists in

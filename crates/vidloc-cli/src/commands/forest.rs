@@ -2,24 +2,17 @@
 //! the data crate reads (7-Scenes, synthetic scenes, TUM RGB-D): `train` writes a model file,
 //! `eval` relocalizes every test frame and writes the shared evaluation outputs.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Args, Subcommand, ValueEnum};
+use vidloc_app::forest::evaluate_forest;
 use vidloc_data::{Dataset, Split};
-use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::{MethodMetrics, MethodResult, sequence_result, write_scene_outputs, write_string_atomic};
-use vidloc_forest::dataset::{SequenceEstimates, localize_split, train_on_dataset};
+use vidloc_forest::dataset::train_on_dataset;
 use vidloc_forest::{
     FeatureSet, ForestConfig, LocalizeConfig, MeanShiftConfig, RansacConfig, TreeConfig, model_io,
 };
-use vidloc_geometry::median;
-
-/// Name of the method in every output.
-const METHOD: &str = "SCoRe Forest";
-
 /// Train and evaluate the SCoRe Forest baseline (scene-coordinate regression forest + preemptive
 /// RANSAC, from RGB-D frames).
 #[derive(Args)]
@@ -198,26 +191,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `metrics.json` of the forest: the shared per-method metrics (readable by
-/// `vidloc_eval::MetricsFile`) plus what only the forest has.
-#[derive(serde::Serialize)]
-struct ForestMetrics {
-    #[serde(flatten)]
-    shared: MethodMetrics,
-    /// Share of frames without an estimate, in [0, 1].
-    fraction_without_estimate: f64,
-    /// Training wall-clock time stored in the model, seconds.
-    train_seconds: f64,
-    /// Per-frame localization time (forest + RANSAC, image decoding excluded), milliseconds.
-    test_ms_per_frame_median: f64,
-    test_ms_per_frame_mean: f64,
-    /// Per-frame image decoding time, milliseconds.
-    load_ms_per_frame_mean: f64,
-}
-
 fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
-    let forest = model_io::load(&a.model)?;
-    let dataset = open(&a.data)?;
     let config = LocalizeConfig {
         pixels: a.pixels,
         ransac: RansacConfig {
@@ -242,48 +216,9 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     if !(config.ransac.inlier_threshold_px.is_finite() && config.ransac.inlier_threshold_px >= 0.0) {
         anyhow::bail!("--inlier-threshold-px must be a non-negative number of pixels");
     }
-    let estimates = localize_split(&forest, &dataset, a.split, &config, a.seed)?;
-    if estimates.iter().all(|s| s.frames.is_empty()) {
-        anyhow::bail!("{}: the {} split has no frames", dataset.root.display(), a.split);
-    }
-    let mut sequences = Vec::new();
-    for (seq, est) in dataset.sequences(a.split).zip(&estimates) {
-        let poses: Vec<_> = est
-            .frames
-            .iter()
-            .map(|f| f.result.as_ref().ok().map(|p| p.pose))
-            .collect();
-        sequences.push(sequence_result(seq, &poses)?);
-    }
-    let method = MethodResult {
-        method: METHOD.to_string(),
-        sequences,
-    };
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
-    write_scene_outputs(&a.out, std::slice::from_ref(&method), &PlotStyle::detect())?;
-    write_string_atomic(&a.out.join("forest_frames.csv"), &frames_csv(&estimates))?;
-
-    let shared = MethodMetrics::of(&method);
-    let times: Vec<f64> = estimates
-        .iter()
-        .flat_map(|s| s.frames.iter().map(|f| f.localize_ms))
-        .collect();
-    let loads: Vec<f64> = estimates
-        .iter()
-        .flat_map(|s| s.frames.iter().map(|f| f.load_ms))
-        .collect();
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let metrics = ForestMetrics {
-        shared,
-        fraction_without_estimate: shared.frames_without_estimate as f64 / shared.frames as f64,
-        train_seconds: forest.info.train_seconds,
-        test_ms_per_frame_median: median(&times),
-        test_ms_per_frame_mean: mean(&times),
-        load_ms_per_frame_mean: mean(&loads),
-    };
-    let file = serde_json::json!({ "scenes": { dataset.name.clone(): { METHOD: metrics } } });
-    let metrics_path = a.out.join("metrics.json");
-    write_string_atomic(&metrics_path, &(serde_json::to_string_pretty(&file)? + "\n"))?;
+    let evaluation = evaluate_forest(&a.model, &a.data, a.split, &config, a.seed, &a.out)?;
+    let metrics = &evaluation.metrics;
+    let shared = &metrics.shared;
 
     // An all-frames median is `None` when infinite; an answered-frames one when nothing answered.
     let fmt_or = |v: Option<f64>, scale: f64, unit: &str, none: &str| {
@@ -293,7 +228,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let fmt_answered = |v, scale, unit| fmt_or(v, scale, unit, "n/a");
     outln!(
         "{} ({} split, {} frames): median over all frames {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2° (all frames)",
-        dataset.name,
+        evaluation.dataset,
         a.split,
         shared.frames,
         fmt(shared.median_translation_m, 100.0, "cm"),
@@ -311,35 +246,11 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
         fmt_answered(shared.answered_mean_translation_m, 100.0, "cm"),
         fmt_answered(shared.answered_mean_rotation_deg, 1.0, "°"),
     );
-    println!(
+    outln!(
         "localization {:.1} ms/frame (median), training took {:.1} s",
-        metrics.test_ms_per_frame_median, forest.info.train_seconds
+        metrics.test_ms_per_frame_median,
+        metrics.train_seconds
     );
     outln!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
-}
-
-/// One row per frame: inliers, usable pixels, why there is no estimate, timings.
-fn frames_csv(estimates: &[SequenceEstimates]) -> String {
-    let mut s =
-        String::from("sequence,frame,has_estimate,inliers,observations,failure,localize_ms,load_ms\n");
-    for seq in estimates {
-        for f in &seq.frames {
-            let (has, inliers, obs, why) = match &f.result {
-                Ok(p) => (
-                    true,
-                    p.inliers.to_string(),
-                    p.observations.to_string(),
-                    String::new(),
-                ),
-                Err(e) => (false, String::new(), String::new(), format!("\"{e}\"")),
-            };
-            let _ = writeln!(
-                s,
-                "{},{},{has},{inliers},{obs},{why},{:.3},{:.3}",
-                seq.sequence, f.index, f.localize_ms, f.load_ms
-            );
-        }
-    }
-    s
 }

@@ -1,0 +1,177 @@
+//! `vidloc forest eval` as one call: localize a split with a trained SCoRe Forest and write the
+//! shared evaluation outputs, the forest's per-frame records and its `metrics.json`. The demo
+//! turns the forest's estimates into a method result through the same [`forest_method_result`].
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Serialize;
+use vidloc_data::{Dataset, Split};
+use vidloc_eval::csv_file::write_csv;
+use vidloc_eval::plots::PlotStyle;
+use vidloc_eval::protocol::names::SCORE_FOREST;
+use vidloc_eval::{
+    EvalError, MethodMetrics, MethodResult, method_result, write_scene_outputs, write_string_atomic,
+};
+use vidloc_forest::dataset::{SequenceEstimates, localize_split};
+use vidloc_forest::{LocalizeConfig, model_io};
+use vidloc_geometry::median;
+
+use crate::AppError;
+use crate::eval::open_dataset;
+
+/// Per-frame records of the forest in the output directory.
+pub const FOREST_FRAMES_CSV: &str = "forest_frames.csv";
+/// The metrics file in the output directory.
+pub const METRICS_JSON: &str = "metrics.json";
+
+/// The forest's metrics: the shared per-method metrics (readable by
+/// `vidloc_eval::MetricsFile`) plus what only the forest has.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ForestMetrics {
+    /// Every method's metrics, over all frames (a frame without an estimate is a failure).
+    #[serde(flatten)]
+    pub shared: MethodMetrics,
+    /// Share of frames without an estimate, in [0, 1].
+    pub fraction_without_estimate: f64,
+    /// Training wall-clock time stored in the model, seconds.
+    pub train_seconds: f64,
+    /// Per-frame localization time (forest + RANSAC, image decoding excluded), milliseconds.
+    pub test_ms_per_frame_median: f64,
+    /// Mean of the same.
+    pub test_ms_per_frame_mean: f64,
+    /// Per-frame image decoding time, milliseconds.
+    pub load_ms_per_frame_mean: f64,
+}
+
+/// `metrics.json`: scene → method → metrics, the layout of `vidloc_eval::MetricsFile`.
+#[derive(Serialize)]
+struct ForestMetricsFile<'a> {
+    scenes: BTreeMap<&'a str, BTreeMap<&'a str, &'a ForestMetrics>>,
+}
+
+/// What [`evaluate_forest`] measured.
+#[derive(Debug, Clone)]
+pub struct ForestEvaluation {
+    /// The dataset's name.
+    pub dataset: String,
+    /// The forest's metrics on the split.
+    pub metrics: ForestMetrics,
+}
+
+/// The forest's estimates on `split` of `dataset` as the method result of every evaluation.
+pub fn forest_method_result(
+    dataset: &Dataset,
+    split: Split,
+    estimates: &[SequenceEstimates],
+) -> Result<MethodResult, EvalError> {
+    method_result(SCORE_FOREST, dataset, split, |seq| {
+        let est = estimates.iter().find(|s| s.sequence == seq.name).ok_or_else(|| {
+            EvalError::Invalid(format!("the forest did not localize sequence {}", seq.name))
+        })?;
+        Ok::<_, EvalError>(
+            est.frames
+                .iter()
+                .map(|f| f.result.as_ref().ok().map(|p| p.pose))
+                .collect(),
+        )
+    })
+}
+
+/// Localize every frame of `split` of the dataset at `data` with the forest in `model` and write
+/// into `out`: pose logs, `errors.csv` and figures ([`write_scene_outputs`]),
+/// [`FOREST_FRAMES_CSV`] and [`METRICS_JSON`].
+pub fn evaluate_forest(
+    model: &Path,
+    data: &Path,
+    split: Split,
+    config: &LocalizeConfig,
+    seed: u64,
+    out: &Path,
+) -> Result<ForestEvaluation, AppError> {
+    let forest_error = |step| move |source| AppError::Forest { step, source };
+    let forest = model_io::load(model).map_err(forest_error("loading"))?;
+    let dataset = open_dataset(data)?;
+    let estimates =
+        localize_split(&forest, &dataset, split, config, seed).map_err(forest_error("localizing with"))?;
+    if estimates.iter().all(|s| s.frames.is_empty()) {
+        return Err(AppError::Invalid(format!(
+            "{}: the {split} split has no frames",
+            dataset.root.display()
+        )));
+    }
+    let method = forest_method_result(&dataset, split, &estimates)?;
+    std::fs::create_dir_all(out).map_err(|source| AppError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    write_scene_outputs(out, std::slice::from_ref(&method), &PlotStyle::detect())?;
+    write_frames_csv(&out.join(FOREST_FRAMES_CSV), &estimates)?;
+
+    let shared = MethodMetrics::of(&method);
+    let per_frame = |f: fn(&vidloc_forest::dataset::FrameEstimate) -> f64| -> Vec<f64> {
+        estimates.iter().flat_map(|s| s.frames.iter().map(f)).collect()
+    };
+    let times = per_frame(|f| f.localize_ms);
+    let loads = per_frame(|f| f.load_ms);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let metrics = ForestMetrics {
+        shared,
+        fraction_without_estimate: shared.frames_without_estimate as f64 / shared.frames as f64,
+        train_seconds: forest.info.train_seconds,
+        test_ms_per_frame_median: median(&times),
+        test_ms_per_frame_mean: mean(&times),
+        load_ms_per_frame_mean: mean(&loads),
+    };
+    let file = ForestMetricsFile {
+        scenes: BTreeMap::from([(dataset.name.as_str(), BTreeMap::from([(SCORE_FOREST, &metrics)]))]),
+    };
+    let metrics_path = out.join(METRICS_JSON);
+    let json = serde_json::to_string_pretty(&file).map_err(|source| EvalError::Json {
+        path: metrics_path.clone(),
+        source,
+    })?;
+    write_string_atomic(&metrics_path, &(json + "\n"))?;
+    Ok(ForestEvaluation {
+        dataset: dataset.name.clone(),
+        metrics,
+    })
+}
+
+/// One row per frame: inliers, usable pixels, why there is no estimate, timings (ms, 3 decimals).
+fn write_frames_csv(path: &Path, estimates: &[SequenceEstimates]) -> Result<(), EvalError> {
+    let header = [
+        "sequence",
+        "frame",
+        "has_estimate",
+        "inliers",
+        "observations",
+        "failure",
+        "localize_ms",
+        "load_ms",
+    ];
+    let rows = estimates.iter().flat_map(|seq| {
+        seq.frames.iter().map(move |f| {
+            let (has, inliers, obs, why) = match &f.result {
+                Ok(p) => (
+                    true,
+                    p.inliers.to_string(),
+                    p.observations.to_string(),
+                    String::new(),
+                ),
+                Err(e) => (false, String::new(), String::new(), e.to_string()),
+            };
+            vec![
+                seq.sequence.clone(),
+                f.index.to_string(),
+                has.to_string(),
+                inliers,
+                obs,
+                why,
+                format!("{:.3}", f.localize_ms),
+                format!("{:.3}", f.load_ms),
+            ]
+        })
+    });
+    write_csv(path, &header, rows)
+}
