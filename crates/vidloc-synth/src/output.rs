@@ -63,16 +63,9 @@ pub fn render_scene(
         std::fs::create_dir(&dir).map_err(|e| SynthError::io(&dir, e))?;
     }
 
-    let start = Instant::now();
-    let jobs: Vec<(usize, usize)> = plans
-        .iter()
-        .enumerate()
-        .flat_map(|(s, p)| (0..p.poses.len()).map(move |f| (s, f)))
-        .collect();
-    let written = AtomicUsize::new(0);
-    jobs.par_iter().try_for_each_init(
-        || (vec![0u8; 3 * camera.pixels()], vec![0f32; camera.pixels()]),
-        |(rgb, depth), &(s, f)| -> Result<(), SynthError> {
+    let frame_counts: Vec<usize> = plans.iter().map(|p| p.poses.len()).collect();
+    let (frames, render_seconds) =
+        render_frames(&frame_counts, camera.pixels(), progress, |s, f, rgb, depth| {
             let plan = &plans[s];
             let noise_seed = derive(opts.seed, Stream::Noise, s as u64, f as u64);
             renderer.render(&plan.poses[f], &plan.appearance, noise_seed, rgb, depth);
@@ -80,12 +73,8 @@ pub fn render_scene(
             write_color_png(&dir.join(color_file_name(f)), camera.width, camera.height, rgb)?;
             write_depth_png_mm(&dir.join(depth_file_name(f)), camera.width, camera.height, depth)?;
             write_pose_txt(&dir.join(pose_file_name(f)), &plan.poses[f])?;
-            written.fetch_add(1, Ordering::Relaxed);
-            progress();
             Ok(())
-        },
-    )?;
-    let render_seconds = start.elapsed().as_secs_f64();
+        })?;
 
     let numbers = |split: Split| -> Vec<u32> {
         plans
@@ -117,7 +106,6 @@ pub fn render_scene(
     std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
 
     publish(tmp, out, opts.force)?;
-    let frames = written.into_inner();
     Ok(SynthReport {
         out: out.to_path_buf(),
         frames,
@@ -127,6 +115,34 @@ pub fn render_scene(
         render_seconds,
         frames_per_second: frames as f64 / render_seconds.max(1e-9),
     })
+}
+
+/// Renders every frame `f < frame_counts[s]` of every sequence `s` in parallel: `frame` gets
+/// per-thread colour (`3·pixels` bytes) and depth (`pixels` floats) buffers to render into and
+/// write out; `progress` ticks once per frame. Returns the frames written and the seconds taken.
+pub(crate) fn render_frames(
+    frame_counts: &[usize],
+    pixels: usize,
+    progress: &(dyn Fn() + Sync),
+    frame: impl Fn(usize, usize, &mut [u8], &mut [f32]) -> Result<(), SynthError> + Sync,
+) -> Result<(usize, f64), SynthError> {
+    let start = Instant::now();
+    let jobs: Vec<(usize, usize)> = frame_counts
+        .iter()
+        .enumerate()
+        .flat_map(|(s, &n)| (0..n).map(move |f| (s, f)))
+        .collect();
+    let written = AtomicUsize::new(0);
+    jobs.par_iter().try_for_each_init(
+        || (vec![0u8; 3 * pixels], vec![0f32; pixels]),
+        |(rgb, depth), &(s, f)| -> Result<(), SynthError> {
+            frame(s, f, rgb, depth)?;
+            written.fetch_add(1, Ordering::Relaxed);
+            progress();
+            Ok(())
+        },
+    )?;
+    Ok((written.into_inner(), start.elapsed().as_secs_f64()))
 }
 
 /// Refuses an output path that is a file, or a non-empty directory without `force`, or (even with

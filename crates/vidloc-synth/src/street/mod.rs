@@ -28,12 +28,9 @@ pub mod weather;
 
 use std::path::Path;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::Serialize;
 use vidloc_data::image::bayer::BayerPattern;
 use vidloc_data::robotcar::{
@@ -48,7 +45,7 @@ use self::route::{Drive, Driving, Loop};
 use self::weather::Weather;
 use crate::camera::Camera;
 use crate::lighting::Appearance;
-use crate::output::{check_destination, publish, staging_dir};
+use crate::output::{check_destination, publish, render_frames, staging_dir};
 use crate::render::Renderer;
 use crate::seeds::{Stream, derive};
 use crate::{SynthError, SynthOptions, SynthReport};
@@ -309,16 +306,9 @@ pub fn render_street(
         write_vo_csv(&dir.join("vo/vo.csv"), &vo_rows(p))?;
     }
 
-    let start = Instant::now();
-    let jobs: Vec<(usize, usize)> = plans
-        .iter()
-        .enumerate()
-        .flat_map(|(s, p)| (0..p.stamps_us.len()).map(move |f| (s, f)))
-        .collect();
-    let written = AtomicUsize::new(0);
-    jobs.par_iter().try_for_each_init(
-        || (vec![0u8; 3 * camera.pixels()], vec![0f32; camera.pixels()]),
-        |(rgb, depth), &(s, f)| -> Result<(), SynthError> {
+    let frame_counts: Vec<usize> = plans.iter().map(|p| p.stamps_us.len()).collect();
+    let (frames, render_seconds) =
+        render_frames(&frame_counts, camera.pixels(), progress, |s, f, rgb, depth| {
             let plan = &plans[s];
             let t = plan.stamps_us[f];
             let noise_seed = derive(opts.seed, Stream::Noise, s as u64, f as u64);
@@ -326,12 +316,8 @@ pub fn render_street(
             let raw = mosaic(rgb, camera.width, camera.height, BayerPattern::Gbrg);
             let path = root.join(&plan.name).join(image_dir).join(image_file_name(t));
             write_bayer_png(&path, camera.width, camera.height, &raw)?;
-            written.fetch_add(1, Ordering::Relaxed);
-            progress();
             Ok(())
-        },
-    )?;
-    let render_seconds = start.elapsed().as_secs_f64();
+        })?;
 
     for (file, split) in [(TRAIN_SPLIT, Split::Train), (TEST_SPLIT, Split::Test)] {
         let names: String = plans
@@ -364,7 +350,6 @@ pub fn render_street(
     std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
 
     publish(tmp, out, opts.force)?;
-    let frames = written.into_inner();
     let numbers = |split: Split| -> Vec<u32> {
         (0..plans.len())
             .filter(|&k| plans[k].split == split)
