@@ -18,6 +18,15 @@ use vidloc_nn::predict::{Estimate, InputFrame, Relocalizer, StreamOptions, Train
 const W: u32 = 40;
 const H: u32 = 30;
 
+/// burn's device generator (`Device::seed`, used for initialisation and MC-dropout masks) is
+/// process-wide, and the test harness runs tests on parallel threads: each test holds this lock
+/// so that no other test draws from the generator between its seeding and its passes.
+static DEVICE_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn device_rng() -> std::sync::MutexGuard<'static, ()> {
+    DEVICE_RNG.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn model(kind: ModelKind, window: usize, skip: usize) -> Arc<TrainedModel> {
     let mut config = TrainConfig::default();
     config.model.kind = kind;
@@ -86,6 +95,7 @@ fn bits(p: &CamToWorld) -> Vec<u64> {
 
 #[test]
 fn frames_after_t_plus_lag_never_change_the_estimate_of_t() {
+    let _rng = device_rng();
     for (lag, window, skip) in [(0, 6, 1), (3, 6, 1), (5, 4, 2), (2, 3, 3)] {
         let m = model(ModelKind::VidLoc, window, skip);
         let options = StreamOptions {
@@ -140,6 +150,7 @@ fn frames_after_t_plus_lag_never_change_the_estimate_of_t() {
 
 #[test]
 fn lag_zero_gives_the_estimate_of_the_newest_frame_from_its_past() {
+    let _rng = device_rng();
     // With L = 0 and T = 4, frame t's estimate is the last step of the window t-3..=t: it
     // equals the estimate of a fresh stream started at frame t-3.
     let m = model(ModelKind::VidLoc, 4, 1);
@@ -186,6 +197,7 @@ fn close(a: &CamToWorld, b: &CamToWorld) -> bool {
 
 #[test]
 fn offline_mode_and_posenet_agree_with_the_sequence_predictor() {
+    let _rng = device_rng();
     let dir = tempfile::tempdir().unwrap();
     let input = frames(3, 17);
     let seq = write_sequence(dir.path(), &input);
@@ -230,6 +242,7 @@ fn offline_mode_and_posenet_agree_with_the_sequence_predictor() {
 
 #[test]
 fn uncertainty_is_the_mixture_or_the_dropout_samples() {
+    let _rng = device_rng();
     let input = frames(4, 6);
     let mdn = model(ModelKind::VidLocMdn, 4, 1);
     for (_, e) in stream(&mdn, StreamOptions::default(), &input) {
@@ -273,6 +286,7 @@ fn uncertainty_is_the_mixture_or_the_dropout_samples() {
 
 #[test]
 fn bad_streams_are_errors_naming_the_problem() {
+    let _rng = device_rng();
     let m = model(ModelKind::VidLoc, 4, 2);
     let too_long = Relocalizer::streaming(
         m.clone(),
