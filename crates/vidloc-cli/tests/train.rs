@@ -217,6 +217,33 @@ fn killed_run_resumes_to_the_same_epochs_and_losses() {
     }
 }
 
+/// A kill before the first checkpoint (config.toml and maybe a metrics line written, no
+/// checkpoint) must not strand the run: `--resume` starts it again from epoch 1, to the same
+/// epochs as an uninterrupted run (found by scripts/kill-campaign.sh: it used to fail with
+/// "nothing to resume", and a plain rerun with "already holds a training run").
+#[test]
+fn resume_before_the_first_checkpoint_starts_the_run_again() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path(), 5);
+    let cfg = config(tmp.path(), &data, "posenet", 2, "");
+    let straight = tmp.path().join("straight");
+    train(&cfg, &straight, &[]);
+    let run = tmp.path().join("killed");
+    train(&cfg, &run, &[]);
+    std::fs::remove_dir_all(run.join("checkpoints")).unwrap();
+    train(&cfg, &run, &["--resume"]);
+    let (resumed, reference) = (metrics(&run), metrics(&straight));
+    assert_eq!(resumed.len(), 2, "the killed attempt's epochs are dropped");
+    for (r, s) in resumed.iter().zip(&reference) {
+        assert_eq!((r.epoch, r.train_loss), (s.epoch, s.train_loss));
+    }
+    // A run directory that never got its config.toml resumes too (from --config).
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    train(&cfg, &empty, &["--resume"]);
+    assert_eq!(metrics(&empty).len(), 2);
+}
+
 #[test]
 fn bad_configurations_fail_with_one_line() {
     let tmp = tempfile::tempdir().unwrap();

@@ -19,6 +19,20 @@ fn parent(path: &Path) -> &Path {
     }
 }
 
+/// A temporary-file builder in the destination's directory whose file gets the permissions an
+/// ordinary `File::create` gives (0o666 less the umask), not `tempfile`'s private 0o600: the
+/// artefacts are renamed into place and must stay readable by whoever could read a plain file.
+fn builder<'a>() -> tempfile::Builder<'a, 'a> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(".tmp-");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b
+}
+
 /// Make the last rename in `dir` durable (a no-op where directories cannot be opened).
 fn sync_dir(dir: &Path) -> std::io::Result<()> {
     #[cfg(unix)]
@@ -35,7 +49,7 @@ pub fn write_with(
 ) -> std::io::Result<()> {
     let dir = parent(path);
     std::fs::create_dir_all(dir)?;
-    let mut tmp = tempfile::Builder::new().prefix(".tmp-").tempfile_in(dir)?;
+    let mut tmp = builder().tempfile_in(dir)?;
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
         fill(&mut w)?;
@@ -65,11 +79,7 @@ pub fn write_via_path<E>(
         .extension()
         .map(|e| format!(".{}", e.to_string_lossy()))
         .unwrap_or_default();
-    let tmp = tempfile::Builder::new()
-        .prefix(".tmp-")
-        .suffix(&suffix)
-        .tempfile_in(dir)
-        .map_err(&io_error)?;
+    let tmp = builder().suffix(&suffix).tempfile_in(dir).map_err(&io_error)?;
     write(tmp.path())?;
     let finish = || -> std::io::Result<()> {
         std::fs::File::open(tmp.path())?.sync_all()?;
@@ -111,6 +121,19 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), b"two");
         let names: Vec<_> = std::fs::read_dir(path.parent().unwrap()).unwrap().collect();
         assert_eq!(names.len(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn the_file_is_readable_like_a_plainly_created_one() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("plain");
+        std::fs::write(&plain, b"x").unwrap();
+        let atomic = dir.path().join("atomic");
+        write_bytes(&atomic, b"x").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&atomic), mode(&plain));
     }
 
     #[test]

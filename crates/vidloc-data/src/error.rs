@@ -32,21 +32,23 @@ pub enum DataError {
     Layout { path: PathBuf, reason: String },
 }
 
+/// Constructors, public so that the crates above build the same one-line errors for the files
+/// they read (a run's metrics, a feature cache) instead of strings.
 impl DataError {
-    pub(crate) fn io(path: &Path, error: std::io::Error) -> DataError {
+    pub fn io(path: &Path, error: std::io::Error) -> DataError {
         DataError::Io {
             path: path.to_path_buf(),
             error,
         }
     }
-    pub(crate) fn line(path: &Path, line: usize, reason: impl Into<String>) -> DataError {
+    pub fn line(path: &Path, line: usize, reason: impl Into<String>) -> DataError {
         DataError::Line {
             path: path.to_path_buf(),
             line,
             reason: reason.into(),
         }
     }
-    pub(crate) fn file(path: &Path, reason: impl Into<String>) -> DataError {
+    pub fn file(path: &Path, reason: impl Into<String>) -> DataError {
         DataError::File {
             path: path.to_path_buf(),
             reason: reason.into(),

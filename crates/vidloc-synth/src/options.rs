@@ -26,8 +26,10 @@ pub struct SynthOptions {
     pub frame_rate_hz: f64,
     /// Add per-frame sensor noise to the colour images.
     pub sensor_noise: bool,
-    /// Replace an existing non-empty output directory (only one that holds a `scene.json`).
-    #[serde(default)]
+    /// Replace an existing non-empty output directory (only one that holds a `scene.json`). Not
+    /// written to scene.json: how a scene was written is not part of what it is (a forced rerun
+    /// gives the same bytes as the first run).
+    #[serde(default, skip_serializing)]
     pub force: bool,
 }
 

@@ -195,15 +195,40 @@ pub(crate) fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
 }
 
 /// Moves the finished staging directory to `out`, replacing an empty directory, or (with `force`,
-/// already checked to be a synthetic scene) a previous output.
+/// already checked to be a synthetic scene) a previous output. A previous output is first renamed
+/// aside (to a sibling `<out>.old-XXXXXX`) and deleted only after the new one is in place, so a
+/// kill at any moment leaves under `out` either the old scene or the new one, never a half-deleted
+/// one.
 pub(crate) fn publish(tmp: tempfile::TempDir, out: &Path, force: bool) -> Result<(), SynthError> {
-    if out.exists() {
+    let aside = if out.exists() {
         check_destination(out, force)?;
-        std::fs::remove_dir_all(out).map_err(|e| SynthError::io(out, e))?;
-    }
+        let parent = out
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = out.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
+        // An empty directory reserves a unique name; renaming a directory onto an empty one
+        // replaces it.
+        let aside = tempfile::Builder::new()
+            .prefix(&format!("{name}.old-"))
+            .tempdir_in(parent)
+            .map_err(|e| SynthError::io(parent, e))?;
+        std::fs::rename(out, aside.path()).map_err(|e| SynthError::io(out, e))?;
+        Some(aside)
+    } else {
+        None
+    };
     let staged = tmp.keep();
     std::fs::rename(&staged, out).map_err(|e| {
         let _ = std::fs::remove_dir_all(&staged);
+        if let Some(aside) = &aside {
+            let _ = std::fs::rename(aside.path(), out);
+        }
         SynthError::io(out, e)
-    })
+    })?;
+    if let Some(aside) = aside {
+        let path = aside.path().to_path_buf();
+        aside.close().map_err(|e| SynthError::io(&path, e))?;
+    }
+    Ok(())
 }

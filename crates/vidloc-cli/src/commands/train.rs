@@ -31,7 +31,8 @@ pub struct TrainArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Continue the run in --out from its last checkpoint (weights and optimizer state); the
-    /// epochs already in metrics.jsonl are kept, an interrupted epoch is repeated.
+    /// epochs already in metrics.jsonl are kept, an interrupted epoch is repeated (a run killed
+    /// before its first checkpoint starts again from epoch 1).
     #[arg(long)]
     resume: bool,
     /// Decoded-frame cache directory (default: <dataset>/.vidloc-cache).

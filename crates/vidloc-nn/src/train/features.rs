@@ -31,7 +31,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, content_hash};
 use vidloc_data::image::View;
-use vidloc_data::{Dataset, Split};
+use vidloc_data::{DataError, Dataset, Split};
 
 use crate::backbone::Backbone;
 use crate::config::TrainConfig;
@@ -227,17 +227,17 @@ impl FeatureCache {
         })
     }
 
-    fn write(&self, key: &FeatureKey, data_path: &Path, json_path: &Path) -> Result<(), String> {
+    fn write(&self, key: &FeatureKey, data_path: &Path, json_path: &Path) -> Result<(), DataError> {
         let bytes: Vec<u8> = self.values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        vidloc_data::atomic::write_bytes_atomic(data_path, &bytes).map_err(|e| e.to_string())?;
+        vidloc_data::atomic::write_bytes_atomic(data_path, &bytes)?;
         let header = FeatureHeader {
             key: key.clone(),
             dim: self.dim,
             frames: self.frames,
         };
         let json =
-            serde_json::to_string_pretty(&header).map_err(|e| format!("{}: {e}", json_path.display()))?;
-        vidloc_data::atomic::write_bytes_atomic(json_path, json.as_bytes()).map_err(|e| e.to_string())
+            serde_json::to_string_pretty(&header).map_err(|e| DataError::file(json_path, e.to_string()))?;
+        vidloc_data::atomic::write_bytes_atomic(json_path, json.as_bytes())
     }
 }
 
@@ -262,8 +262,8 @@ pub fn training_features(
     source: &Path,
     cache_dir: &Path,
     device: &Device,
-) -> Result<(FeatureCache, CacheStatus, PathBuf), String> {
-    let source_bytes = std::fs::read(source).map_err(|e| format!("{}: {e}", source.display()))?;
+) -> Result<(FeatureCache, CacheStatus, PathBuf), DataError> {
+    let source_bytes = std::fs::read(source).map_err(|e| DataError::io(source, e))?;
     let views = FeatureViews {
         centre: pipeline::eval_view(config),
         augmented: data.view,
@@ -278,7 +278,7 @@ pub fn training_features(
             config.model.backbone_kind(),
             config.model.feature_grid
         ),
-        frames: CacheKey::new(dataset, Split::Train, data.store.spec()).map_err(|e| e.to_string())?,
+        frames: CacheKey::new(dataset, Split::Train, data.store.spec())?,
         centre: views.centre,
         augmented: views.augmented,
         channel_gain: views.channel_gain,
@@ -294,7 +294,7 @@ pub fn training_features(
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     rng.set_stream(2);
     let cache = FeatureCache::compute(&backbone_of(network), &data.store, &views, &mut rng, device);
-    std::fs::create_dir_all(cache_dir).map_err(|e| format!("{}: {e}", cache_dir.display()))?;
+    std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
     cache.write(&key, &data_path, &json_path)?;
     Ok((cache, CacheStatus::Built, data_path))
 }

@@ -4,6 +4,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use vidloc_data::DataError;
 
 /// One line of `metrics.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,16 +26,16 @@ pub struct EpochMetrics {
 }
 
 /// Reads `metrics.jsonl`; a missing file is empty. Errors name the file and line.
-pub fn read(path: &Path) -> Result<Vec<EpochMetrics>, String> {
+pub fn read(path: &Path) -> Result<Vec<EpochMetrics>, DataError> {
     let text = match std::fs::read_to_string(path) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(format!("{}: {e}", path.display())),
+        Err(e) => return Err(DataError::io(path, e)),
     };
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("{}:{}: {e}", path.display(), i + 1)))
+        .map(|(i, l)| serde_json::from_str(l).map_err(|e| DataError::line(path, i + 1, e.to_string())))
         .collect()
 }
 

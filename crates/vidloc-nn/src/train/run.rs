@@ -38,7 +38,8 @@ use crate::weights::load_pretrained;
 pub struct TrainOptions {
     /// The run directory (created if missing).
     pub run_dir: PathBuf,
-    /// Continue from `RUN_DIR/checkpoints/last` (config taken from `RUN_DIR/config.toml`).
+    /// Continue from `RUN_DIR/checkpoints/last` (the config must equal `RUN_DIR/config.toml`); a
+    /// run killed before its first checkpoint starts again from epoch 1.
     pub resume: bool,
     /// Draw progress bars and echo the log on stderr.
     pub progress: bool,
@@ -95,7 +96,10 @@ pub fn train(
     let metrics_path = run_dir.join(checkpoint::METRICS_FILE);
     let stats_path = run_dir.join(checkpoint::POSE_STATS_FILE);
 
-    let resume_from = if options.resume {
+    // `--resume` on a run killed before its first checkpoint (or before it wrote config.toml)
+    // starts that run afresh: its epochs are a function of the seed, so nothing is lost but the
+    // interrupted epoch, and the user needs no other command than `--resume`.
+    let resume_from = if options.resume && config_path.exists() {
         let stored = TrainConfig::load(&config_path, &[])?;
         if stored != config {
             return Err(run_error(
@@ -104,23 +108,20 @@ pub fn train(
                  --config/--set, or start a new run with another --out",
             ));
         }
-        Some(checkpoint::existing(run_dir, checkpoint::LAST).ok_or_else(|| {
-            run_error(
-                run_dir,
-                "nothing to resume: no complete checkpoint in checkpoints/last",
-            )
-        })?)
+        checkpoint::existing(run_dir, checkpoint::LAST)
     } else {
-        if config_path.exists() || metrics_path.exists() {
+        if !options.resume && (config_path.exists() || metrics_path.exists()) {
             return Err(run_error(
                 run_dir,
                 "already holds a training run; pass --resume or choose another --out",
             ));
         }
-        std::fs::create_dir_all(run_dir).map_err(|e| run_error(run_dir, e.to_string()))?;
-        write_atomic(&config_path, config.to_toml().as_bytes())?;
         None
     };
+    if resume_from.is_none() {
+        std::fs::create_dir_all(run_dir).map_err(|e| run_error(run_dir, e.to_string()))?;
+        write_atomic(&config_path, config.to_toml().as_bytes())?;
+    }
     let log = RunLog::new(run_dir.join(checkpoint::LOG_FILE), options.progress);
 
     let dataset = Dataset::open(&config.data.path)?;
@@ -176,11 +177,15 @@ pub fn train(
         depth_units_per_metre: dataset.depth_units_per_metre(),
     };
     let mut history = Vec::new();
+    if resume_from.is_none() && metrics_path.exists() {
+        // A `--resume` that starts afresh drops the epochs of the killed attempt.
+        metrics::rewrite(&metrics_path, &[]).map_err(|e| run_error(&metrics_path, e.to_string()))?;
+    }
     if let Some(dir) = &resume_from {
         state = checkpoint::read_state(dir)?;
         network = checkpoint::load_network(dir, network)?;
         optimizer = checkpoint::load_optimizer(dir, optimizer)?;
-        history = metrics::read(&metrics_path).map_err(|e| run_error(&metrics_path, e))?;
+        history = metrics::read(&metrics_path)?;
         history.retain(|m| m.epoch <= state.epochs_done);
         metrics::rewrite(&metrics_path, &history).map_err(|e| run_error(&metrics_path, e.to_string()))?;
         log.line(&format!(
@@ -198,8 +203,7 @@ pub fn train(
         let started = Instant::now();
         let source = backbone_source(&config)?;
         let (cache, status, file) =
-            features::training_features(&network, &data, &config, &dataset, &source, &cache_dir, device)
-                .map_err(|reason| run_error(run_dir, reason))?;
+            features::training_features(&network, &data, &config, &dataset, &source, &cache_dir, device)?;
         let (mean, std) = cache.scale_summary();
         let origin = match status {
             CacheStatus::Built => format!("computed in {:.1} s", started.elapsed().as_secs_f64()),
