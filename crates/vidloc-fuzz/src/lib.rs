@@ -7,7 +7,11 @@
 //!
 //! Targets: 7-Scenes `pose.txt` and split files, TUM `rgb.txt`/`groundtruth.txt` (a sequence
 //! directory) and TUM pose logs, Cambridge `dataset_*.txt` lists, the TOML training config with
-//! `--set` overrides, the forest model file and 16-bit depth PNGs.
+//! `--set` overrides, the forest model file and 16-bit depth PNGs; the COLMAP text model
+//! (`cameras.txt`, `images.txt`), `transforms.json` (through the dataset scan), the RobotCar tables
+//! (`<camera>.timestamps`, `gps/ins.csv`, `vo/vo.csv`), a checkpoint's `state.json` and
+//! `model.bpk` (loaded into a tiny network), pretrained safetensors weights, and the frame bodies of
+//! `vidloc serve` and `vidloc predict --input -` (one encoded image in memory; a stream of them).
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -27,11 +31,22 @@ pub enum Target {
     TrainConfig,
     ForestModel,
     DepthPng,
+    ColmapCameras,
+    ColmapImages,
+    TransformsJson,
+    RobotcarTimestamps,
+    RobotcarIns,
+    RobotcarVo,
+    CheckpointState,
+    CheckpointModel,
+    SafetensorsWeights,
+    FrameBody,
+    FrameStream,
 }
 
 impl Target {
     /// Every target.
-    pub const ALL: [Target; 8] = [
+    pub const ALL: [Target; 19] = [
         Target::PoseTxt,
         Target::SplitFile,
         Target::TumSequence,
@@ -40,6 +55,17 @@ impl Target {
         Target::TrainConfig,
         Target::ForestModel,
         Target::DepthPng,
+        Target::ColmapCameras,
+        Target::ColmapImages,
+        Target::TransformsJson,
+        Target::RobotcarTimestamps,
+        Target::RobotcarIns,
+        Target::RobotcarVo,
+        Target::CheckpointState,
+        Target::CheckpointModel,
+        Target::SafetensorsWeights,
+        Target::FrameBody,
+        Target::FrameStream,
     ];
 
     /// The target's command-line name.
@@ -53,6 +79,17 @@ impl Target {
             Target::TrainConfig => "train-config",
             Target::ForestModel => "forest-model",
             Target::DepthPng => "depth-png",
+            Target::ColmapCameras => "colmap-cameras",
+            Target::ColmapImages => "colmap-images",
+            Target::TransformsJson => "transforms-json",
+            Target::RobotcarTimestamps => "robotcar-timestamps",
+            Target::RobotcarIns => "robotcar-ins",
+            Target::RobotcarVo => "robotcar-vo",
+            Target::CheckpointState => "checkpoint-state",
+            Target::CheckpointModel => "checkpoint-model",
+            Target::SafetensorsWeights => "safetensors-weights",
+            Target::FrameBody => "frame-body",
+            Target::FrameStream => "frame-stream",
         }
     }
 }
@@ -136,8 +173,8 @@ pub fn mutate(rng: &mut ChaCha8Rng, seed: &[u8]) -> Vec<u8> {
     v
 }
 
-/// The valid inputs each target starts from.
-fn seeds(target: Target) -> Vec<Vec<u8>> {
+/// The valid inputs each target starts from (`ctx` holds what some of them are built from).
+fn seeds(target: Target, ctx: &Context) -> Vec<Vec<u8>> {
     let text = |s: &str| s.as_bytes().to_vec();
     match target {
         Target::PoseTxt => vec![
@@ -162,7 +199,135 @@ fn seeds(target: Target) -> Vec<Vec<u8>> {
         )],
         Target::ForestModel => vec![forest_model_bytes()],
         Target::DepthPng => vec![depth_png_bytes()],
+        Target::ColmapCameras => vec![text(
+            "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n\
+             1 PINHOLE 640 480 500.5 501 320 240\n2 SIMPLE_RADIAL 320 240 250 160 120 0.01\n\
+             3 OPENCV 8 6 5 5 4 3 0.1 -0.01 0 0\n",
+        )],
+        Target::ColmapImages => vec![text(
+            "# Image list with two lines of data per image:\n\
+             1 0.9961947 0.0871557 0 0 0.5 -0.2 1.0 1 seq1/frame-000001.png\n100.5 200.25 -1 30 40 7\n\
+             2 1 0 0 0 0.1 0 0 1 seq1/frame-000002.png\n\n\
+             3 0.7071068 0 0.7071068 0 -1 2 3 2 seq2/frame-000001.png\n1 2 -1\n",
+        )],
+        Target::TransformsJson => vec![
+            text(
+                "{\n  \"fl_x\": 7.5, \"fl_y\": 7.5, \"cx\": 4, \"cy\": 3, \"w\": 8, \"h\": 6,\n  \"frames\": [\n                 {\"file_path\": \"images/a.png\", \"transform_matrix\": [[1, 0, 0, 0.5], [0, 1, 0, -0.25], [0, 0, 1, 1.5], [0, 0, 0, 1]]},\n                 {\"file_path\": \"./images/b\", \"transform_matrix\": [[0, -1, 0, 1], [1, 0, 0, 2], [0, 0, 1, 3]]}\n  ]\n}\n",
+            ),
+            text(
+                "{\"camera_angle_x\": 0.69, \"frames\": [{\"file_path\": \"images/a.png\", \"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}",
+            ),
+        ],
+        Target::RobotcarTimestamps => vec![text(
+            "1418381798086398 1\n1418381798148898 1\n1418381798211398 2\n",
+        )],
+        Target::RobotcarIns => vec![text(&format!(
+            "{}\n1418381798000000,INS_SOLUTION_GOOD,51.760,-1.261,110.5,5735000.5,620000.25,-110.5,30U,1.0,0.5,0.0,0.01,-0.02,1.57\n\
+             1418381798100000,INS_SOLUTION_GOOD,51.761,-1.262,110.6,5735001.5,620000.75,-110.6,30U,1.1,0.4,0.0,0.011,-0.021,1.58\n",
+            vidloc_data::robotcar::INS_HEADER
+        ))],
+        Target::RobotcarVo => vec![text(&format!(
+            "{}\n1418381798148898,1418381798086398,0.61,0.01,-0.002,0.0001,-0.0002,0.003\n\
+             1418381798211398,1418381798148898,0.6,0.0,0.001,0.0,0.0001,-0.001\n",
+            vidloc_data::robotcar::VO_HEADER
+        ))],
+        Target::CheckpointState => vec![
+            text(
+                "{\n  \"epochs_done\": 2,\n  \"best\": [\n    0.5,\n    1\n  ],\n  \"depth_units_per_metre\": 1000.0\n}",
+            ),
+            text("{\"epochs_done\":0,\"best\":null,\"depth_units_per_metre\":5000.0}"),
+        ],
+        Target::CheckpointModel => ctx.model_bytes.iter().cloned().collect(),
+        Target::SafetensorsWeights => vec![safetensors_bytes()],
+        Target::FrameBody => vec![
+            encoded_rgb(image::ImageFormat::Png),
+            encoded_rgb(image::ImageFormat::Jpeg),
+        ],
+        Target::FrameStream => vec![
+            [
+                encoded_rgb(image::ImageFormat::Png),
+                encoded_rgb(image::ImageFormat::Jpeg),
+            ]
+            .concat(),
+            [
+                encoded_rgb(image::ImageFormat::Jpeg),
+                encoded_rgb(image::ImageFormat::Png),
+            ]
+            .concat(),
+        ],
     }
+}
+
+/// What the targets that need more than a scratch directory share during a run.
+pub struct Context {
+    dir: tempfile::TempDir,
+    /// The tiny network `checkpoint-model` inputs are loaded into, and its saved weights.
+    network: Option<vidloc_nn::model::Network>,
+    model_bytes: Option<Vec<u8>>,
+}
+
+impl Context {
+    fn new(target: Target) -> std::io::Result<Context> {
+        // Inputs are files for the readers that take paths: a memory file system where there is one.
+        let shm = Path::new("/dev/shm");
+        let dir = if shm.is_dir() {
+            tempfile::tempdir_in(shm)?
+        } else {
+            tempfile::tempdir()?
+        };
+        let mut ctx = Context {
+            dir,
+            network: None,
+            model_bytes: None,
+        };
+        match target {
+            Target::TransformsJson => {
+                let images = ctx.dir.path().join("transforms").join("images");
+                std::fs::create_dir_all(&images)?;
+                std::fs::write(images.join("a.png"), encoded_rgb(image::ImageFormat::Png))?;
+                std::fs::write(images.join("b.png"), encoded_rgb(image::ImageFormat::Png))?;
+            }
+            Target::CheckpointModel => {
+                let config = vidloc_nn::config::TrainConfig::parse(
+                    &String::from_utf8_lossy(&seeds(Target::TrainConfig, &ctx)[0]),
+                    Path::new("fuzz.toml"),
+                    &["model.kind=\"posenet\"".to_string()],
+                )
+                .map_err(std::io::Error::other)?;
+                let device = vidloc_nn::Device::flex();
+                let network =
+                    vidloc_nn::model::Network::new(&config.model, config.data.input.channels(), &device);
+                let path = ctx.dir.path().join("seed.bpk");
+                vidloc_nn::checkpoint::save_network(&path, &network).map_err(std::io::Error::other)?;
+                ctx.model_bytes = Some(std::fs::read(&path)?);
+                ctx.network = Some(network);
+            }
+            _ => {}
+        }
+        Ok(ctx)
+    }
+}
+
+/// A small colour image, encoded.
+fn encoded_rgb(format: image::ImageFormat) -> Vec<u8> {
+    let img = image::RgbImage::from_fn(8, 6, |x, y| image::Rgb([(x * 30) as u8, (y * 40) as u8, 128]));
+    let mut out = std::io::Cursor::new(Vec::new());
+    // Encoding an in-memory 8×6 image into a Vec cannot fail.
+    let _ = img.write_to(&mut out, format);
+    out.into_inner()
+}
+
+/// A safetensors file of two small tensors (header length, JSON header, little-endian data).
+fn safetensors_bytes() -> Vec<u8> {
+    let header = r#"{"conv1.weight":{"dtype":"F32","shape":[2,1,1,1],"data_offsets":[0,8]},"fc.bias":{"dtype":"BF16","shape":[2],"data_offsets":[8,12]},"__metadata__":{"format":"pt"}}"#;
+    let mut b = Vec::new();
+    b.extend_from_slice(&(header.len() as u64).to_le_bytes());
+    b.extend_from_slice(header.as_bytes());
+    for x in [0.5f32, -1.25] {
+        b.extend_from_slice(&x.to_le_bytes());
+    }
+    b.extend_from_slice(&[0x80, 0x3f, 0x00, 0x40]);
+    b
 }
 
 /// A small valid forest model file, built by hand after the format in
@@ -209,7 +374,8 @@ fn depth_png_bytes() -> Vec<u8> {
 }
 
 /// Feed one input to the target's parser; `Ok(true)` when it was accepted.
-fn feed(target: Target, input: &[u8], dir: &Path) -> std::io::Result<bool> {
+fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
+    let dir = ctx.dir.path();
     let text = String::from_utf8_lossy(input);
     Ok(match target {
         Target::PoseTxt => {
@@ -226,7 +392,10 @@ fn feed(target: Target, input: &[u8], dir: &Path) -> std::io::Result<bool> {
             let seq = dir.join("tum");
             std::fs::create_dir_all(&seq)?;
             std::fs::write(seq.join("rgb.txt"), input)?;
-            std::fs::write(seq.join("groundtruth.txt"), seeds(Target::TumLog)[0].as_slice())?;
+            std::fs::write(
+                seq.join("groundtruth.txt"),
+                seeds(Target::TumLog, ctx)[0].as_slice(),
+            )?;
             vidloc_data::tum::read_sequence(&seq, "tum", vidloc_data::Split::Train, 0.02).is_ok()
         }
         Target::TumLog => {
@@ -254,24 +423,97 @@ fn feed(target: Target, input: &[u8], dir: &Path) -> std::io::Result<bool> {
             std::fs::write(&p, input)?;
             vidloc_data::image::load_depth_m(&p).is_ok()
         }
+        Target::ColmapCameras => {
+            let p = dir.join("cameras.txt");
+            std::fs::write(&p, input)?;
+            vidloc_data::colmap::read_cameras(&p).is_ok()
+        }
+        Target::ColmapImages => {
+            let p = dir.join("images.txt");
+            std::fs::write(&p, input)?;
+            vidloc_data::colmap::read_images(&p).is_ok()
+        }
+        Target::TransformsJson => {
+            let root = dir.join("transforms");
+            std::fs::write(root.join(vidloc_data::transforms::TRANSFORMS_JSON), input)?;
+            vidloc_data::Dataset::scan(&root, &vidloc_data::OpenOptions::default()).is_ok()
+        }
+        Target::RobotcarTimestamps => {
+            let p = dir.join("stereo.timestamps");
+            std::fs::write(&p, input)?;
+            vidloc_data::robotcar::read_image_timestamps(&p).is_ok()
+        }
+        Target::RobotcarIns => {
+            let p = dir.join("ins.csv");
+            std::fs::write(&p, input)?;
+            vidloc_data::robotcar::read_ins(&p).is_ok()
+        }
+        Target::RobotcarVo => {
+            let p = dir.join("vo.csv");
+            std::fs::write(&p, input)?;
+            vidloc_data::robotcar::read_vo(&p).is_ok()
+        }
+        Target::CheckpointState => {
+            std::fs::write(vidloc_nn::checkpoint::state_file(dir), input)?;
+            vidloc_nn::checkpoint::read_state(dir).is_ok()
+        }
+        Target::CheckpointModel => {
+            std::fs::write(vidloc_nn::checkpoint::model_file(dir), input)?;
+            match &ctx.network {
+                Some(network) => vidloc_nn::checkpoint::load_network(dir, network.clone()).is_ok(),
+                None => false,
+            }
+        }
+        Target::SafetensorsWeights => {
+            let p = dir.join("weights.safetensors");
+            std::fs::write(&p, input)?;
+            vidloc_nn::weights::StateDict::open(&p).is_ok()
+        }
+        Target::FrameBody => vidloc_data::image::rgb_from_bytes(input).is_ok(),
+        Target::FrameStream => {
+            // `vidloc predict --input -`: split the stream into images, decode each.
+            let mut reader = std::io::Cursor::new(input);
+            let mut frames = 0;
+            loop {
+                match vidloc_data::frames::stream::next_image(&mut reader) {
+                    Ok(Some(bytes)) => {
+                        if vidloc_data::image::rgb_from_bytes(&bytes).is_err() {
+                            break false;
+                        }
+                        frames += 1;
+                    }
+                    Ok(None) => break frames > 0,
+                    Err(_) => break false,
+                }
+            }
+        }
     })
 }
 
 /// Run `target` on `n` mutated inputs from `seed`, calling `progress` every 10 000 inputs.
-pub fn run(target: Target, n: u64, seed: u64, mut progress: impl FnMut(&Stats)) -> std::io::Result<Stats> {
-    // Inputs are files for the readers that take paths: a memory file system where there is one.
-    let shm = Path::new("/dev/shm");
-    let dir = if shm.is_dir() {
-        tempfile::tempdir_in(shm)?
-    } else {
-        tempfile::tempdir()?
-    };
-    let corpus = seeds(target);
+pub fn run(target: Target, n: u64, seed: u64, progress: impl FnMut(&Stats)) -> std::io::Result<Stats> {
+    run_until(target, n, seed, None, progress)
+}
+
+/// [`run`], stopping early (after fewer than `n` inputs) at `deadline`: for the slow targets,
+/// which then report how many inputs fitted.
+pub fn run_until(
+    target: Target,
+    n: u64,
+    seed: u64,
+    deadline: Option<std::time::Instant>,
+    mut progress: impl FnMut(&Stats),
+) -> std::io::Result<Stats> {
+    let ctx = Context::new(target)?;
+    let corpus = seeds(target, &ctx);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut stats = Stats::default();
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
     for i in 0..n {
+        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            break;
+        }
         let base = &corpus[rng.random_range(0..corpus.len())];
         let input = if i < corpus.len() as u64 {
             base.clone()
@@ -279,7 +521,7 @@ pub fn run(target: Target, n: u64, seed: u64, mut progress: impl FnMut(&Stats)) 
             mutate(&mut rng, base)
         };
         stats.inputs += 1;
-        match catch_unwind(AssertUnwindSafe(|| feed(target, &input, dir.path()))) {
+        match catch_unwind(AssertUnwindSafe(|| feed(target, &input, &ctx))) {
             Ok(Ok(true)) => stats.accepted += 1,
             Ok(Ok(false)) => {}
             Ok(Err(e)) => {
@@ -310,11 +552,17 @@ pub fn run(target: Target, n: u64, seed: u64, mut progress: impl FnMut(&Stats)) 
 mod tests {
     use super::*;
 
-    /// The CI smoke run: a few hundred inputs per target, no panic, and the seeds accepted.
+    /// The CI smoke run: a few hundred inputs per target (fewer for the 2 MB checkpoint model),
+    /// no panic, and the seeds accepted.
     #[test]
     fn smoke_every_target() {
         for target in Target::ALL {
-            let stats = run(target, 300, 1, |_| {}).unwrap();
+            let inputs = if target == Target::CheckpointModel {
+                40
+            } else {
+                300
+            };
+            let stats = run(target, inputs, 1, |_| {}).unwrap();
             assert_eq!(stats.panics, 0, "{}: {:?}", target.name(), stats.first_panic);
             assert!(
                 stats.accepted >= 1,

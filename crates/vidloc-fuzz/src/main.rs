@@ -1,17 +1,20 @@
-//! `vidloc-fuzz [TARGET|all] [INPUTS] [SEED]`: run the structured random-input harness (see the
-//! library) and print, per target, the inputs run, how many were accepted and the panics found.
+//! `vidloc-fuzz [TARGET|all] [INPUTS] [SEED] [MAX_SECONDS]`: run the structured random-input
+//! harness (see the library) and print, per target, the inputs run, how many were accepted and
+//! the panics found. With MAX_SECONDS a target stops early when its time is up (the line then
+//! says how many inputs fitted).
 //! Exit 1 when any target panicked (the first panicking input is written to
 //! `fuzz-crash-<target>.bin`).
 
 use std::process::ExitCode;
 
-use vidloc_fuzz::{Target, run};
+use vidloc_fuzz::{Target, run_until};
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let which = args.first().map(String::as_str).unwrap_or("all");
     let n: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let max_seconds: Option<u64> = args.get(3).and_then(|s| s.parse().ok());
     let targets: Vec<Target> = Target::ALL
         .into_iter()
         .filter(|t| which == "all" || which == t.name())
@@ -27,7 +30,10 @@ fn main() -> ExitCode {
     let mut crashed = false;
     for t in targets {
         let start = std::time::Instant::now();
-        match run(t, n, seed, |s| eprint!("\r{} {} inputs", t.name(), s.inputs)) {
+        let deadline = max_seconds.map(|s| start + std::time::Duration::from_secs(s));
+        match run_until(t, n, seed, deadline, |s| {
+            eprint!("\r{} {} inputs", t.name(), s.inputs)
+        }) {
             Ok(s) => {
                 eprint!("\r");
                 println!(

@@ -101,12 +101,7 @@ pub fn save(
         std::fs::remove_dir_all(&tmp).map_err(|e| io_error(&tmp, e))?;
     }
     std::fs::create_dir_all(&tmp).map_err(|e| io_error(&tmp, e))?;
-    let model_path = tmp.join(MODEL_FILE);
-    network
-        .clone()
-        .into_record()
-        .save(&model_path)
-        .map_err(|e| io_error(&model_path, e))?;
+    save_network(&tmp.join(MODEL_FILE), network)?;
     let optim_path = tmp.join(OPTIMIZER_FILE);
     optimizer
         .save(&optim_path)
@@ -126,6 +121,26 @@ pub fn save(
         std::fs::remove_dir_all(&old).map_err(|e| io_error(&old, e))?;
     }
     Ok(())
+}
+
+/// Writes the weights of `network` to `path` (a checkpoint's `model.bpk`; [`save`] writes it
+/// inside the checkpoint's temporary directory, which is what makes it atomic).
+pub fn save_network(path: &Path, network: &Network) -> Result<(), CheckpointError> {
+    network
+        .clone()
+        .into_record()
+        .save(path)
+        .map_err(|e| io_error(path, e))
+}
+
+/// The model file of the checkpoint in `checkpoint_dir` (what [`load_network`] reads).
+pub fn model_file(checkpoint_dir: &Path) -> PathBuf {
+    checkpoint_dir.join(MODEL_FILE)
+}
+
+/// The progress record of the checkpoint in `checkpoint_dir` (what [`read_state`] reads).
+pub fn state_file(checkpoint_dir: &Path) -> PathBuf {
+    checkpoint_dir.join(STATE_FILE)
 }
 
 /// Reads the progress record of the checkpoint in `checkpoint_dir`.

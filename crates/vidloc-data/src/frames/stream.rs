@@ -122,13 +122,19 @@ pub fn next_image(reader: &mut impl BufRead) -> Result<Option<Vec<u8>>, String> 
     Ok(Some(out))
 }
 
+/// Appends the next `n` bytes of `reader` to `out`. The buffer grows with the bytes that
+/// arrive, not by `n` up front: a corrupt chunk length (up to 2^31) in a few bytes of input must
+/// not make the reader allocate and zero gigabytes (found by `vidloc-fuzz frame-stream`).
 fn take(reader: &mut impl Read, n: usize, out: &mut Vec<u8>, what: &str) -> Result<(), String> {
-    let start = out.len();
-    out.resize(start + n, 0);
-    reader.read_exact(&mut out[start..]).map_err(|e| match e.kind() {
-        ErrorKind::UnexpectedEof => format!("stream ended inside a {what} (truncated image)"),
-        _ => e.to_string(),
-    })
+    let got = reader
+        .by_ref()
+        .take(n as u64)
+        .read_to_end(out)
+        .map_err(|e| e.to_string())?;
+    if got < n {
+        return Err(format!("stream ended inside a {what} (truncated image)"));
+    }
+    Ok(())
 }
 
 fn read_png(reader: &mut impl Read, out: &mut Vec<u8>) -> Result<(), String> {
