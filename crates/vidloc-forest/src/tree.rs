@@ -25,6 +25,21 @@ pub enum Node {
     Leaf(u32),
 }
 
+/// Why parts do not make a tree ([`Tree::from_parts`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TreeError {
+    #[error("tree has no nodes")]
+    NoNodes,
+    #[error("node {node} has child {child} out of order or range")]
+    Child { node: usize, child: u32 },
+    #[error("node {node} has a non-finite threshold")]
+    Threshold { node: usize },
+    #[error("node {node} points to leaf {leaf} of {leaves}")]
+    Leaf { node: usize, leaf: u32, leaves: usize },
+    #[error("leaf {leaf} has a non-finite mode")]
+    Mode { leaf: usize },
+}
+
 /// A regression tree from pixels to scene-coordinate modes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tree {
@@ -35,9 +50,9 @@ pub struct Tree {
 impl Tree {
     /// From its parts, checked: at least one node, every child index after its parent and in
     /// range, every leaf index in range, every mode finite. The error says what is wrong.
-    pub fn from_parts(nodes: Vec<Node>, leaves: Vec<Vec<Mode>>) -> Result<Tree, String> {
+    pub fn from_parts(nodes: Vec<Node>, leaves: Vec<Vec<Mode>>) -> Result<Tree, TreeError> {
         if nodes.is_empty() {
-            return Err("tree has no nodes".into());
+            return Err(TreeError::NoNodes);
         }
         for (i, n) in nodes.iter().enumerate() {
             match *n {
@@ -49,15 +64,19 @@ impl Tree {
                 } => {
                     for c in [left, right] {
                         if c as usize <= i || c as usize >= nodes.len() {
-                            return Err(format!("node {i} has child {c} out of order or range"));
+                            return Err(TreeError::Child { node: i, child: c });
                         }
                     }
                     if !threshold.is_finite() {
-                        return Err(format!("node {i} has a non-finite threshold"));
+                        return Err(TreeError::Threshold { node: i });
                     }
                 }
                 Node::Leaf(l) if l as usize >= leaves.len() => {
-                    return Err(format!("node {i} points to leaf {l} of {}", leaves.len()));
+                    return Err(TreeError::Leaf {
+                        node: i,
+                        leaf: l,
+                        leaves: leaves.len(),
+                    });
                 }
                 Node::Leaf(_) => {}
             }
@@ -67,7 +86,7 @@ impl Tree {
                 .iter()
                 .any(|m| !m.weight.is_finite() || m.position.iter().any(|p| !p.is_finite()))
             {
-                return Err(format!("leaf {l} has a non-finite mode"));
+                return Err(TreeError::Mode { leaf: l });
             }
         }
         Ok(Tree { nodes, leaves })

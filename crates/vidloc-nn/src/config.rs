@@ -317,8 +317,24 @@ pub enum ConfigError {
     Parse { path: PathBuf, message: String },
     #[error("--set {assignment}: {message}")]
     Override { assignment: String, message: String },
-    #[error("{path}: {message}")]
-    Invalid { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Invalid { path: PathBuf, reason: InvalidValue },
+}
+
+/// A configuration value out of its range (what [`TrainConfig::validate`] finds).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InvalidValue {
+    #[error("{key} must be at least 1")]
+    Zero { key: &'static str },
+    #[error("{key} must be in [0, 1), got {value}")]
+    NotAProbability { key: &'static str, value: f64 },
+    #[error("{key} must be positive, got {value}")]
+    NotPositive { key: &'static str, value: f64 },
+    #[error(
+        "model.freeze_backbone needs the backbone to keep: model.weights (pretrained weights) or \
+         model.init_backbone_from (a trained run)"
+    )]
+    FrozenWithoutBackbone,
 }
 
 impl TrainConfig {
@@ -351,15 +367,15 @@ impl TrainConfig {
                     message: one_line(&e.to_string()),
                 })?;
         }
-        config.validate().map_err(|message| ConfigError::Invalid {
+        config.validate().map_err(|reason| ConfigError::Invalid {
             path: path.to_path_buf(),
-            message,
+            reason,
         })?;
         Ok(config)
     }
 
     /// Checks ranges the types cannot express.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidValue> {
         let positive = [
             ("train.batch_size", self.train.batch_size),
             ("train.epochs", self.train.epochs),
@@ -375,44 +391,30 @@ impl TrainConfig {
             ("model.feature_grid columns", self.model.feature_grid[0]),
             ("model.feature_grid rows", self.model.feature_grid[1]),
         ];
-        for (key, value) in positive {
-            if value == 0 {
-                return Err(format!("{key} must be at least 1"));
+        if let Some((key, _)) = positive.iter().find(|(_, v)| *v == 0) {
+            return Err(InvalidValue::Zero { key });
+        }
+        for (key, value) in [
+            ("model.dropout", self.model.dropout),
+            ("train.feature_dropout", self.train.feature_dropout),
+        ] {
+            if !(0.0..1.0).contains(&value) {
+                return Err(InvalidValue::NotAProbability { key, value });
             }
         }
-        if !(0.0..1.0).contains(&self.model.dropout) {
-            return Err(format!(
-                "model.dropout must be in [0, 1), got {}",
-                self.model.dropout
-            ));
-        }
-        if !(0.0..1.0).contains(&self.train.feature_dropout) {
-            return Err(format!(
-                "train.feature_dropout must be in [0, 1), got {}",
-                self.train.feature_dropout
-            ));
-        }
-        if !(self.train.learning_rate > 0.0 && self.train.learning_rate.is_finite()) {
-            return Err(format!(
-                "train.learning_rate must be positive, got {}",
-                self.train.learning_rate
-            ));
+        for (key, value) in [
+            ("train.learning_rate", self.train.learning_rate),
+            ("model.width_multiplier", self.model.width_multiplier),
+        ] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(InvalidValue::NotPositive { key, value });
+            }
         }
         if self.model.freeze_backbone
             && self.model.init_backbone_from.is_none()
             && self.model.weights.is_none()
         {
-            return Err(
-                "model.freeze_backbone needs the backbone to keep: model.weights (pretrained \
-                 weights) or model.init_backbone_from (a trained run)"
-                    .into(),
-            );
-        }
-        if self.model.width_multiplier <= 0.0 {
-            return Err(format!(
-                "model.width_multiplier must be positive, got {}",
-                self.model.width_multiplier
-            ));
+            return Err(InvalidValue::FrozenWithoutBackbone);
         }
         Ok(())
     }

@@ -29,22 +29,35 @@ pub fn store_spec(config: &TrainConfig, frame: &Frame) -> Result<StoreSpec, Data
         })?;
         image_size(path)?
     };
-    store_spec_for_size(config, width, height).map_err(|reason| DataError::File {
+    store_spec_for_size(config, width, height).map_err(|e| DataError::File {
         path: frame.color.clone(),
-        reason,
+        reason: e.to_string(),
     })
+}
+
+/// `data.crop` larger than the frames as stored (after `data.resize`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "data.crop {}x{} is larger than the stored frame {}x{} (data.resize = {resize})",
+    crop[0], crop[1], stored[0], stored[1]
+)]
+pub struct CropTooLarge {
+    pub crop: [u32; 2],
+    pub stored: [u32; 2],
+    pub resize: u32,
 }
 
 /// The stored size for frames of `width × height` pixels; an error when `data.crop` does not
 /// fit inside it.
-pub fn store_spec_for_size(config: &TrainConfig, width: u32, height: u32) -> Result<StoreSpec, String> {
+pub fn store_spec_for_size(config: &TrainConfig, width: u32, height: u32) -> Result<StoreSpec, CropTooLarge> {
     let spec = StoreSpec::shorter_side(width, height, config.data.resize, config.data.input);
     let [cw, ch] = config.data.crop;
     if cw > spec.width || ch > spec.height {
-        return Err(format!(
-            "data.crop {cw}x{ch} is larger than the stored frame {}x{} (data.resize = {})",
-            spec.width, spec.height, config.data.resize
-        ));
+        return Err(CropTooLarge {
+            crop: config.data.crop,
+            stored: [spec.width, spec.height],
+            resize: config.data.resize,
+        });
     }
     Ok(spec)
 }
