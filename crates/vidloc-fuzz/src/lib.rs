@@ -373,21 +373,36 @@ fn depth_png_bytes() -> Vec<u8> {
     out.into_inner()
 }
 
+/// Writes `input` to `dir/name` and runs the path-taking parser on it; `Ok(true)` when it
+/// accepted the file.
+fn via_file<T, E>(
+    dir: &Path,
+    name: &str,
+    input: &[u8],
+    parse: impl FnOnce(&Path) -> Result<T, E>,
+) -> std::io::Result<bool> {
+    let path = dir.join(name);
+    std::fs::write(&path, input)?;
+    Ok(parse(&path).is_ok())
+}
+
 /// Feed one input to the target's parser; `Ok(true)` when it was accepted.
 fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
     let dir = ctx.dir.path();
     let text = String::from_utf8_lossy(input);
     Ok(match target {
-        Target::PoseTxt => {
-            let p = dir.join("frame-000000.pose.txt");
-            std::fs::write(&p, input)?;
-            vidloc_data::sevenscenes::read_pose_txt(&p).is_ok()
-        }
-        Target::SplitFile => {
-            let p = dir.join("TrainSplit.txt");
-            std::fs::write(&p, input)?;
-            vidloc_data::sevenscenes::read_split_file(&p).is_ok()
-        }
+        Target::PoseTxt => via_file(
+            dir,
+            "frame-000000.pose.txt",
+            input,
+            vidloc_data::sevenscenes::read_pose_txt,
+        )?,
+        Target::SplitFile => via_file(
+            dir,
+            "TrainSplit.txt",
+            input,
+            vidloc_data::sevenscenes::read_split_file,
+        )?,
         Target::TumSequence => {
             let seq = dir.join("tum");
             std::fs::create_dir_all(&seq)?;
@@ -398,11 +413,7 @@ fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
             )?;
             vidloc_data::tum::read_sequence(&seq, "tum", vidloc_data::Split::Train, 0.02).is_ok()
         }
-        Target::TumLog => {
-            let p = dir.join("log.txt");
-            std::fs::write(&p, input)?;
-            vidloc_eval::tum::read_tum(&p).is_ok()
-        }
+        Target::TumLog => via_file(dir, "log.txt", input, vidloc_eval::tum::read_tum)?,
         Target::CambridgeList => {
             let root = dir.join("cambridge");
             std::fs::create_dir_all(&root)?;
@@ -418,41 +429,22 @@ fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
             vidloc_nn::config::TrainConfig::parse(&body, Path::new("fuzz.toml"), &overrides).is_ok()
         }
         Target::ForestModel => vidloc_forest::model_io::from_bytes(input, Path::new("fuzz.forest")).is_ok(),
-        Target::DepthPng => {
-            let p = dir.join("depth.png");
-            std::fs::write(&p, input)?;
-            vidloc_data::image::load_depth_m(&p).is_ok()
-        }
-        Target::ColmapCameras => {
-            let p = dir.join("cameras.txt");
-            std::fs::write(&p, input)?;
-            vidloc_data::colmap::read_cameras(&p).is_ok()
-        }
-        Target::ColmapImages => {
-            let p = dir.join("images.txt");
-            std::fs::write(&p, input)?;
-            vidloc_data::colmap::read_images(&p).is_ok()
-        }
+        Target::DepthPng => via_file(dir, "depth.png", input, vidloc_data::image::load_depth_m)?,
+        Target::ColmapCameras => via_file(dir, "cameras.txt", input, vidloc_data::colmap::read_cameras)?,
+        Target::ColmapImages => via_file(dir, "images.txt", input, vidloc_data::colmap::read_images)?,
         Target::TransformsJson => {
             let root = dir.join("transforms");
             std::fs::write(root.join(vidloc_data::transforms::TRANSFORMS_JSON), input)?;
             vidloc_data::Dataset::scan(&root, &vidloc_data::OpenOptions::default()).is_ok()
         }
-        Target::RobotcarTimestamps => {
-            let p = dir.join("stereo.timestamps");
-            std::fs::write(&p, input)?;
-            vidloc_data::robotcar::read_image_timestamps(&p).is_ok()
-        }
-        Target::RobotcarIns => {
-            let p = dir.join("ins.csv");
-            std::fs::write(&p, input)?;
-            vidloc_data::robotcar::read_ins(&p).is_ok()
-        }
-        Target::RobotcarVo => {
-            let p = dir.join("vo.csv");
-            std::fs::write(&p, input)?;
-            vidloc_data::robotcar::read_vo(&p).is_ok()
-        }
+        Target::RobotcarTimestamps => via_file(
+            dir,
+            "stereo.timestamps",
+            input,
+            vidloc_data::robotcar::read_image_timestamps,
+        )?,
+        Target::RobotcarIns => via_file(dir, "ins.csv", input, vidloc_data::robotcar::read_ins)?,
+        Target::RobotcarVo => via_file(dir, "vo.csv", input, vidloc_data::robotcar::read_vo)?,
         Target::CheckpointState => {
             std::fs::write(vidloc_nn::checkpoint::state_file(dir), input)?;
             vidloc_nn::checkpoint::read_state(dir).is_ok()
@@ -464,11 +456,12 @@ fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
                 None => false,
             }
         }
-        Target::SafetensorsWeights => {
-            let p = dir.join("weights.safetensors");
-            std::fs::write(&p, input)?;
-            vidloc_nn::weights::StateDict::open(&p).is_ok()
-        }
+        Target::SafetensorsWeights => via_file(
+            dir,
+            "weights.safetensors",
+            input,
+            vidloc_nn::weights::StateDict::open,
+        )?,
         Target::FrameBody => vidloc_data::image::rgb_from_bytes(input).is_ok(),
         Target::FrameStream => {
             // `vidloc predict --input -`: split the stream into images, decode each.
