@@ -3,7 +3,7 @@
 //! turns the forest's estimates into a method result through the same [`forest_method_result`].
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use vidloc_data::{Dataset, Split};
@@ -13,8 +13,8 @@ use vidloc_eval::protocol::names::SCORE_FOREST;
 use vidloc_eval::{
     EvalError, MethodMetrics, MethodResult, method_result, write_scene_outputs, write_string_atomic,
 };
-use vidloc_forest::dataset::{SequenceEstimates, localize_split};
-use vidloc_forest::{LocalizeConfig, model_io};
+use vidloc_forest::dataset::{SequenceEstimates, localize_split, train_on_dataset};
+use vidloc_forest::{ForestConfig, LocalizeConfig, model_io};
 use vidloc_geometry::median;
 
 use crate::AppError;
@@ -55,6 +55,9 @@ struct ForestMetricsFile<'a> {
 pub struct ForestEvaluation {
     /// The dataset's name.
     pub dataset: String,
+    /// The split relocalized and the output directory.
+    pub split: Split,
+    pub out: PathBuf,
     /// The forest's metrics on the split.
     pub metrics: ForestMetrics,
 }
@@ -90,6 +93,7 @@ pub fn evaluate_forest(
     out: &Path,
 ) -> Result<ForestEvaluation, AppError> {
     let forest_error = |step| move |source| AppError::Forest { step, source };
+    config.validate().map_err(forest_error("localizing with"))?;
     let forest = model_io::load(model).map_err(forest_error("loading"))?;
     let dataset = open_dataset(data)?;
     let estimates =
@@ -134,8 +138,106 @@ pub fn evaluate_forest(
     write_string_atomic(&metrics_path, &(json + "\n"))?;
     Ok(ForestEvaluation {
         dataset: dataset.name.clone(),
+        split,
+        out: out.to_path_buf(),
         metrics,
     })
+}
+
+impl ForestEvaluation {
+    /// What `vidloc forest eval` prints: the medians and success rates over all frames, the
+    /// frames without an estimate and the answered-only medians, the timings, the output folder.
+    pub fn render(&self) -> String {
+        let (metrics, shared) = (&self.metrics, &self.metrics.shared);
+        // An all-frames median is `None` when infinite; an answered-frames one when nothing answered.
+        let fmt_or = |v: Option<f64>, scale: f64, unit: &str, none: &str| {
+            v.map_or(none.to_string(), |x| format!("{:.2} {unit}", x * scale))
+        };
+        let fmt = |v, scale, unit| fmt_or(v, scale, unit, "∞");
+        let answered = |v, scale, unit| fmt_or(v, scale, unit, "n/a");
+        format!(
+            "{} ({} split, {} frames): median over all frames {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2° (all frames)\n\
+             no estimate for {} of {} frames ({:.1} %); over the answered frames only: median {} / {}, mean {} / {}\n\
+             localization {:.1} ms/frame (median), training took {:.1} s\n\
+             wrote {}\n",
+            self.dataset,
+            self.split,
+            shared.frames,
+            fmt(shared.median_translation_m, 100.0, "cm"),
+            fmt(shared.median_rotation_deg, 1.0, "°"),
+            shared.pct_5cm_5deg,
+            shared.pct_2cm_2deg,
+            shared.frames_without_estimate,
+            shared.frames,
+            100.0 * metrics.fraction_without_estimate,
+            answered(shared.answered_median_translation_m, 100.0, "cm"),
+            answered(shared.answered_median_rotation_deg, 1.0, "°"),
+            answered(shared.answered_mean_translation_m, 100.0, "cm"),
+            answered(shared.answered_mean_rotation_deg, 1.0, "°"),
+            metrics.test_ms_per_frame_median,
+            metrics.train_seconds,
+            self.out.display()
+        )
+    }
+}
+
+/// What [`train_forest`] built.
+#[derive(Debug, Clone)]
+pub struct ForestTraining {
+    pub dataset: String,
+    pub train_frames: usize,
+    pub trees: usize,
+    pub nodes: usize,
+    pub leaves: usize,
+    pub depth: usize,
+    pub train_seconds: f64,
+    /// The model file and its size in bytes.
+    pub model: PathBuf,
+    pub model_bytes: u64,
+}
+
+/// Train a forest on the training split of the dataset at `data` and write it to `model`
+/// (atomically; parent directories are created).
+pub fn train_forest(data: &Path, config: &ForestConfig, model: &Path) -> Result<ForestTraining, AppError> {
+    let dataset = open_dataset(data)?;
+    let forest = train_on_dataset(&dataset, config).map_err(|source| AppError::Forest {
+        step: "training",
+        source,
+    })?;
+    model_io::save(&forest, model).map_err(|source| AppError::Forest {
+        step: "saving",
+        source,
+    })?;
+    Ok(ForestTraining {
+        dataset: dataset.name.clone(),
+        train_frames: dataset.frame_count(Split::Train),
+        trees: forest.trees.len(),
+        nodes: forest.trees.iter().map(|t| t.nodes().len()).sum(),
+        leaves: forest.trees.iter().map(|t| t.leaves().len()).sum(),
+        depth: forest.trees.iter().map(|t| t.depth()).max().unwrap_or(0),
+        train_seconds: forest.info.train_seconds,
+        model: model.to_path_buf(),
+        model_bytes: std::fs::metadata(model).map(|m| m.len()).unwrap_or(0),
+    })
+}
+
+impl ForestTraining {
+    /// What `vidloc forest train` prints.
+    pub fn render(&self) -> String {
+        format!(
+            "trained {} trees on {} ({} training frames): {} nodes, {} leaves, depth {}, {:.1} s\n\
+             wrote {} ({:.1} KiB)\n",
+            self.trees,
+            self.dataset,
+            self.train_frames,
+            self.nodes,
+            self.leaves,
+            self.depth,
+            self.train_seconds,
+            self.model.display(),
+            self.model_bytes as f64 / 1024.0
+        )
+    }
 }
 
 /// One row per frame: inliers, usable pixels, why there is no estimate, timings (ms, 3 decimals).

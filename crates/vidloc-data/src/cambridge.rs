@@ -112,11 +112,5 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
             sequences.push(Sequence { name, split, frames });
         }
     }
-    Ok(Scan {
-        sequences,
-        depth_intrinsics: None,
-        color_intrinsics: None,
-        problems,
-        notes: Vec::new(),
-    })
+    Ok(Scan::color_only(sequences, None, problems))
 }

@@ -231,11 +231,5 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
         });
     }
     let sequences = ownsplit::sequences(root, posed, &mut problems);
-    Ok(Scan {
-        sequences,
-        depth_intrinsics: None,
-        color_intrinsics: first_camera,
-        problems,
-        notes: Vec::new(),
-    })
+    Ok(Scan::color_only(sequences, first_camera, problems))
 }

@@ -31,6 +31,7 @@ mod error;
 pub mod frames;
 pub mod holdout;
 pub mod image;
+pub mod loadbench;
 pub mod ownsplit;
 pub mod progress;
 pub mod robotcar;

@@ -17,6 +17,24 @@ pub(crate) struct Scan {
     pub notes: Vec<DataError>,
 }
 
+impl Scan {
+    /// The scan of a colour-only layout (RobotCar, COLMAP, Cambridge, transforms.json): no depth
+    /// intrinsics, no notes.
+    pub(crate) fn color_only(
+        sequences: Vec<Sequence>,
+        color_intrinsics: Option<Intrinsics>,
+        problems: Vec<DataError>,
+    ) -> Scan {
+        Scan {
+            sequences,
+            depth_intrinsics: None,
+            color_intrinsics,
+            problems,
+            notes: Vec::new(),
+        }
+    }
+}
+
 /// The depth intrinsics of a root: `scene.json` if present, otherwise `default` scaled to the
 /// size of the first depth image, `None` without depth images.
 pub(crate) fn depth_intrinsics(

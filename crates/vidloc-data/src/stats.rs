@@ -55,6 +55,21 @@ impl PoseStats {
     }
 
     /// Writes the statistics as JSON (atomically).
+    /// One line: the statistics over `frames` training frames, written to `path`.
+    pub fn describe(&self, frames: usize, path: &Path) -> String {
+        let [m, s] = [self.mean, self.std];
+        format!(
+            "training frames {frames}: mean [{:.4}, {:.4}, {:.4}] m, std [{:.4}, {:.4}, {:.4}] m -> {}",
+            m[0],
+            m[1],
+            m[2],
+            s[0],
+            s[1],
+            s[2],
+            path.display()
+        )
+    }
+
     pub fn save(&self, path: &Path) -> Result<(), DataError> {
         let json = serde_json::to_string_pretty(self).map_err(|e| DataError::file(path, e.to_string()))?;
         write_bytes_atomic(path, json.as_bytes())

@@ -207,6 +207,41 @@ pub struct CheckReport {
     pub depth_sizes: BTreeMap<(u32, u32), usize>,
 }
 
+impl CheckReport {
+    /// What `vidloc dataset check` prints: the summary, the image sizes, the notes, every
+    /// problem, and `ok: no problems` when there is none.
+    pub fn render(&self) -> String {
+        let sizes = |m: &BTreeMap<ImageSize, usize>| {
+            if m.is_empty() {
+                return "-".to_string();
+            }
+            m.iter()
+                .map(|((w, h), n)| format!("{w}x{h} ({n})"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut out = self.summary.render();
+        out.push_str(&format!("colour sizes      {}\n", sizes(&self.color_sizes)));
+        out.push_str(&format!("depth sizes       {}\n", sizes(&self.depth_sizes)));
+        for note in &self.notes {
+            out.push_str(&format!("note: {note}\n"));
+        }
+        if !self.notes.is_empty() {
+            out.push_str(&format!(
+                "{} frame(s) left out without an association\n",
+                self.notes.len()
+            ));
+        }
+        for p in &self.problems {
+            out.push_str(&format!("problem: {p}\n"));
+        }
+        if self.problems.is_empty() {
+            out.push_str("ok: no problems\n");
+        }
+        out
+    }
+}
+
 /// Width and height, pixels.
 type ImageSize = (u32, u32);
 

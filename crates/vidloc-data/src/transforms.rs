@@ -192,11 +192,5 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
         }
     };
     let sequences = ownsplit::sequences(root, posed, &mut problems);
-    Ok(Scan {
-        sequences,
-        depth_intrinsics: None,
-        color_intrinsics,
-        problems,
-        notes: Vec::new(),
-    })
+    Ok(Scan::color_only(sequences, color_intrinsics, problems))
 }

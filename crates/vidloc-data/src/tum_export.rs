@@ -46,6 +46,24 @@ pub struct TumExport {
 }
 
 /// Export `dataset` as TUM folders under `out` (see the module docs). `out` must not exist yet.
+impl TumExport {
+    /// What `vidloc dataset export` prints: one line per split folder, and a note on depth
+    /// readings that did not fit.
+    pub fn render(&self) -> String {
+        let mut out = String::new();
+        for (split, dir, frames) in &self.splits {
+            out.push_str(&format!("{split}: {frames} frames -> {}\n", dir.display()));
+        }
+        if self.depth_out_of_range > 0 {
+            out.push_str(&format!(
+                "note: {} depth readings beyond 13.107 m written as 0 (no reading)\n",
+                self.depth_out_of_range
+            ));
+        }
+        out
+    }
+}
+
 pub fn export_tum(dataset: &Dataset, out: &Path) -> Result<TumExport, DataError> {
     if out.exists() {
         return Err(DataError::file(out, "already exists; refusing to overwrite it"));

@@ -143,6 +143,28 @@ pub struct LocalizeConfig {
     pub ransac: RansacConfig,
 }
 
+impl LocalizeConfig {
+    /// Checks what the types cannot express: counts of at least 1, an inlier share in [0, 1],
+    /// a positive metric and a non-negative pixel inlier threshold.
+    pub fn validate(&self) -> Result<(), ForestError> {
+        let bad = |m: &str| Err(ForestError::InvalidConfig(m.to_string()));
+        let r = &self.ransac;
+        if self.pixels == 0 || r.hypotheses == 0 || r.batch_size == 0 {
+            return bad("pixels, hypotheses and batch size must be at least 1");
+        }
+        if !(0.0..=1.0).contains(&r.min_inlier_fraction) {
+            return bad("the minimum inlier fraction must be between 0 and 1");
+        }
+        if !(r.inlier_threshold_m.is_finite() && r.inlier_threshold_m > 0.0) {
+            return bad("the inlier threshold must be a positive number of metres");
+        }
+        if !(r.inlier_threshold_px.is_finite() && r.inlier_threshold_px >= 0.0) {
+            return bad("the pixel inlier threshold must be a non-negative number of pixels");
+        }
+        Ok(())
+    }
+}
+
 impl Default for LocalizeConfig {
     fn default() -> Self {
         LocalizeConfig {

@@ -4,10 +4,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::{Args, Subcommand};
-use vidloc_data::cache::bench_load;
-use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
+use vidloc_data::image::InputMode;
+use vidloc_data::loadbench::{LoadBenchRequest, bench_dataset};
 use vidloc_data::robotcar::euler::se3_from_xyzrpy;
 use vidloc_data::robotcar::{PoseSource, RobotCarCamera, RobotCarOptions};
 use vidloc_data::summary::{check, summarize};
@@ -77,7 +76,7 @@ struct DirArgs {
     #[arg(long, default_value = "stereo_centre")]
     robotcar_camera: RobotCarCamera,
     /// RobotCar only: pose source, `ins` (gps/ins.csv) or `vo` (vo/vo.csv chained).
-    #[arg(long, default_value = "ins", value_parser = parse_pose_source)]
+    #[arg(long, default_value = "ins")]
     robotcar_poses: PoseSource,
     /// RobotCar only: camera pose in the vehicle frame as the SDK's `x,y,z,roll,pitch,yaw`
     /// (metres, radians; default identity).
@@ -92,14 +91,6 @@ struct DirArgs {
     /// RobotCar only: drop images closer than this many metres to the last kept one.
     #[arg(long, default_value_t = 0.0)]
     robotcar_min_distance: f64,
-}
-
-fn parse_pose_source(s: &str) -> Result<PoseSource, String> {
-    match s {
-        "ins" => Ok(PoseSource::Ins),
-        "vo" => Ok(PoseSource::Vo),
-        other => Err(format!("unknown pose source '{other}' (expected ins or vo)")),
-    }
 }
 
 impl DirArgs {
@@ -173,33 +164,14 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
         DatasetCommand::Export(a) => {
             let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
             let ExportFormat::Tum = a.format;
-            let done = export_tum(&ds, &a.out)?;
-            for (split, dir, frames) in &done.splits {
-                println!("{split}: {frames} frames -> {}", dir.display());
-            }
-            if done.depth_out_of_range > 0 {
-                println!(
-                    "note: {} depth readings beyond 13.107 m written as 0 (no reading)",
-                    done.depth_out_of_range
-                );
-            }
+            out!("{}", export_tum(&ds, &a.out)?.render());
             Ok(ExitCode::SUCCESS)
         }
         DatasetCommand::PoseStats(a) => {
             let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
             let stats = PoseStats::from_dataset(&ds)?;
             stats.save(&a.out)?;
-            outln!(
-                "training frames {}: mean [{:.4}, {:.4}, {:.4}] m, std [{:.4}, {:.4}, {:.4}] m -> {}",
-                ds.frame_count(Split::Train),
-                stats.mean[0],
-                stats.mean[1],
-                stats.mean[2],
-                stats.std[0],
-                stats.std[1],
-                stats.std[2],
-                a.out.display()
-            );
+            outln!("{}", stats.describe(ds.frame_count(Split::Train), &a.out));
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -217,108 +189,28 @@ fn run_check(a: &DirArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::FAILURE);
         }
     };
-    out!("{}", report.summary.render());
-    let sizes = |m: &std::collections::BTreeMap<(u32, u32), usize>| {
-        m.iter()
-            .map(|((w, h), n)| format!("{w}x{h} ({n})"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    outln!(
-        "colour sizes      {}",
-        if report.color_sizes.is_empty() {
-            "-".into()
-        } else {
-            sizes(&report.color_sizes)
-        }
-    );
-    outln!(
-        "depth sizes       {}",
-        if report.depth_sizes.is_empty() {
-            "-".into()
-        } else {
-            sizes(&report.depth_sizes)
-        }
-    );
-    for note in &report.notes {
-        outln!("note: {note}");
-    }
-    if !report.notes.is_empty() {
-        outln!("{} frame(s) left out without an association", report.notes.len());
-    }
-    for p in &report.problems {
-        outln!("problem: {p}");
-    }
+    out!("{}", report.render());
     if report.problems.is_empty() {
-        outln!("ok: no problems");
-        Ok(ExitCode::SUCCESS)
-    } else {
-        eprintln!(
-            "error: {} problem(s) in {}",
-            report.problems.len(),
-            a.dir.display()
-        );
-        Ok(ExitCode::FAILURE)
+        return Ok(ExitCode::SUCCESS);
     }
+    eprintln!(
+        "error: {} problem(s) in {}",
+        report.problems.len(),
+        a.dir.display()
+    );
+    Ok(ExitCode::FAILURE)
 }
 
 fn run_bench(a: &BenchLoadArgs) -> anyhow::Result<ExitCode> {
     let ds = Dataset::open_with(&a.dataset.dir, &a.dataset.options()?)?;
-    let first = ds
-        .frames(a.split)
-        .next()
-        .with_context(|| format!("{}: the {} split has no frames", a.dataset.dir.display(), a.split))?;
-    let (w, h) = if a.mode.uses_color() {
-        image_size(&first.color)?
-    } else {
-        image_size(first.depth.as_ref().context("the dataset has no depth images")?)?
+    let request = LoadBenchRequest {
+        split: a.split,
+        mode: a.mode,
+        shorter_side: a.shorter_side,
+        crop: a.crop,
+        cache_dir: a.cache_dir.clone(),
+        seed: a.seed,
     };
-    let spec = StoreSpec::shorter_side(w, h, a.shorter_side, a.mode);
-    let view = View {
-        width: a.crop,
-        height: a.crop,
-        crop: CropMode::Random,
-        jitter: Some(ColorJitter::default()),
-        norm: Normalization::IMAGENET,
-    };
-    let tmp;
-    let cache_dir = match &a.cache_dir {
-        Some(d) => d.clone(),
-        None => {
-            tmp = tempfile::tempdir().context("cannot create a temporary cache directory")?;
-            tmp.path().to_path_buf()
-        }
-    };
-    let b = bench_load(&ds, a.split, &spec, &view, &cache_dir, a.seed)?;
-    outln!(
-        "{} {} split: {} frames, stored {}x{} {}, tensors {}x{}x{}, cache {:.1} MiB, {} CPU threads",
-        ds.name,
-        a.split,
-        b.frames,
-        spec.width,
-        spec.height,
-        spec.mode,
-        a.mode.channels(),
-        a.crop.min(spec.height),
-        a.crop.min(spec.width),
-        b.cache_bytes as f64 / (1024.0 * 1024.0),
-        cpu_threads()
-    );
-    let first_label = if b.first_pass_was_cached {
-        "first pass (cache existed)"
-    } else {
-        "first pass (decode)"
-    };
-    outln!("{first_label:<28} {:>10.1} frames/s", b.first_pass_fps);
-    outln!(
-        "{:<28} {:>10.1} frames/s",
-        "cached pass (file read)",
-        b.cached_pass_fps
-    );
-    outln!("{:<28} {:>10.1} frames/s", "in-memory epoch", b.in_memory_fps);
+    out!("{}", bench_dataset(&ds, &request)?.render());
     Ok(ExitCode::SUCCESS)
-}
-
-fn cpu_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

@@ -2,17 +2,13 @@
 //! the data crate reads (7-Scenes, synthetic scenes, TUM RGB-D): `train` writes a model file,
 //! `eval` relocalizes every test frame and writes the shared evaluation outputs.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::{Args, Subcommand, ValueEnum};
-use vidloc_app::forest::evaluate_forest;
-use vidloc_data::{Dataset, Split};
-use vidloc_forest::dataset::train_on_dataset;
-use vidloc_forest::{
-    FeatureSet, ForestConfig, LocalizeConfig, MeanShiftConfig, RansacConfig, TreeConfig, model_io,
-};
+use vidloc_app::forest::{evaluate_forest, train_forest};
+use vidloc_data::Split;
+use vidloc_forest::{FeatureSet, ForestConfig, LocalizeConfig, MeanShiftConfig, RansacConfig, TreeConfig};
 /// Train and evaluate the SCoRe Forest baseline (scene-coordinate regression forest + preemptive
 /// RANSAC, from RGB-D frames).
 #[derive(Args)]
@@ -141,12 +137,7 @@ pub fn run(args: ForestArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn open(dir: &Path) -> anyhow::Result<Dataset> {
-    Dataset::open(dir).with_context(|| format!("cannot open dataset {}", dir.display()))
-}
-
 fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
-    let dataset = open(&a.data)?;
     let config = ForestConfig {
         trees: a.trees,
         frames_per_tree: a.frames_per_tree,
@@ -171,23 +162,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
         },
         seed: a.seed,
     };
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let forest = train_on_dataset(&dataset, &config)?;
-    model_io::save(&forest, &a.out)?;
-    let nodes: usize = forest.trees.iter().map(|t| t.nodes().len()).sum();
-    let leaves: usize = forest.trees.iter().map(|t| t.leaves().len()).sum();
-    let depth = forest.trees.iter().map(|t| t.depth()).max().unwrap_or(0);
-    let size = std::fs::metadata(&a.out).map(|m| m.len()).unwrap_or(0);
-    outln!(
-        "trained {} trees on {} ({} training frames): {nodes} nodes, {leaves} leaves, depth {depth}, {:.1} s",
-        forest.trees.len(),
-        dataset.name,
-        dataset.frame_count(Split::Train),
-        forest.info.train_seconds
-    );
-    outln!("wrote {} ({:.1} KiB)", a.out.display(), size as f64 / 1024.0);
+    out!("{}", train_forest(&a.data, &config, &a.out)?.render());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -204,53 +179,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
             ..RansacConfig::default()
         },
     };
-    if config.pixels == 0 || config.ransac.hypotheses == 0 || config.ransac.batch_size == 0 {
-        anyhow::bail!("--pixels, --hypotheses and --batch-size must be at least 1");
-    }
-    if !(0.0..=1.0).contains(&config.ransac.min_inlier_fraction) {
-        anyhow::bail!("--min-inlier-fraction must be between 0 and 1");
-    }
-    if !(config.ransac.inlier_threshold_m.is_finite() && config.ransac.inlier_threshold_m > 0.0) {
-        anyhow::bail!("--inlier-threshold-m must be a positive number of metres");
-    }
-    if !(config.ransac.inlier_threshold_px.is_finite() && config.ransac.inlier_threshold_px >= 0.0) {
-        anyhow::bail!("--inlier-threshold-px must be a non-negative number of pixels");
-    }
     let evaluation = evaluate_forest(&a.model, &a.data, a.split, &config, a.seed, &a.out)?;
-    let metrics = &evaluation.metrics;
-    let shared = &metrics.shared;
-
-    // An all-frames median is `None` when infinite; an answered-frames one when nothing answered.
-    let fmt_or = |v: Option<f64>, scale: f64, unit: &str, none: &str| {
-        v.map_or(none.to_string(), |x| format!("{:.2} {unit}", x * scale))
-    };
-    let fmt = |v, scale, unit| fmt_or(v, scale, unit, "∞");
-    let fmt_answered = |v, scale, unit| fmt_or(v, scale, unit, "n/a");
-    outln!(
-        "{} ({} split, {} frames): median over all frames {} / {}; {:.1} % within 5 cm/5°, {:.1} % within 2 cm/2° (all frames)",
-        evaluation.dataset,
-        a.split,
-        shared.frames,
-        fmt(shared.median_translation_m, 100.0, "cm"),
-        fmt(shared.median_rotation_deg, 1.0, "°"),
-        shared.pct_5cm_5deg,
-        shared.pct_2cm_2deg,
-    );
-    outln!(
-        "no estimate for {} of {} frames ({:.1} %); over the answered frames only: median {} / {}, mean {} / {}",
-        shared.frames_without_estimate,
-        shared.frames,
-        100.0 * metrics.fraction_without_estimate,
-        fmt_answered(shared.answered_median_translation_m, 100.0, "cm"),
-        fmt_answered(shared.answered_median_rotation_deg, 1.0, "°"),
-        fmt_answered(shared.answered_mean_translation_m, 100.0, "cm"),
-        fmt_answered(shared.answered_mean_rotation_deg, 1.0, "°"),
-    );
-    outln!(
-        "localization {:.1} ms/frame (median), training took {:.1} s",
-        metrics.test_ms_per_frame_median,
-        metrics.train_seconds
-    );
-    outln!("wrote {}", a.out.display());
+    out!("{}", evaluation.render());
     Ok(ExitCode::SUCCESS)
 }

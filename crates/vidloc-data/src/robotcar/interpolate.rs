@@ -6,16 +6,26 @@ use vidloc_geometry::Pose;
 
 use super::tables::StampedPose;
 
+/// Why a track has no pose at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum NoPose {
+    #[error("the pose track is empty")]
+    EmptyTrack,
+    #[error("no pose at t = {t_us} µs: the poses cover {first_us} to {last_us} µs")]
+    Outside { t_us: i64, first_us: i64, last_us: i64 },
+}
+
 /// The pose at `t_us`, or why there is none (the time is outside the track).
-pub fn pose_at(track: &[StampedPose], t_us: i64) -> Result<Pose, String> {
+pub fn pose_at(track: &[StampedPose], t_us: i64) -> Result<Pose, NoPose> {
     let (Some(first), Some(last)) = (track.first(), track.last()) else {
-        return Err("the pose track is empty".into());
+        return Err(NoPose::EmptyTrack);
     };
     if t_us < first.t_us || t_us > last.t_us {
-        return Err(format!(
-            "no pose at t = {t_us} µs: the poses cover {} to {} µs",
-            first.t_us, last.t_us
-        ));
+        return Err(NoPose::Outside {
+            t_us,
+            first_us: first.t_us,
+            last_us: last.t_us,
+        });
     }
     let i = track.partition_point(|s| s.t_us < t_us);
     let hi = &track[i];

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use vidloc_geometry::{CamToWorld, Pose, Quat, Vec3};
 
-use super::interpolate::pose_at;
+use super::interpolate::{NoPose, pose_at};
 use super::tables::{ImageStamp, StampedPose, read_image_timestamps, read_ins, read_vo};
 use crate::dir_splits::{assign_splits, sequence_subdirs};
 use crate::scan::Scan;
@@ -83,6 +83,17 @@ pub enum PoseSource {
     Ins,
     /// `vo/vo.csv`: chained relative motions (drifts; anchored at the INS where there is one).
     Vo,
+}
+
+impl std::str::FromStr for PoseSource {
+    type Err = String;
+    fn from_str(s: &str) -> Result<PoseSource, String> {
+        match s {
+            "ins" => Ok(PoseSource::Ins),
+            "vo" => Ok(PoseSource::Vo),
+            other => Err(format!("unknown pose source '{other}' (expected ins or vo)")),
+        }
+    }
 }
 
 /// How a RobotCar root is read.
@@ -190,7 +201,7 @@ fn build_sequence(
     let axes = Pose::new(camera_axes(), [0.0; 3]);
     let vehicle_to_cam = opts.camera_to_vehicle.compose(&axes);
     // The pose of the RobotCar camera frame at time t, then turned to vidloc axes.
-    let camera_pose: Box<dyn Fn(i64) -> Result<Pose, String> + Sync> = match (&tables.vo, &ins) {
+    let camera_pose: Box<dyn Fn(i64) -> Result<Pose, NoPose> + Sync> = match (&tables.vo, &ins) {
         (None, Some(ins)) => Box::new(move |t| Ok(pose_at(ins, t)?.compose(&vehicle_to_cam))),
         (Some(vo), ins) => {
             let anchor = match ins {
@@ -236,7 +247,7 @@ fn build_sequence(
         let pose = match camera_pose(stamp.t_us) {
             Ok(p) => CamToWorld(p.canonical()),
             Err(reason) => {
-                problems.push(DataError::line(&ts_path, stamp.line, reason));
+                problems.push(DataError::line(&ts_path, stamp.line, reason.to_string()));
                 continue;
             }
         };
@@ -331,11 +342,5 @@ pub(crate) fn scan(root: &Path, opts: &RobotCarOptions) -> Result<Scan, DataErro
     } else {
         None
     };
-    Ok(Scan {
-        sequences,
-        depth_intrinsics: None,
-        color_intrinsics,
-        problems,
-        notes: Vec::new(),
-    })
+    Ok(Scan::color_only(sequences, color_intrinsics, problems))
 }

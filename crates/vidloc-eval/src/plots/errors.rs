@@ -26,23 +26,37 @@ fn max_error(methods: &[MethodResult]) -> f64 {
 /// out below 1 for a method that skipped frames.
 pub fn plot_error_cdf(path: &Path, methods: &[MethodResult], style: &PlotStyle) -> Result<(), EvalError> {
     let xmax = max_error(methods) * 1.05;
+    let curves = methods.iter().map(|m| {
+        let e = sorted_errors(m);
+        let total = m.frames().count().max(1) as f64;
+        let mut pts = vec![(0.0, 0.0)];
+        for (i, v) in e.iter().enumerate() {
+            pts.push((*v, i as f64 / total));
+            pts.push((*v, (i + 1) as f64 / total));
+        }
+        pts.push((xmax, e.len() as f64 / total));
+        (m.method.as_str(), pts)
+    });
+    plot_curves(path, style, "Translation error CDF", [xmax, 1.02], curves)
+}
+
+/// One line per method (in the method colours, with a legend) over translation error against
+/// fraction of frames: the frame both plots of this module draw into.
+fn plot_curves<'a>(
+    path: &Path,
+    style: &PlotStyle,
+    title: &str,
+    [xmax, ymax]: [f64; 2],
+    curves: impl Iterator<Item = (&'a str, Vec<(f64, f64)>)>,
+) -> Result<(), EvalError> {
     render(path, (800, 600), |root| {
-        let mut chart =
-            chart_builder(root, style, "Translation error CDF").build_cartesian_2d(0.0..xmax, 0.0..1.02)?;
+        let mut chart = chart_builder(root, style, title).build_cartesian_2d(0.0..xmax, 0.0..ymax)?;
         draw_mesh(&mut chart, style, "translation error (m)", "fraction of frames")?;
-        for (k, m) in methods.iter().enumerate() {
-            let e = sorted_errors(m);
-            let total = m.frames().count().max(1) as f64;
-            let mut pts = vec![(0.0, 0.0)];
-            for (i, v) in e.iter().enumerate() {
-                pts.push((*v, i as f64 / total));
-                pts.push((*v, (i + 1) as f64 / total));
-            }
-            pts.push((xmax, e.len() as f64 / total));
+        for (k, (name, pts)) in curves.enumerate() {
             let color = method_color(k);
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
-                .label(m.method.as_str())
+                .label(name)
                 .legend(legend_line(color));
         }
         draw_legend(&mut chart, style)?;
@@ -81,24 +95,14 @@ pub fn plot_error_histogram(
     let (width, hists) = error_histogram(methods);
     let xmax = width * HISTOGRAM_BINS as f64;
     let ymax = hists.iter().flatten().fold(0.0f64, |a, &b| a.max(b)).max(1e-3) * 1.1;
-    render(path, (800, 600), |root| {
-        let mut chart = chart_builder(root, style, "Translation error histogram")
-            .build_cartesian_2d(0.0..xmax, 0.0..ymax)?;
-        draw_mesh(&mut chart, style, "translation error (m)", "fraction of frames")?;
-        for (k, (m, h)) in methods.iter().zip(&hists).enumerate() {
-            let mut pts = vec![(0.0, 0.0)];
-            for (b, v) in h.iter().enumerate() {
-                pts.push((b as f64 * width, *v));
-                pts.push(((b + 1) as f64 * width, *v));
-            }
-            pts.push((xmax, 0.0));
-            let color = method_color(k);
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
-                .label(m.method.as_str())
-                .legend(legend_line(color));
+    let curves = methods.iter().zip(&hists).map(|(m, h)| {
+        let mut pts = vec![(0.0, 0.0)];
+        for (b, v) in h.iter().enumerate() {
+            pts.push((b as f64 * width, *v));
+            pts.push(((b + 1) as f64 * width, *v));
         }
-        draw_legend(&mut chart, style)?;
-        Ok(())
-    })
+        pts.push((xmax, 0.0));
+        (m.method.as_str(), pts)
+    });
+    plot_curves(path, style, "Translation error histogram", [xmax, ymax], curves)
 }
