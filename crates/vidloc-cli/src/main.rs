@@ -26,6 +26,26 @@ macro_rules! outln {
 
 mod commands;
 
+/// mimalloc reuses freed tensor buffers in-process; see the workspace `Cargo.toml` for the
+/// measurement that chose it.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+/// mimalloc's `mi_option_purge_delay` (the enum's position in `mimalloc.h`, v3).
+const MI_OPTION_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
+
+/// Freed memory stays with the process instead of going back to the kernel after 10 ms: every
+/// training step frees and re-allocates the same few hundred MB of activations, and handing
+/// them back meant the kernel zeroed fresh pages each step (`clear_page_erms` held ~30 % of a
+/// small-CNN training step's samples under `perf`). The resident size stays at its peak, as with
+/// PyTorch's caching allocator.
+#[allow(unsafe_code)]
+fn keep_freed_memory() {
+    // SAFETY: `mi_option_set` only stores an integer option; any value is valid for
+    // `purge_delay` (-1 = never purge), and it is called before any other thread exists.
+    unsafe { libmimalloc_sys::mi_option_set(MI_OPTION_PURGE_DELAY, -1) };
+}
+
 /// Learned 6-DoF camera relocalization from video: VidLoc, PoseNet and their baselines.
 #[derive(Parser)]
 #[command(name = "vidloc", version, about, long_about = None)]
@@ -87,6 +107,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 }
 
 fn main() -> ExitCode {
+    keep_freed_memory();
     match run() {
         Ok(code) => code,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,

@@ -6,9 +6,11 @@ use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{BatchNorm, BatchNormConfig, PaddingConfig2d};
 use burn::tensor::activation::{relu, relu6};
+use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
 use super::batch_norm;
+use super::conv2d::conv2d;
 
 /// The nonlinearity applied after the BatchNorm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,7 +86,12 @@ pub struct ConvBn {
 impl ConvBn {
     /// `x: [batch, in_channels, h, w]` → `[batch, out_channels, h', w']`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        self.normalize(self.conv.forward(x))
+        if self.conv.bias.is_some() {
+            return self.normalize(self.conv.forward(x));
+        }
+        let [_, _, h, w] = x.dims();
+        let options = conv_options(&self.conv, h, w);
+        self.normalize(conv2d(x, self.conv.weight.val(), options))
     }
 
     /// The BatchNorm and activation half of [`forward`](Self::forward), for a caller that ran the
@@ -115,6 +122,24 @@ impl ConvBn {
     pub fn out_channels(&self) -> usize {
         self.conv.weight.lazy_shape().dims::<4>()[0]
     }
+}
+
+/// The options burn's `Conv2d::forward` would pass for an `h × w` input (its padding helper is
+/// crate-private, so `Same` is worked out here exactly as burn does).
+fn conv_options(conv: &Conv2d, h: usize, w: usize) -> ConvOptions<2> {
+    let same = |kernel: usize, stride: usize, size: usize| {
+        let needed = (size.div_ceil(stride).max(1) - 1) * stride + kernel;
+        let total = if size == 0 { 0 } else { needed.saturating_sub(size) };
+        (total / 2, total - total / 2)
+    };
+    let [kh, kw] = conv.kernel_size;
+    let [sh, sw] = conv.stride;
+    let padding = match conv.padding {
+        PaddingConfig2d::Valid => [(0, 0), (0, 0)],
+        PaddingConfig2d::Same => [same(kh, sh, h), same(kw, sw, w)],
+        PaddingConfig2d::Explicit(top, left, bottom, right) => [(top, bottom), (left, right)],
+    };
+    ConvOptions::new_with_padding(conv.stride, padding, conv.dilation, conv.groups)
 }
 
 /// Mean over the spatial dimensions: `[batch, c, h, w]` → `[batch, c]`.

@@ -10,11 +10,11 @@
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
-use burn::tensor::module::conv2d;
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
 use super::conv_bn::{ConvBn, ConvBnSpec, global_average_pool};
+use super::conv2d::conv2d;
 
 /// Channel counts of one inception block, in torchvision's argument order:
 /// `(1×1, 3×3 reduce, 3×3, "5×5" reduce, "5×5" (a 3×3 conv), pool projection)`.
@@ -89,12 +89,7 @@ impl Inception {
     fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         let heads = [&self.branch1, &self.branch2[0], &self.branch3[0]];
         let weight = Tensor::cat(heads.iter().map(|b| b.conv.weight.val()).collect(), 0);
-        let fused = conv2d(
-            x.clone(),
-            weight,
-            None,
-            ConvOptions::new([1, 1], [0, 0], [1, 1], 1),
-        );
+        let fused = conv2d(x.clone(), weight, ConvOptions::new([1, 1], [0, 0], [1, 1], 1));
         let mut start = 0;
         let [b1, r2, r3] = heads.map(|b| {
             let width = b.out_channels();

@@ -9,6 +9,7 @@
 //! [`crate::weights`], which depends on this module (never the other way round).
 
 mod batch_norm;
+mod conv2d;
 mod conv_bn;
 pub mod efficientnet;
 pub mod googlenet;

@@ -1,0 +1,269 @@
+//! 2-D convolution as one hand-written operation on the Flex (CPU) backend: [`kernel`]'s im2col
+//! and one batched gemm, wired into burn like [`crate::lstm`]'s recurrence and the BatchNorm.
+//!
+//! Why: burn-flex's generic convolution copies the input to channels-last serially, reorders
+//! the weights, runs a gemm per 512-pixel tile and scatters each product back to NCHW element by
+//! element; its backward passes go through transposed convolutions. Those passes, not the
+//! multiply-adds, dominated the small CNN's time (`perf` on `vidloc bench --workload small`:
+//! the gemm microkernels held ~35 % of the samples). Here the NCHW output comes straight out of
+//! the gemm.
+//!
+//! [`conv2d`] runs the op for f32 tensors on Flex (plain or autodiff, groups 1, dilation 1, no
+//! bias) and burn's `conv2d` for everything else (other devices, depthwise convolutions), so
+//! models stay device-agnostic. With autodiff the op is one graph node whose backward step
+//! registers `∂L/∂x` and `∂L/∂W`.
+
+mod gemm;
+mod kernel;
+
+use std::sync::Arc;
+
+use burn::backend::autodiff::checkpoint::base::Checkpointer;
+use burn::backend::autodiff::checkpoint::strategy::{
+    BalancedCheckpointing, CheckpointStrategy, NoCheckpointing,
+};
+use burn::backend::autodiff::grads::Gradients;
+use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
+use burn::backend::flex::FlexTensor;
+use burn::backend::{Autodiff, AutodiffBackend, DispatchKindConversion, DispatchTensor, Flex};
+use burn::tensor::module;
+use burn::tensor::ops::ConvOptions;
+use burn::tensor::{DType, Tensor};
+
+use kernel::Geometry;
+
+/// `x: [N, C_in, H, W]`, `weight: [C_out, C_in / groups, kh, kw]` → `[N, C_out, H_out, W_out]`,
+/// without bias; the Flex op where it applies, burn's `conv2d` elsewhere.
+pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, options: ConvOptions<2>) -> Tensor<4> {
+    match flex_conv2d(&x, &weight, &options) {
+        Some(y) => y,
+        None => module::conv2d(x, weight, None, options),
+    }
+}
+
+/// The Flex op, or `None` where it does not apply.
+fn flex_conv2d(x: &Tensor<4>, weight: &Tensor<4>, options: &ConvOptions<2>) -> Option<Tensor<4>> {
+    if x.dtype() != DType::F32 || weight.dtype() != DType::F32 {
+        return None;
+    }
+    if options.groups != 1 || options.dilation != [1, 1] {
+        return None;
+    }
+    let g = geometry(x.dims(), weight.dims(), options)?;
+    plain(x, weight, &g)
+        .or_else(|| tracked::<NoCheckpointing>(x, weight, &g))
+        .or_else(|| tracked::<BalancedCheckpointing>(x, weight, &g))
+}
+
+/// The kernel's shapes, or `None` for an empty tensor or a mismatch burn should report.
+fn geometry(x: [usize; 4], w: [usize; 4], options: &ConvOptions<2>) -> Option<Geometry> {
+    let [batch, in_channels, in_h, in_w] = x;
+    let [out_channels, w_in, kernel_h, kernel_w] = w;
+    let [(pad_top, pad_bottom), (pad_left, pad_right)] = options.padding;
+    let [stride_h, stride_w] = options.stride;
+    if w_in != in_channels || stride_h == 0 || stride_w == 0 {
+        return None;
+    }
+    let padded_h = (in_h + pad_top + pad_bottom).checked_sub(kernel_h)?;
+    let padded_w = (in_w + pad_left + pad_right).checked_sub(kernel_w)?;
+    let g = Geometry {
+        batch,
+        in_channels,
+        in_h,
+        in_w,
+        out_channels,
+        kernel_h,
+        kernel_w,
+        stride_h,
+        stride_w,
+        pad_top,
+        pad_left,
+        out_h: padded_h / stride_h + 1,
+        out_w: padded_w / stride_w + 1,
+    };
+    let sizes = [batch, in_channels, in_h, in_w, out_channels, kernel_h, kernel_w];
+    (sizes.iter().all(|&s| s > 0)).then_some(g)
+}
+
+/// Both tensors on plain Flex.
+fn plain(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>> {
+    let x = x.clone().try_into_primitive::<Flex>().ok()?;
+    let weight = weight.clone().try_into_primitive::<Flex>().ok()?;
+    Some(Tensor::from_primitive::<Flex>(kernel::forward(&x, &weight, g)))
+}
+
+/// The weight on Flex with autodiff (checkpointing strategy `C`), the input too or on plain Flex
+/// (a batch fed to a model on the autodiff device without converting it): one tracked op.
+fn tracked<C>(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>>
+where
+    C: CheckpointStrategy,
+    DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>> + DispatchKindConversion<Flex>,
+{
+    let x = match x.clone().try_into_primitive::<Autodiff<Flex, C>>() {
+        Ok(x) => x,
+        Err(_) => Autodiff::<Flex, C>::from_inner(x.clone().try_into_primitive::<Flex>().ok()?),
+    };
+    let weight = weight.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
+    let output = kernel::forward(x.primitive(), weight.primitive(), g);
+    let output = match Conv2dBackward
+        .prepare::<C>([x.node(), weight.node()])
+        .compute_bound()
+        .stateful()
+    {
+        OpsKind::Tracked(prep) => {
+            let tape = Tape {
+                x: x.primitive().clone(),
+                weight: weight.primitive().clone(),
+                geometry: *g,
+            };
+            prep.finish(Arc::new(tape), output)
+        }
+        OpsKind::UnTracked(prep) => prep.finish(output),
+    };
+    Some(Tensor::from_primitive::<Autodiff<Flex, C>>(output))
+}
+
+/// What the backward step needs: the forward inputs (shared buffers, not copies).
+#[derive(Debug)]
+struct Tape {
+    x: FlexTensor,
+    weight: FlexTensor,
+    geometry: Geometry,
+}
+
+/// The backward step of the convolution: parents are `[x, weight]`.
+#[derive(Debug)]
+struct Conv2dBackward;
+
+impl Backward<Flex, 2> for Conv2dBackward {
+    type State = Arc<Tape>;
+
+    fn backward(self, ops: Ops<Self::State, 2>, grads: &mut Gradients, _checkpointer: &mut Checkpointer) {
+        let [x_node, weight_node] = ops.parents;
+        let grad_output = grads.consume::<Flex>(&ops.node);
+        let tape = &ops.state;
+        if let Some(node) = weight_node {
+            grads.register::<Flex>(
+                node.id,
+                kernel::weight_grad(&tape.x, &grad_output, &tape.geometry),
+            );
+        }
+        if let Some(node) = x_node {
+            grads.register::<Flex>(
+                node.id,
+                kernel::input_grad(&tape.weight, &grad_output, &tape.geometry),
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use burn::tensor::{Device, Distribution, Tolerance};
+
+    use super::*;
+
+    /// `(input [N, C, H, W], weight [Co, C, kh, kw], stride, padding ((top, bottom), (left, right)))`
+    type Case = ([usize; 4], [usize; 4], [usize; 2], [(usize, usize); 2]);
+
+    const CASES: [Case; 8] = [
+        ([2, 3, 9, 8], [4, 3, 3, 3], [1, 1], [(1, 1), (1, 1)]),
+        ([2, 3, 9, 8], [4, 3, 3, 3], [2, 2], [(1, 1), (1, 1)]),
+        ([1, 5, 7, 7], [6, 5, 1, 1], [1, 1], [(0, 0), (0, 0)]),
+        ([3, 4, 6, 5], [2, 4, 1, 1], [2, 2], [(0, 0), (0, 0)]),
+        ([1, 3, 16, 13], [5, 3, 7, 7], [2, 2], [(3, 3), (3, 3)]),
+        ([2, 2, 8, 9], [3, 2, 3, 3], [2, 1], [(0, 1), (1, 0)]),
+        ([2, 3, 5, 6], [2, 3, 5, 3], [1, 2], [(2, 2), (0, 1)]),
+        ([1, 2, 3, 3], [2, 2, 3, 3], [1, 1], [(0, 0), (0, 0)]),
+    ];
+
+    fn random<const D: usize>(shape: [usize; D], device: &Device) -> Tensor<D> {
+        Tensor::random(shape, Distribution::Normal(0.0, 1.0), device)
+    }
+
+    fn options(case: &Case) -> ConvOptions<2> {
+        ConvOptions::new_with_padding(case.2, case.3, [1, 1], 1)
+    }
+
+    #[test]
+    fn forward_matches_burns_convolution() {
+        let device = Device::flex();
+        device.seed(3);
+        for case in &CASES {
+            let (x, w) = (random(case.0, &device), random(case.1, &device));
+            let ours = flex_conv2d(&x, &w, &options(case)).expect("the op applies");
+            let reference = module::conv2d(x, w, None, options(case));
+            assert_eq!(ours.dims(), reference.dims(), "{case:?}");
+            ours.into_data()
+                .assert_approx_eq::<f32>(&reference.into_data(), Tolerance::absolute(1e-4));
+        }
+    }
+
+    #[test]
+    fn gradients_match_burns_convolution() {
+        let device = Device::flex().autodiff();
+        device.seed(5);
+        for case in &CASES {
+            let (x, w) = (random(case.0, &device), random(case.1, &device));
+            let run = |ours: bool| {
+                let (x, w) = (
+                    x.clone().detach().require_grad(),
+                    w.clone().detach().require_grad(),
+                );
+                let y = if ours {
+                    flex_conv2d(&x, &w, &options(case)).expect("the op applies")
+                } else {
+                    module::conv2d(x.clone(), w.clone(), None, options(case))
+                };
+                // A non-uniform upstream gradient, so misplaced gradient elements show.
+                let upstream = Tensor::arange(0..y.shape().num_elements() as i64, &device)
+                    .float()
+                    .reshape(y.dims())
+                    .cos();
+                let grads = (y * upstream).sum().backward();
+                let gx = x.grad(&grads).expect("input gradient").into_data();
+                let gw = w.grad(&grads).expect("weight gradient").into_data();
+                (gx, gw)
+            };
+            let (ours, reference) = (run(true), run(false));
+            ours.0
+                .assert_approx_eq::<f32>(&reference.0, Tolerance::absolute(1e-4));
+            ours.1
+                .assert_approx_eq::<f32>(&reference.1, Tolerance::absolute(1e-3));
+        }
+    }
+
+    /// A plain input into a model on the autodiff device (what `vidloc bench` once fed the first
+    /// layer) still runs the op and still gives the weight its gradient.
+    #[test]
+    fn a_plain_input_with_tracked_weights_runs_the_op() {
+        let (plain, tracked) = (Device::flex(), Device::flex().autodiff());
+        let case = &CASES[1];
+        let x = random(case.0, &plain);
+        let w = random(case.1, &tracked).require_grad();
+        let y = flex_conv2d(&x, &w, &options(case)).expect("the op applies");
+        let grads = y.sum().backward();
+        let ours = w.grad(&grads).expect("weight gradient").into_data();
+        let x_tracked = Tensor::<4>::from_data(x.into_data(), &tracked);
+        let reference = module::conv2d(x_tracked, w.clone(), None, options(case))
+            .sum()
+            .backward();
+        let reference = w.grad(&reference).expect("weight gradient").into_data();
+        ours.assert_approx_eq::<f32>(&reference, Tolerance::absolute(1e-3));
+    }
+
+    #[test]
+    fn grouped_and_dilated_convolutions_fall_back() {
+        let device = Device::flex();
+        let x = Tensor::<4>::ones([1, 4, 5, 5], &device);
+        let depthwise = ConvOptions::new([1, 1], [1, 1], [1, 1], 4);
+        assert!(flex_conv2d(&x, &Tensor::ones([4, 1, 3, 3], &device), &depthwise).is_none());
+        let dilated = ConvOptions::new([1, 1], [1, 1], [2, 2], 1);
+        assert!(flex_conv2d(&x, &Tensor::ones([2, 4, 3, 3], &device), &dilated).is_none());
+        // The public entry point still answers, through burn.
+        assert_eq!(
+            conv2d(x, Tensor::ones([4, 1, 3, 3], &device), depthwise).dims(),
+            [1, 4, 5, 5]
+        );
+    }
+}
