@@ -15,6 +15,7 @@ use burn::tensor::{Device, Tensor};
 
 use super::conv_bn::{ConvBn, ConvBnSpec, global_average_pool};
 use super::conv2d::conv2d;
+use super::max_pool::max_pool2d;
 
 /// Channel counts of one inception block, in torchvision's argument order:
 /// `(1×1, 3×3 reduce, 3×3, "5×5" reduce, "5×5" (a 3×3 conv), pool projection)`.
@@ -99,7 +100,7 @@ impl Inception {
         });
         let b2 = self.branch2[1].forward(r2);
         let b3 = self.branch3[1].forward(r3);
-        let b4 = self.branch4_proj.forward(self.branch4_pool.forward(x));
+        let b4 = self.branch4_proj.forward(max_pool2d(&self.branch4_pool, x));
         Tensor::cat(vec![b1, b2, b3, b4], 1)
     }
 }
@@ -163,12 +164,10 @@ impl GoogLeNet {
     /// Inception 5b's output before the average pool: `[batch, in_channels, h, w]` →
     /// `[batch, out_dim, ⌈h/32⌉, ⌈w/32⌉]` (7×7 at 224²).
     pub fn feature_map(&self, x: Tensor<4>) -> Tensor<4> {
-        let x = self.pool_3x3_s2.forward(self.conv1.forward(x));
-        let x = self
-            .pool_3x3_s2
-            .forward(self.conv3.forward(self.conv2.forward(x)));
+        let x = max_pool2d(&self.pool_3x3_s2, self.conv1.forward(x));
+        let x = max_pool2d(&self.pool_3x3_s2, self.conv3.forward(self.conv2.forward(x)));
         let x = self.inception3b.forward(self.inception3a.forward(x));
-        let x = self.pool_3x3_s2.forward(x);
+        let x = max_pool2d(&self.pool_3x3_s2, x);
         let x = [
             &self.inception4a,
             &self.inception4b,
@@ -178,7 +177,7 @@ impl GoogLeNet {
         ]
         .iter()
         .fold(x, |x, block| block.forward(x));
-        let x = self.pool_2x2_s2.forward(x);
+        let x = max_pool2d(&self.pool_2x2_s2, x);
         self.inception5b.forward(self.inception5a.forward(x))
     }
 

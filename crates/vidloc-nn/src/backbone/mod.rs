@@ -14,7 +14,9 @@ mod conv_bn;
 pub mod efficientnet;
 pub mod googlenet;
 pub mod input;
+mod max_pool;
 pub mod small;
+mod window;
 
 use burn::module::Module;
 use burn::tensor::module::adaptive_avg_pool2d;

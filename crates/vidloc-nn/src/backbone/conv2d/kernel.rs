@@ -24,6 +24,7 @@ use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
 use super::gemm::{View, matmul_into};
+use crate::backbone::window::{gather, scatter_add, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
 
 /// Shapes of one 2-D convolution (groups 1, dilation 1).
@@ -73,14 +74,6 @@ impl Geometry {
             && self.out_w == self.in_w
     }
 
-    /// No output position reads padding: the column matrix needs no zeros.
-    fn is_unpadded(&self) -> bool {
-        self.pad_top == 0
-            && self.pad_left == 0
-            && (self.out_h - 1) * self.stride_h + self.kernel_h <= self.in_h
-            && (self.out_w - 1) * self.stride_w + self.kernel_w <= self.in_w
-    }
-
     /// The output columns `ox` whose input column `ox·stride + kx − pad_left` lies inside the
     /// image, as a half-open range, and the input column of its first element.
     fn valid_columns(&self, kx: usize) -> (std::ops::Range<usize>, usize) {
@@ -94,36 +87,36 @@ impl Geometry {
     }
 }
 
-/// Outputs `o` in `0..out_len` with `o·stride + offset` in `0..in_len`, and that first input index.
-fn valid_range(
-    offset: isize,
-    stride: usize,
-    in_len: usize,
-    out_len: usize,
-) -> (std::ops::Range<usize>, usize) {
-    let stride_i = stride as isize;
-    // First o with o·stride + offset ≥ 0.
-    let first = if offset >= 0 {
-        0
-    } else {
-        ((-offset + stride_i - 1) / stride_i) as usize
-    };
-    // Last o with o·stride + offset ≤ in_len − 1, plus one.
-    let last_input = in_len as isize - 1 - offset;
-    let end = if last_input < 0 {
-        0
-    } else {
-        ((last_input / stride_i) as usize + 1).min(out_len)
-    };
-    let first = first.min(end);
-    let first_input = (first as isize * stride_i + offset).max(0) as usize;
-    (first..end, first_input)
+/// Output positions one product should cover at least. A product per image over fewer leaves
+/// most of gemm's 64-row micro-tiles empty (the small CNN's 6×6 and 3×3 stages, GoogLeNet's 7×7
+/// ones), so such images are grouped: their columns side by side in one product.
+const MIN_PRODUCT_COLUMNS: usize = 256;
+
+/// How the batch is cut into work: `group` consecutive images share one product, and groups are
+/// parallel tasks when `tasks` (else they run in turn, each product and sweep threaded: a batch
+/// smaller than the pool, such as batch 1).
+#[derive(Clone, Copy, Debug)]
+struct Plan {
+    group: usize,
+    tasks: bool,
 }
 
-/// Whether the batch's images are the parallel tasks (each product on one thread), or the images
-/// run one after another with each product and column sweep threaded (batch smaller than the pool).
-fn per_image_tasks(g: &Geometry) -> bool {
-    g.batch >= rayon::current_num_threads()
+fn plan(g: &Geometry) -> Plan {
+    let threads = rayon::current_num_threads();
+    let tasks = g.batch >= threads;
+    let per_task = if tasks { g.batch.div_ceil(threads) } else { g.batch };
+    let wanted = MIN_PRODUCT_COLUMNS.div_ceil(g.out_plane());
+    Plan {
+        group: wanted.clamp(1, per_task.max(1)),
+        tasks,
+    }
+}
+
+/// A task's reusable buffers: the column matrix and a regrouped product or gradient.
+#[derive(Default)]
+struct Scratch {
+    col: Vec<f32>,
+    tmp: Vec<f32>,
 }
 
 /// Runs `f` on every pair of chunks, in parallel when `parallel`.
@@ -142,83 +135,45 @@ where
     }
 }
 
-/// `dst[j] = src[j·stride]` for every `j`. Strides 1 and 2 (nearly every convolution here) get
-/// loops the compiler vectorises; `perf` showed the generic strided iterator as the hottest
-/// function of the small CNN's training step.
-fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
-    match (stride, dst.split_last_mut()) {
-        (_, None) => {}
-        (1, _) => dst.copy_from_slice(&src[..dst.len()]),
-        (2, Some((last, body))) => {
-            for (d, pair) in body.iter_mut().zip(src.chunks_exact(2)) {
-                *d = pair[0];
-            }
-            *last = src[2 * body.len()];
-        }
-        (_, Some(_)) => {
-            for (j, d) in dst.iter_mut().enumerate() {
-                *d = src[j * stride];
-            }
-        }
-    }
-}
-
-/// `dst[j·stride] += src[j]` for every `j`: the adjoint of [`gather`].
-fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {
-    match (stride, src.split_last()) {
-        (_, None) => {}
-        (1, _) => {
-            for (d, s) in dst[..src.len()].iter_mut().zip(src) {
-                *d += *s;
-            }
-        }
-        (2, Some((last, body))) => {
-            for (pair, s) in dst.chunks_exact_mut(2).zip(body) {
-                pair[0] += *s;
-            }
-            dst[2 * body.len()] += *last;
-        }
-        (_, Some(_)) => {
-            for (j, s) in src.iter().enumerate() {
-                dst[j * stride] += *s;
-            }
-        }
-    }
-}
-
-/// One image's column matrix: `x: [C_in, H, W]` → `col: [K, P]` (resized to fit).
-fn im2col_image(x: &[f32], g: &Geometry, col: &mut Vec<f32>, parallel: bool) {
+/// Writes one image's columns (`x: [C_in, H, W]`) into `col`, a `[K, width]` matrix, at column
+/// `offset` of every row: every element once, zero where the window reads padding (so the buffer
+/// needs no clearing first).
+fn im2col_image(x: &[f32], g: &Geometry, col: &mut [f32], width: usize, offset: usize, parallel: bool) {
     let (kk, p) = (g.kernel_h * g.kernel_w, g.out_plane());
-    col.resize(g.k() * p, 0.0);
-    if !g.is_unpadded() {
-        col.fill(0.0);
-    }
-    for_each_chunk_pair(col, kk * p, x, g.in_plane(), parallel, |block, src| {
+    for_each_chunk_pair(col, kk * width, x, g.in_plane(), parallel, |block, src| {
         for ky in 0..g.kernel_h {
             let (rows, iy0) = g.valid_rows(ky);
             for kx in 0..g.kernel_w {
                 let (cols, ix0) = g.valid_columns(kx);
-                let row = &mut block[(ky * g.kernel_w + kx) * p..][..p];
-                for (i, oy) in rows.clone().enumerate() {
-                    let iy = iy0 + i * g.stride_h;
+                let row = &mut block[(ky * g.kernel_w + kx) * width + offset..][..p];
+                for (oy, dst) in row.chunks_exact_mut(g.out_w).enumerate() {
+                    if !rows.contains(&oy) {
+                        dst.fill(0.0);
+                        continue;
+                    }
+                    let iy = iy0 + (oy - rows.start) * g.stride_h;
                     let src_row = &src[iy * g.in_w..(iy + 1) * g.in_w];
-                    let dst = &mut row[oy * g.out_w + cols.start..oy * g.out_w + cols.end];
-                    gather(dst, &src_row[ix0..], g.stride_w);
+                    let (left, rest) = dst.split_at_mut(cols.start);
+                    let (middle, right) = rest.split_at_mut(cols.len());
+                    left.fill(0.0);
+                    right.fill(0.0);
+                    gather(middle, &src_row[ix0..], g.stride_w);
                 }
             }
         }
     });
 }
 
-/// The adjoint of [`im2col_image`]: adds `col: [K, P]` onto one image's `x: [C_in, H, W]`.
-fn col2im_image(col: &[f32], g: &Geometry, x: &mut [f32], parallel: bool) {
+/// The adjoint of [`im2col_image`]: adds the columns at `offset` of `col` (`[K, width]`) onto one
+/// image's `x: [C_in, H, W]`.
+fn col2im_image(col: &[f32], g: &Geometry, x: &mut [f32], width: usize, offset: usize, parallel: bool) {
     let (kk, p) = (g.kernel_h * g.kernel_w, g.out_plane());
-    for_each_chunk_pair(x, g.in_plane(), col, kk * p, parallel, |dst, block| {
+    for_each_chunk_pair(x, g.in_plane(), col, kk * width, parallel, |dst, block| {
         for ky in 0..g.kernel_h {
             let (rows, iy0) = g.valid_rows(ky);
             for kx in 0..g.kernel_w {
                 let (cols, ix0) = g.valid_columns(kx);
-                let row = &block[(ky * g.kernel_w + kx) * p..][..p];
+                let row = &block[(ky * g.kernel_w + kx) * width + offset..][..p];
                 for (i, oy) in rows.clone().enumerate() {
                     let iy = iy0 + i * g.stride_h;
                     let dst_row = &mut dst[iy * g.in_w..(iy + 1) * g.in_w];
@@ -230,41 +185,74 @@ fn col2im_image(col: &[f32], g: &Geometry, x: &mut [f32], parallel: bool) {
     });
 }
 
-/// Image `n`'s column matrix `[K, P]`: its input itself for a pointwise convolution, else built
-/// in `col`.
-fn image_columns<'a>(
+/// Images `first..first + len`'s column matrix `[K, len·P]` (image `j` at column `j·P`), built in
+/// `col`; a single image of a pointwise convolution is its own column matrix.
+fn group_columns<'a>(
     x: &'a [f32],
-    n: usize,
+    first: usize,
+    len: usize,
     g: &Geometry,
     col: &'a mut Vec<f32>,
     parallel: bool,
 ) -> View<'a> {
-    let size = g.in_channels * g.in_plane();
-    let image = &x[n * size..(n + 1) * size];
-    if g.is_pointwise() {
-        View::rows(image, g.k(), g.out_plane())
-    } else {
-        im2col_image(image, g, col, parallel);
-        View::rows(col, g.k(), g.out_plane())
+    let (size, p) = (g.in_channels * g.in_plane(), g.out_plane());
+    if len == 1 && g.is_pointwise() {
+        return View::rows(&x[first * size..(first + 1) * size], g.k(), p);
+    }
+    let width = len * p;
+    col.resize(g.k() * width, 0.0);
+    for j in 0..len {
+        let image = &x[(first + j) * size..(first + j + 1) * size];
+        im2col_image(image, g, col, width, j * p, parallel);
+    }
+    View::rows(col, g.k(), width)
+}
+
+/// `[len, C, P]` image blocks → `[C, len·P]` (each channel's rows side by side) in `dst`.
+fn regroup<'a>(images: &[f32], len: usize, channels: usize, p: usize, dst: &'a mut Vec<f32>) -> View<'a> {
+    let width = len * p;
+    dst.resize(channels * width, 0.0);
+    for (j, image) in images.chunks_exact(channels * p).enumerate() {
+        for (c, plane) in image.chunks_exact(p).enumerate() {
+            dst[c * width + j * p..][..p].copy_from_slice(plane);
+        }
+    }
+    View::rows(dst, channels, width)
+}
+
+/// The inverse of [`regroup`]: `[C, len·P]` → `[len, C, P]` image blocks.
+fn ungroup(grouped: &[f32], images: &mut [f32], channels: usize, p: usize) {
+    let width = grouped.len() / channels;
+    for (j, image) in images.chunks_exact_mut(channels * p).enumerate() {
+        for (c, plane) in image.chunks_exact_mut(p).enumerate() {
+            plane.copy_from_slice(&grouped[c * width + j * p..][..p]);
+        }
     }
 }
 
-/// Calls `f(n, chunk_n, col_buffer, threads)` for every image `n` and its `chunk`-sized block of
-/// `dst`: images as parallel tasks (each with its own column buffer), or in turn with `threads`.
-fn for_each_image<F>(dst: &mut [f32], chunk: usize, g: &Geometry, f: F)
+/// Calls `f(first, len, block, scratch, threads)` for every group of images `first..first + len`
+/// and its block of `dst` (`per_image` values per image), following [`plan`].
+fn for_each_group<F>(dst: &mut [f32], per_image: usize, g: &Geometry, f: F)
 where
-    F: Fn(usize, &mut [f32], &mut Vec<f32>, bool) + Sync + Send,
+    F: Fn(usize, usize, &mut [f32], &mut Scratch, bool) + Sync + Send,
 {
-    if per_image_tasks(g) {
-        let per_task = g.batch.div_ceil(rayon::current_num_threads());
+    let plan = plan(g);
+    let chunk = plan.group * per_image;
+    if plan.tasks {
+        let per_task = g
+            .batch
+            .div_ceil(plan.group)
+            .div_ceil(rayon::current_num_threads());
         dst.par_chunks_mut(chunk)
             .enumerate()
             .with_min_len(per_task)
-            .for_each_init(Vec::new, |col, (n, block)| f(n, block, col, false));
+            .for_each_init(Scratch::default, |scratch, (i, block)| {
+                f(i * plan.group, block.len() / per_image, block, scratch, false)
+            });
     } else {
-        let mut col = Vec::new();
-        for (n, block) in dst.chunks_mut(chunk).enumerate() {
-            f(n, block, &mut col, true);
+        let mut scratch = Scratch::default();
+        for (i, block) in dst.chunks_mut(chunk).enumerate() {
+            f(i * plan.group, block.len() / per_image, block, &mut scratch, true);
         }
     }
 }
@@ -273,40 +261,46 @@ where
 pub(crate) fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (x, weight) = (contiguous(x), contiguous(weight));
     let (xs, w) = (f32s(&x), View::rows(f32s(&weight), g.out_channels, g.k()));
-    let mut out = vec![0.0f32; g.batch * g.out_channels * g.out_plane()];
-    for_each_image(
-        &mut out,
-        g.out_channels * g.out_plane(),
-        g,
-        |n, out_n, col, threads| {
-            let columns = image_columns(xs, n, g, col, threads);
-            matmul_into(out_n, w, columns, false, threads);
-        },
-    );
-    flex(out, [g.batch, g.out_channels, g.out_h, g.out_w])
+    let (co, p) = (g.out_channels, g.out_plane());
+    let mut out = vec![0.0f32; g.batch * co * p];
+    for_each_group(&mut out, co * p, g, |first, len, block, scratch, threads| {
+        let Scratch { col, tmp } = scratch;
+        let columns = group_columns(xs, first, len, g, col, threads);
+        if len == 1 {
+            matmul_into(block, w, columns, false, threads);
+        } else {
+            tmp.resize(co * len * p, 0.0);
+            matmul_into(tmp, w, columns, false, threads);
+            ungroup(tmp, block, co, p);
+        }
+    });
+    flex(out, [g.batch, co, g.out_h, g.out_w])
 }
 
 /// `∂L/∂x` `[N, C_in, H, W]` from `grad_output: [N, C_out, H_out, W_out]`.
 pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (weight, grad) = (contiguous(weight), contiguous(grad_output));
     let (w_t, grads) = (View::rows(f32s(&weight), g.out_channels, g.k()).t(), f32s(&grad));
-    let block = g.out_channels * g.out_plane();
-    let mut grad_x = vec![0.0f32; g.batch * g.in_channels * g.in_plane()];
-    for_each_image(
-        &mut grad_x,
-        g.in_channels * g.in_plane(),
-        g,
-        |n, grad_x_n, col, threads| {
-            let grad_n = View::rows(&grads[n * block..(n + 1) * block], g.out_channels, g.out_plane());
-            if g.is_pointwise() {
-                matmul_into(grad_x_n, w_t, grad_n, false, threads);
-            } else {
-                col.resize(g.k() * g.out_plane(), 0.0);
-                matmul_into(col, w_t, grad_n, false, threads);
-                col2im_image(col, g, grad_x_n, threads);
-            }
-        },
-    );
+    let (co, p, image) = (g.out_channels, g.out_plane(), g.in_channels * g.in_plane());
+    let mut grad_x = vec![0.0f32; g.batch * image];
+    for_each_group(&mut grad_x, image, g, |first, len, block, scratch, threads| {
+        let Scratch { col, tmp } = scratch;
+        let grads = &grads[first * co * p..(first + len) * co * p];
+        let grad = if len == 1 {
+            View::rows(grads, co, p)
+        } else {
+            regroup(grads, len, co, p, tmp)
+        };
+        if len == 1 && g.is_pointwise() {
+            matmul_into(block, w_t, grad, false, threads);
+            return;
+        }
+        col.resize(g.k() * len * p, 0.0);
+        matmul_into(col, w_t, grad, false, threads);
+        for (j, grad_x_n) in block.chunks_exact_mut(image).enumerate() {
+            col2im_image(col, g, grad_x_n, len * p, j * p, threads);
+        }
+    });
     flex(grad_x, [g.batch, g.in_channels, g.in_h, g.in_w])
 }
 
@@ -315,22 +309,32 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
 pub(crate) fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (x, grad) = (contiguous(x), contiguous(grad_output));
     let (xs, grads) = (f32s(&x), f32s(&grad));
-    let (size, block) = (g.out_channels * g.k(), g.out_channels * g.out_plane());
-    let add_image = |acc: &mut [f32], col: &mut Vec<f32>, n: usize, threads: bool| {
-        let grad_n = View::rows(&grads[n * block..(n + 1) * block], g.out_channels, g.out_plane());
-        let columns = image_columns(xs, n, g, col, threads);
-        matmul_into(acc, grad_n, columns.t(), true, threads);
+    let (co, p, size) = (g.out_channels, g.out_plane(), g.out_channels * g.k());
+    let plan = plan(g);
+    let add_group = |acc: &mut [f32], scratch: &mut Scratch, group: usize, threads: bool| {
+        let Scratch { col, tmp } = scratch;
+        let first = group * plan.group;
+        let len = plan.group.min(g.batch - first);
+        let grads = &grads[first * co * p..(first + len) * co * p];
+        let grad = if len == 1 {
+            View::rows(grads, co, p)
+        } else {
+            regroup(grads, len, co, p, tmp)
+        };
+        let columns = group_columns(xs, first, len, g, col, threads);
+        matmul_into(acc, grad, columns.t(), true, threads);
     };
-    let sum = if per_image_tasks(g) {
-        let per_task = g.batch.div_ceil(rayon::current_num_threads());
-        (0..g.batch)
+    let groups = g.batch.div_ceil(plan.group);
+    let sum = if plan.tasks {
+        let per_task = groups.div_ceil(rayon::current_num_threads());
+        (0..groups)
             .into_par_iter()
             .with_min_len(per_task)
             .fold(
-                || (vec![0.0f32; size], Vec::new()),
-                |(mut acc, mut col), n| {
-                    add_image(&mut acc, &mut col, n, false);
-                    (acc, col)
+                || (vec![0.0f32; size], Scratch::default()),
+                |(mut acc, mut scratch), group| {
+                    add_group(&mut acc, &mut scratch, group, false);
+                    (acc, scratch)
                 },
             )
             .map(|(acc, _)| acc)
@@ -340,43 +344,11 @@ pub(crate) fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry
             })
             .unwrap_or_else(|| vec![0.0f32; size])
     } else {
-        let (mut acc, mut col) = (vec![0.0f32; size], Vec::new());
-        for n in 0..g.batch {
-            add_image(&mut acc, &mut col, n, true);
+        let (mut acc, mut scratch) = (vec![0.0f32; size], Scratch::default());
+        for group in 0..groups {
+            add_group(&mut acc, &mut scratch, group, true);
         }
         acc
     };
     flex(sum, [g.out_channels, g.in_channels, g.kernel_h, g.kernel_w])
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn valid_ranges_match_a_brute_force_count() {
-        for in_len in 1..7 {
-            for stride in 1..4 {
-                for offset in -3isize..3 {
-                    for out_len in 0..6 {
-                        let (range, first) = valid_range(offset, stride, in_len, out_len);
-                        let expected: Vec<usize> = (0..out_len)
-                            .filter(|&o| {
-                                let i = o as isize * stride as isize + offset;
-                                (0..in_len as isize).contains(&i)
-                            })
-                            .collect();
-                        assert_eq!(
-                            range.clone().collect::<Vec<_>>(),
-                            expected,
-                            "{in_len} {stride} {offset} {out_len}"
-                        );
-                        if let Some(&o) = expected.first() {
-                            assert_eq!(first as isize, o as isize * stride as isize + offset);
-                        }
-                    }
-                }
-            }
-        }
-    }
 }

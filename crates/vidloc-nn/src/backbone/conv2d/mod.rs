@@ -166,7 +166,11 @@ mod tests {
     /// `(input [N, C, H, W], weight [Co, C, kh, kw], stride, padding ((top, bottom), (left, right)))`
     type Case = ([usize; 4], [usize; 4], [usize; 2], [(usize, usize); 2]);
 
-    const CASES: [Case; 8] = [
+    /// Batches of 3, 5 and 6 with small planes run grouped products (see `kernel::plan`), with an
+    /// uneven last group; batch 1 runs the threaded single-image path.
+    const CASES: [Case; 10] = [
+        ([5, 3, 4, 4], [4, 3, 3, 3], [1, 1], [(1, 1), (1, 1)]),
+        ([6, 4, 3, 3], [5, 4, 1, 1], [1, 1], [(0, 0), (0, 0)]),
         ([2, 3, 9, 8], [4, 3, 3, 3], [1, 1], [(1, 1), (1, 1)]),
         ([2, 3, 9, 8], [4, 3, 3, 3], [2, 2], [(1, 1), (1, 1)]),
         ([1, 5, 7, 7], [6, 5, 1, 1], [1, 1], [(0, 0), (0, 0)]),
