@@ -20,6 +20,8 @@ enum Group {
     Small,
     /// GoogLeNet: forward b8 and b1, train step b8, at 224×224.
     Googlenet,
+    /// EfficientNet-Lite0 (1280 pooled features): forward b8 and b1, train step b8, at 224×224.
+    Efficientnet,
     /// Fused BiLSTM 1024/256 → 2×256, T = 20 and 200, batch 4: forward, forward+backward.
     Lstm,
 }
@@ -29,6 +31,7 @@ impl From<Group> for WorkloadGroup {
         match g {
             Group::Small => WorkloadGroup::Small,
             Group::Googlenet => WorkloadGroup::Googlenet,
+            Group::Efficientnet => WorkloadGroup::Efficientnet,
             Group::Lstm => WorkloadGroup::Lstm,
         }
     }
@@ -42,7 +45,7 @@ pub struct BenchArgs {
     #[arg(long = "workload", value_enum)]
     workloads: Vec<Group>,
     /// Timed repetitions per workload (bench.py's REPS; as there, the GoogLeNet train step
-    /// always takes 3).
+    /// and EfficientNet train steps always take 3).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
     reps: u64,
     /// Python interpreter with torch for the peer benchmark. Default: `python3`, used only if

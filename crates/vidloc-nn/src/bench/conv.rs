@@ -89,7 +89,21 @@ pub fn googlenet(settings: &BenchSettings, device: &Device, report: &mut dyn FnM
         },
         [8, 3, 224, 224],
         settings.reps,
-        settings.googlenet_train_reps,
+        settings.large_train_reps,
+        device,
+        report,
+    );
+}
+
+/// `efficientnet_lite0_fwd_b8`, `_fwd_b1`, `_train_b8` at 3×224×224 (bench.py's
+/// `EfficientNetLite0Features`: the 1280 pooled features, no classifier).
+pub fn efficientnet(settings: &BenchSettings, device: &Device, report: &mut dyn FnMut(&BenchResult)) {
+    conv_workloads(
+        "efficientnet_lite0",
+        BackboneKind::EfficientNetLite0,
+        [8, 3, 224, 224],
+        settings.reps,
+        settings.large_train_reps,
         device,
         report,
     );

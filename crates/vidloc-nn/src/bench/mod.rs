@@ -21,14 +21,17 @@ pub enum WorkloadGroup {
     Small,
     /// GoogLeNet forward b8 / b1 and train step b8 at 224×224.
     Googlenet,
+    /// EfficientNet-Lite0 (features pooled to 1280) forward b8 / b1 and train step b8 at 224×224.
+    Efficientnet,
     /// BiLSTM 1024 and 256 → 256×2, T = 20 and 200, batch 4, forward and forward+backward.
     Lstm,
 }
 
 impl WorkloadGroup {
-    pub const ALL: [WorkloadGroup; 3] = [
+    pub const ALL: [WorkloadGroup; 4] = [
         WorkloadGroup::Small,
         WorkloadGroup::Googlenet,
+        WorkloadGroup::Efficientnet,
         WorkloadGroup::Lstm,
     ];
 
@@ -37,24 +40,25 @@ impl WorkloadGroup {
         match self {
             WorkloadGroup::Small => "small",
             WorkloadGroup::Googlenet => "googlenet",
+            WorkloadGroup::Efficientnet => "efficientnet",
             WorkloadGroup::Lstm => "lstm",
         }
     }
 }
 
 /// Repetition counts, as bench.py's `REPS` (forward and small-CNN train) and its fixed 3
-/// repetitions for the GoogLeNet train step.
+/// repetitions for the GoogLeNet and EfficientNet train steps.
 #[derive(Clone, Copy, Debug)]
 pub struct BenchSettings {
     pub reps: usize,
-    pub googlenet_train_reps: usize,
+    pub large_train_reps: usize,
 }
 
 impl Default for BenchSettings {
     fn default() -> Self {
         BenchSettings {
             reps: 5,
-            googlenet_train_reps: 3,
+            large_train_reps: 3,
         }
     }
 }
@@ -70,6 +74,7 @@ pub fn run_group(
     match group {
         WorkloadGroup::Small => conv::small_cnn(settings, device, report),
         WorkloadGroup::Googlenet => conv::googlenet(settings, device, report),
+        WorkloadGroup::Efficientnet => conv::efficientnet(settings, device, report),
         WorkloadGroup::Lstm => lstm::bilstm(settings, device, report),
     }
 }
