@@ -146,6 +146,14 @@ impl Network {
         }
     }
 
+    /// The per-frame CNN.
+    pub fn backbone(&self) -> &Backbone {
+        match self {
+            Network::PoseNet(net) => &net.backbone,
+            Network::VidLoc(net) => &net.backbone,
+        }
+    }
+
     /// - `clips`: `[batch, time, channels, height, width]` (PoseNet: every frame on its own)
     /// - returns per-step output, poses `[batch, time, 7]` or a mixture
     pub fn forward(&self, clips: Tensor<5>, mode: Stochastic) -> SequenceOutput {

@@ -32,7 +32,9 @@
 //!   inference mode), device generator seeded with `seed + pass`; per frame the mean pose of the
 //!   passes (translation mean, quaternion eigen-mean) and the per-axis translation variance (m²).
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 use burn::module::Module;
 use burn::prelude::*;
@@ -45,7 +47,7 @@ use crate::backbone::Backbone;
 use crate::checkpoint::{self, CheckpointError};
 use crate::config::{ConfigError, TrainConfig};
 use crate::heads::{MixtureParams, POSE_DIM, Stochastic};
-use crate::model::{Network, PoseNormalizer, SequenceOutput, VidLoc, head_forward};
+use crate::model::{Network, PoseNet, PoseNormalizer, SequenceOutput, VidLoc, head_forward};
 use crate::pipeline;
 
 pub mod stream;
@@ -100,7 +102,16 @@ pub struct TrainedModel {
     config: TrainConfig,
     depth_units_per_metre: f64,
     device: Device,
+    /// Backbone features of the sequences seen so far: an evaluation asks for the same test
+    /// sequence once per method, window length and MC-dropout run, and the CNN is deterministic.
+    features: Mutex<HashMap<FeatureKey, Arc<Vec<f32>>>>,
 }
+
+/// A sequence's identity for the feature cache: its name and every frame's image files.
+type FeatureKey = (String, Vec<(PathBuf, Option<PathBuf>)>);
+
+/// Sequences whose features the cache holds at most (it is emptied when full).
+const CACHED_SEQUENCES: usize = 32;
 
 impl TrainedModel {
     /// Loads a run directory written by `vidloc train`: `config.toml`, `pose_stats.json` and the
@@ -141,6 +152,7 @@ impl TrainedModel {
             config,
             depth_units_per_metre,
             device: device.clone(),
+            features: Mutex::new(HashMap::new()),
         }
     }
 
@@ -185,8 +197,8 @@ impl TrainedModel {
         seq: &Sequence,
         window: usize,
     ) -> Result<Vec<CamToWorld>, PredictError> {
-        let source = self.sequence_source(seq)?;
-        let outputs = self.run_windows(&source, window, Stochastic::Off)?;
+        let features = self.sequence_features(seq)?;
+        let outputs = self.head_outputs(&features, seq.frames.len(), window, Stochastic::Off)?;
         Ok(self.average_poses(&outputs))
     }
 
@@ -202,11 +214,14 @@ impl TrainedModel {
         if n_samples == 0 {
             return Err(PredictError::Usage("MC dropout needs at least one sample".into()));
         }
-        let source = self.sequence_source(seq)?;
-        let mut samples: Vec<Vec<CamToWorld>> = vec![Vec::with_capacity(n_samples); seq.frames.len()];
+        // Dropout sits after the backbone, which is deterministic: it runs once per frame and
+        // only the head runs per pass (the passes drew their masks the same way before).
+        let features = self.sequence_features(seq)?;
+        let n = seq.frames.len();
+        let mut samples: Vec<Vec<CamToWorld>> = vec![Vec::with_capacity(n_samples); n];
         for pass in 0..n_samples {
             self.device.seed(seed.wrapping_add(pass as u64));
-            let outputs = self.run_windows(&source, self.default_window(), Stochastic::On)?;
+            let outputs = self.head_outputs(&features, n, self.default_window(), Stochastic::On)?;
             for (frame, pose) in self.average_poses(&outputs).into_iter().enumerate() {
                 samples[frame].push(pose);
             }
@@ -216,8 +231,13 @@ impl TrainedModel {
 
     /// Per-frame mixture parameters in metres (vidloc-mdn runs only).
     pub fn mixture_sequence(&self, seq: &Sequence) -> Result<Vec<FrameMixture>, PredictError> {
-        let source = self.sequence_source(seq)?;
-        let outputs = self.run_windows(&source, self.default_window(), Stochastic::Off)?;
+        let features = self.sequence_features(seq)?;
+        let outputs = self.head_outputs(
+            &features,
+            seq.frames.len(),
+            self.default_window(),
+            Stochastic::Off,
+        )?;
         outputs
             .into_iter()
             .map(|frame| match frame.into_iter().next() {
@@ -228,6 +248,36 @@ impl TrainedModel {
                 ))),
             })
             .collect()
+    }
+
+    /// The backbone features of every frame of `seq` (`[frames × dim]` row-major), from the
+    /// cache when this model has seen the sequence before.
+    fn sequence_features(&self, seq: &Sequence) -> Result<Arc<Vec<f32>>, PredictError> {
+        let key: FeatureKey = (
+            seq.name.clone(),
+            seq.frames
+                .iter()
+                .map(|f| (f.color.clone(), f.depth.clone()))
+                .collect(),
+        );
+        if let Some(found) = self.cache().get(&key) {
+            return Ok(Arc::clone(found));
+        }
+        let source = self.sequence_source(seq)?;
+        let features = Arc::new(self.frame_features(&source, self.network.backbone())?);
+        let mut cache = self.cache();
+        if cache.len() >= CACHED_SEQUENCES {
+            cache.clear();
+        }
+        cache.insert(key, Arc::clone(&features));
+        Ok(features)
+    }
+
+    /// The feature cache (a panic elsewhere while it was held leaves it usable: it is only a cache).
+    fn cache(&self) -> std::sync::MutexGuard<'_, HashMap<FeatureKey, Arc<Vec<f32>>>> {
+        self.features
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
     /// The frame source of a sequence, decoding frames from their image files.
@@ -260,22 +310,59 @@ impl TrainedModel {
         if window == 0 {
             return Err(PredictError::Usage("window length must be at least 1".into()));
         }
-        if let Network::VidLoc(net) = &self.network {
-            // The CNN sees every frame once; only the head runs per window.
-            let per_frame_features = self.frame_features(source, &net.backbone)?;
-            return self.head_windows(net, &per_frame_features, n, window, mode);
+        // The CNN sees every frame once; only the head runs per window.
+        let features = self.frame_features(source, self.network.backbone())?;
+        self.head_outputs(&features, n, window, mode)
+    }
+
+    /// The head over the backbone features of `n` frames (`[n × dim]` row-major): VidLoc's over
+    /// covering windows of `window` frames, PoseNet's frame by frame; per frame, its outputs.
+    pub(crate) fn head_outputs(
+        &self,
+        frame_features: &[f32],
+        n: usize,
+        window: usize,
+        mode: Stochastic,
+    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+        match &self.network {
+            Network::VidLoc(net) => self.head_windows(net, frame_features, n, window, mode),
+            Network::PoseNet(net) => self.posenet_head(net, frame_features, n, mode),
         }
+    }
+
+    /// PoseNet's head over per-frame features, in the batches of `POSENET_CHUNK`-frame windows
+    /// the whole network once ran in (so MC-dropout draws its masks in the same shapes and order).
+    fn posenet_head(
+        &self,
+        net: &PoseNet,
+        frame_features: &[f32],
+        n: usize,
+        mode: Stochastic,
+    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
         let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
+        if n == 0 {
+            return Ok(per_frame);
+        }
+        let dim = net.backbone.out_dim();
         let window = POSENET_CHUNK.min(n);
         let windows = clips::covering_windows(n, window)?;
-        let per_pass = (FRAMES_PER_PASS / window).max(1);
-        for group in windows.chunks(per_pass) {
-            let frames: Vec<usize> = group.iter().flatten().copied().collect();
-            let images = self.images(source, &frames)?;
-            let [_, channels, height, width] = images.dims();
-            let clips = images.reshape([group.len(), window, channels, height, width]);
-            let output = self.network.forward(clips, mode);
-            scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
+        for group in windows.chunks((FRAMES_PER_PASS / window).max(1)) {
+            let mut values = Vec::with_capacity(group.len() * window * dim);
+            for &i in group.iter().flatten() {
+                values.extend_from_slice(&frame_features[i * dim..(i + 1) * dim]);
+            }
+            let features =
+                Tensor::<2>::from_data(TensorData::new(values, [group.len() * window, dim]), &self.device);
+            let poses = net
+                .head
+                .forward(features, mode)
+                .reshape([group.len(), window, POSE_DIM]);
+            scatter_outputs(
+                &SequenceOutput::Pose(poses),
+                group,
+                &self.normalizer,
+                &mut per_frame,
+            );
         }
         Ok(per_frame)
     }
