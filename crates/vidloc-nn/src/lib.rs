@@ -21,6 +21,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod device;
 mod flex_buffers;
+mod gemm;
 pub mod heads;
 pub mod loss;
 pub mod lstm;

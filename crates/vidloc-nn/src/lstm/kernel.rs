@@ -3,7 +3,8 @@
 //!
 //! Why: built from burn tensor operations, one time step costs about a dozen small operations
 //! (plus as many autodiff graph nodes), and on a CPU their fixed overhead, not the arithmetic,
-//! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, burn-flex's gemm) and a
+//! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, added in place onto the gate
+//! pre-activations by [`crate::gemm`]) and a
 //! single loop over the four gates; the two directions run on two threads. The forward pass keeps
 //! what the backward pass needs (activated gates, cell states, their `tanh`, hidden states) in a
 //! [`Tape`].
@@ -15,10 +16,9 @@
 //! `s` for the forward direction and time `T-1-s` for the backward one.
 
 use burn::backend::flex::FlexTensor;
-use burn::backend::flex::ops::matmul::matmul;
-use burn::tensor::Shape;
 
 use crate::flex_buffers::{contiguous, f32s, flex};
+use crate::gemm::{View, matmul_into};
 
 /// Sizes of one recurrence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,8 +106,8 @@ pub(crate) fn forward(projected: &FlexTensor, weights: &FlexTensor, dims: Dims) 
     let projected = f32s(&projected);
     let weights = weights.to_contiguous();
     let (forward_tape, backward_tape) = rayon::join(
-        || forward_direction(0, projected, &direction_weights(&weights, 0, dims), dims),
-        || forward_direction(1, projected, &direction_weights(&weights, 1, dims), dims),
+        || forward_direction(0, projected, direction_weights(&weights, 0, dims), dims),
+        || forward_direction(1, projected, direction_weights(&weights, 1, dims), dims),
     );
     let directions = [forward_tape, backward_tape];
 
@@ -148,9 +148,15 @@ pub(crate) fn backward(
     let grad_output = contiguous(grad_output);
     let grad_output = f32s(&grad_output);
     let run = |direction: usize| {
-        let weights_t = direction_weights(&tape.weights, direction, dims)
-            .transpose(0, 1)
-            .to_contiguous();
+        // Wᵀ `[4H, H]` once per direction, so each step's product reads rows.
+        let w = direction_weights(&tape.weights, direction, dims);
+        let (hidden, gates) = (dims.hidden, dims.gates());
+        let mut weights_t = vec![0.0f32; w.len()];
+        for (r, row) in w.chunks_exact(gates).enumerate() {
+            for (c, &v) in row.iter().enumerate() {
+                weights_t[c * hidden + r] = v;
+            }
+        }
         let tape_d = &tape.directions[direction];
         let grad_pre = backward_direction(direction, tape_d, &weights_t, grad_output, dims);
         let grad_weights = want_weights.then(|| recurrent_weight_grad(tape_d, &grad_pre, dims));
@@ -180,7 +186,7 @@ pub(crate) fn backward(
 }
 
 /// One direction's forward recurrence; returns everything its backward pass needs.
-fn forward_direction(direction: usize, projected: &[f32], weights: &FlexTensor, dims: Dims) -> DirectionTape {
+fn forward_direction(direction: usize, projected: &[f32], weights: &[f32], dims: Dims) -> DirectionTape {
     let Dims { batch, time, hidden } = dims;
     let gates = dims.gates();
     let (step_h, step_g) = (dims.step_hidden(), dims.step_gates());
@@ -202,11 +208,9 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &FlexTensor, 
         let (done_cells, cells_now) = tape.cells.split_at_mut(step * step_h);
         let cells_prev = match step.checked_sub(1) {
             Some(p) => {
-                let h_prev = &done_hidden[p * step_h..];
-                let recurrent = matmul(flex(h_prev.to_vec(), [batch, hidden]), weights.clone());
-                for (x, r) in pre.iter_mut().zip(f32s(&recurrent)) {
-                    *x += r;
-                }
+                // pre += h_{s-1} × W, in place (each direction is one of two parallel tasks).
+                let h_prev = View::rows(&done_hidden[p * step_h..], batch, hidden);
+                matmul_into(pre, h_prev, View::rows(weights, hidden, gates), true, false);
                 &done_cells[p * step_h..]
             }
             None => &zeros[..],
@@ -238,7 +242,7 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &FlexTensor, 
 fn backward_direction(
     direction: usize,
     tape: &DirectionTape,
-    weights_t: &FlexTensor,
+    weights_t: &[f32],
     grad_output: &[f32],
     dims: Dims,
 ) -> Vec<f32> {
@@ -286,8 +290,14 @@ fn backward_direction(
             }
         }
         if step > 0 {
-            let dh = matmul(flex(dpre_all.to_vec(), [batch, gates]), weights_t.clone());
-            grad_h_next.copy_from_slice(f32s(&dh));
+            let dpre = View::rows(dpre_all, batch, gates);
+            matmul_into(
+                &mut grad_h_next,
+                dpre,
+                View::rows(weights_t, gates, hidden),
+                false,
+                false,
+            );
         }
     }
     grad_pre
@@ -301,16 +311,17 @@ fn recurrent_weight_grad(tape: &DirectionTape, grad_pre: &[f32], dims: Dims) -> 
         return vec![0.0; hidden * gates];
     }
     let rows = (time - 1) * dims.batch;
-    let h_prev = flex(tape.hidden[..rows * hidden].to_vec(), [rows, hidden]).transpose(0, 1);
-    let dpre = flex(grad_pre[dims.step_gates()..].to_vec(), [rows, gates]);
-    f32s(&matmul(h_prev, dpre)).to_vec()
+    let h_prev = View::rows(&tape.hidden[..rows * hidden], rows, hidden).t();
+    let dpre = View::rows(&grad_pre[dims.step_gates()..], rows, gates);
+    let mut grad = vec![0.0f32; hidden * gates];
+    matmul_into(&mut grad, h_prev, dpre, false, false);
+    grad
 }
 
-/// One direction's recurrent weights `[H, 4H]`, a view into `weights` `[2, H, 4H]`.
-fn direction_weights(weights: &FlexTensor, direction: usize, dims: Dims) -> FlexTensor {
-    weights
-        .narrow(0, direction, 1)
-        .reshape(Shape::new([dims.hidden, dims.gates()]))
+/// One direction's recurrent weights `[H, 4H]` inside `weights` `[2, H, 4H]` (contiguous).
+fn direction_weights(weights: &FlexTensor, direction: usize, dims: Dims) -> &[f32] {
+    let size = dims.hidden * dims.gates();
+    &f32s(weights)[direction * size..(direction + 1) * size]
 }
 
 fn sigmoid_in_place(values: &mut [f32]) {

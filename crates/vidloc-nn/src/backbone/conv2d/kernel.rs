@@ -23,9 +23,9 @@
 use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
-use super::gemm::{View, matmul_into};
 use crate::backbone::window::{gather, scatter_add, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
+use crate::gemm::{View, matmul_into};
 
 /// Shapes of one 2-D convolution (groups 1, dilation 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

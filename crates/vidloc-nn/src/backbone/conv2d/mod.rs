@@ -13,7 +13,6 @@
 //! models stay device-agnostic. With autodiff the op is one graph node whose backward step
 //! registers `∂L/∂x` and `∂L/∂W`.
 
-mod gemm;
 mod kernel;
 
 use std::sync::Arc;

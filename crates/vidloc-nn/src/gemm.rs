@@ -3,8 +3,9 @@
 //!
 //! Why not burn-flex's `matmul`: it allocates every product as a fresh tensor, through a byte
 //! buffer that is then copied once more to meet its alignment, and cannot accumulate into an
-//! existing buffer; per-image convolution products want to land in place (an image's block of
-//! the output, a thread's running weight gradient).
+//! existing buffer. The hand-written kernels want their products in place: the convolution's
+//! per-image blocks and per-task weight gradients, the LSTM's per-step recurrent product added
+//! onto the gate pre-activations.
 
 use gemm::Parallelism;
 
