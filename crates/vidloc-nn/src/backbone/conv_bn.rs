@@ -10,7 +10,7 @@ use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
 use super::batch_norm;
-use super::conv2d::conv2d;
+use super::conv2d::{conv_bn_eval, conv2d};
 
 /// The nonlinearity applied after the BatchNorm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,6 +21,17 @@ pub enum Activation {
     Relu6,
     /// No nonlinearity (EfficientNet's linear projection).
     Identity,
+}
+
+impl Activation {
+    /// The activation as `clamp(·, low, high)`.
+    pub(crate) fn clamp(self) -> (f32, f32) {
+        match self {
+            Activation::Relu => (0.0, f32::INFINITY),
+            Activation::Relu6 => (0.0, 6.0),
+            Activation::Identity => (f32::NEG_INFINITY, f32::INFINITY),
+        }
+    }
 }
 
 /// How a [`ConvBn`] is shaped; converted to burn configs by [`ConvBnSpec::init`].
@@ -84,13 +95,18 @@ pub struct ConvBn {
 }
 
 impl ConvBn {
-    /// `x: [batch, in_channels, h, w]` → `[batch, out_channels, h', w']`.
+    /// `x: [batch, in_channels, h, w]` → `[batch, out_channels, h', w']`. On plain Flex (inference)
+    /// the BatchNorm is folded into the convolution ([`conv_bn_eval`]): one pass, same values.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         if self.conv.bias.is_some() {
             return self.normalize(self.conv.forward(x));
         }
         let [_, _, h, w] = x.dims();
         let options = conv_options(&self.conv, h, w);
+        let layer = [(self.conv.weight.val(), &self.bn)];
+        if let Some(y) = conv_bn_eval(&x, &layer, &options, self.activation.clamp()) {
+            return y;
+        }
         self.normalize(conv2d(x, self.conv.weight.val(), options))
     }
 

@@ -13,8 +13,8 @@ use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
-use super::conv_bn::{ConvBn, ConvBnSpec, global_average_pool};
-use super::conv2d::conv2d;
+use super::conv_bn::{Activation, ConvBn, ConvBnSpec, global_average_pool};
+use super::conv2d::{conv_bn_eval, conv2d};
 use super::max_pool::max_pool2d;
 
 /// Channel counts of one inception block, in torchvision's argument order:
@@ -86,17 +86,33 @@ impl Inception {
     ///
     /// The three 1×1 convolutions that read `x` (branch 1 and the two reductions) run as one
     /// convolution with their filters stacked: one pass over `x` and one larger matrix product
-    /// instead of three; each branch then applies its own BatchNorm to its slice of channels.
+    /// instead of three; each branch then applies its own BatchNorm to its slice of channels (at
+    /// inference the three BatchNorms and ReLUs are folded into that one convolution).
     fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         let heads = [&self.branch1, &self.branch2[0], &self.branch3[0]];
-        let weight = Tensor::cat(heads.iter().map(|b| b.conv.weight.val()).collect(), 0);
-        let fused = conv2d(x.clone(), weight, ConvOptions::new([1, 1], [0, 0], [1, 1], 1));
+        let options = ConvOptions::new([1, 1], [0, 0], [1, 1], 1);
+        let layers = heads.map(|b| (b.conv.weight.val(), &b.bn));
+        let all_relu = heads.iter().all(|b| b.activation == Activation::Relu);
+        let folded = all_relu
+            .then(|| conv_bn_eval(&x, &layers, &options, Activation::Relu.clamp()))
+            .flatten();
+        let fused = match &folded {
+            Some(y) => y.clone(),
+            None => {
+                let weight = Tensor::cat(layers.iter().map(|(w, _)| w.clone()).collect(), 0);
+                conv2d(x.clone(), weight, options)
+            }
+        };
         let mut start = 0;
         let [b1, r2, r3] = heads.map(|b| {
             let width = b.out_channels();
-            let y = b.normalize(fused.clone().narrow(1, start, width));
+            let slice = fused.clone().narrow(1, start, width);
             start += width;
-            y
+            if folded.is_some() {
+                slice
+            } else {
+                b.normalize(slice)
+            }
         });
         let b2 = self.branch2[1].forward(r2);
         let b3 = self.branch3[1].forward(r3);

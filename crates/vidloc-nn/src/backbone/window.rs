@@ -34,6 +34,7 @@ pub(crate) fn valid_range(
 /// `dst[j] = src[j·stride]` for every `j`. Strides 1 and 2 (nearly every convolution here) get
 /// loops the compiler vectorises; `perf` showed the generic strided iterator as the hottest
 /// function of the small CNN's training step.
+#[inline(always)]
 pub(crate) fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
     match (stride, dst.split_last_mut()) {
         (_, None) => {}
@@ -60,6 +61,7 @@ pub(crate) fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
 }
 
 /// `dst[j·stride] += src[j]` for every `j`: the adjoint of [`gather`].
+#[inline(always)]
 pub(crate) fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {
     match (stride, src.split_last()) {
         (_, None) => {}
@@ -83,6 +85,7 @@ pub(crate) fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {
 }
 
 /// `dst[j] = max(dst[j], src[j·stride])` for every `j` (NaN never wins: `>` is false for it).
+#[inline(always)]
 pub(crate) fn max_gather(dst: &mut [f32], src: &[f32], stride: usize) {
     // A select, not a conditional store: it compiles to `maxps` (which also lets NaN lose).
     let keep_max = |d: &mut f32, v: f32| *d = if v > *d { v } else { *d };

@@ -50,6 +50,27 @@ pub(crate) fn forward(bn: &BatchNorm, x: &Tensor<4>, relu: bool) -> Option<Tenso
     }
 }
 
+/// Eval-mode BatchNorm as its per-channel affine map `y = x·scale + shift` (running
+/// statistics), for folding into the preceding convolution; `None` for a non-f32 layer.
+pub(crate) fn eval_affine(bn: &BatchNorm) -> Option<(Vec<f32>, Vec<f32>)> {
+    let values = |t: Tensor<1>| {
+        (t.dtype() == DType::F32)
+            .then(|| t.into_data().try_to_vec::<f32>().ok())
+            .flatten()
+    };
+    let gamma = values(bn.gamma.val())?;
+    let beta = values(bn.beta.val())?;
+    let mean = values(bn.running_mean.value())?;
+    let var = values(bn.running_var.value())?;
+    let lengths = [beta.len(), mean.len(), var.len()];
+    if lengths.iter().any(|&l| l != gamma.len()) {
+        return None;
+    }
+    Some(kernel::affine_coefficients(
+        &gamma, &beta, &mean, &var, bn.epsilon,
+    ))
+}
+
 /// Running statistics on plain Flex: one pass of `x·scale + shift`.
 fn eval_plain(bn: &BatchNorm, x: &Tensor<4>, relu: bool) -> Option<Tensor<4>> {
     let primitive = x.clone().try_into_primitive::<Flex>().ok()?;

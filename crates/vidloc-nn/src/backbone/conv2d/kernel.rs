@@ -257,10 +257,41 @@ where
     }
 }
 
+/// What runs on each output channel right after its product, while the block is in cache:
+/// `y = clamp(y + bias[c], low, high)` (a folded eval-mode BatchNorm and its ReLU / ReLU6).
+#[derive(Clone, Debug)]
+pub(crate) struct Epilogue {
+    pub bias: Vec<f32>,
+    pub low: f32,
+    pub high: f32,
+}
+
+impl Epilogue {
+    /// Applies to one image's `[C_out, P]` block.
+    fn apply(&self, block: &mut [f32], p: usize) {
+        for (plane, &b) in block.chunks_exact_mut(p).zip(&self.bias) {
+            for v in plane {
+                *v = (*v + b).max(self.low).min(self.high);
+            }
+        }
+    }
+}
+
 /// `x: [N, C_in, H, W]`, `weight: [C_out, C_in, kh, kw]` → `[N, C_out, H_out, W_out]`.
 pub(crate) fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry) -> FlexTensor {
-    let (x, weight) = (contiguous(x), contiguous(weight));
-    let (xs, w) = (f32s(&x), View::rows(f32s(&weight), g.out_channels, g.k()));
+    let weight = contiguous(weight);
+    forward_values(x, f32s(&weight), g, None)
+}
+
+/// [`forward`] with the weights as values and an optional per-channel [`Epilogue`].
+pub(crate) fn forward_values(
+    x: &FlexTensor,
+    weight: &[f32],
+    g: &Geometry,
+    epilogue: Option<&Epilogue>,
+) -> FlexTensor {
+    let x = contiguous(x);
+    let (xs, w) = (f32s(&x), View::rows(weight, g.out_channels, g.k()));
     let (co, p) = (g.out_channels, g.out_plane());
     let mut out = vec![0.0f32; g.batch * co * p];
     for_each_group(&mut out, co * p, g, |first, len, block, scratch, threads| {
@@ -272,6 +303,11 @@ pub(crate) fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry) -> Flex
             tmp.resize(co * len * p, 0.0);
             matmul_into(tmp, w, columns, false, threads);
             ungroup(tmp, block, co, p);
+        }
+        if let Some(epilogue) = epilogue {
+            block
+                .chunks_exact_mut(co * p)
+                .for_each(|image| epilogue.apply(image, p));
         }
     });
     flex(out, [g.batch, co, g.out_h, g.out_w])

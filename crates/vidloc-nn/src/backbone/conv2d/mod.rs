@@ -25,10 +25,12 @@ use burn::backend::autodiff::grads::Gradients;
 use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::{Autodiff, AutodiffBackend, DispatchKindConversion, DispatchTensor, Flex};
+use burn::nn::BatchNorm;
 use burn::tensor::module;
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{DType, Tensor};
 
+use super::batch_norm;
 use kernel::Geometry;
 
 /// `x: [N, C_in, H, W]`, `weight: [C_out, C_in / groups, kh, kw]` → `[N, C_out, H_out, W_out]`,
@@ -38,6 +40,56 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, options: ConvOptions<2>) -> Tenso
         Some(y) => y,
         None => module::conv2d(x, weight, None, options),
     }
+}
+
+/// Convolutions followed by eval-mode BatchNorms (running statistics) and a clamp, on plain
+/// Flex, with each BatchNorm folded into its convolution: `W' = W·scale` per output channel and
+/// the shift added as a bias, then `clamp(·, low, high)` (ReLU: `0, ∞`; ReLU6: `0, 6`), all in the
+/// pass that writes the product. Several `(weight, bn)` pairs reading the same input run as one
+/// convolution with their output channels stacked in order.
+///
+/// - `x`: `[N, C_in, H, W]`; each weight `[C_out_i, C_in, kh, kw]`
+/// - returns `[N, Σ C_out_i, H_out, W_out]`, or `None` off plain Flex (then run the layers one by one)
+pub(crate) fn conv_bn_eval(
+    x: &Tensor<4>,
+    layers: &[(Tensor<4>, &BatchNorm)],
+    options: &ConvOptions<2>,
+    (low, high): (f32, f32),
+) -> Option<Tensor<4>> {
+    // A model on the autodiff device trains (its weights need gradients) even when the batch
+    // itself came in untracked.
+    let tracked = x.device().is_autodiff() || layers.iter().any(|(w, _)| w.device().is_autodiff());
+    if tracked || x.dtype() != DType::F32 {
+        return None;
+    }
+    if options.groups != 1 || options.dilation != [1, 1] {
+        return None;
+    }
+    let [batch, c_in, h, w] = x.dims();
+    let x = x.clone().try_into_primitive::<Flex>().ok()?;
+    let (mut weights, mut bias) = (Vec::new(), Vec::new());
+    let mut kernel_size = None;
+    for (weight, bn) in layers {
+        let [c_out, w_in, kh, kw] = weight.dims();
+        if weight.dtype() != DType::F32 || w_in != c_in || *kernel_size.get_or_insert((kh, kw)) != (kh, kw) {
+            return None;
+        }
+        let (scale, shift) = batch_norm::eval_affine(bn)?;
+        if scale.len() != c_out {
+            return None;
+        }
+        let values = weight.clone().into_data().try_to_vec::<f32>().ok()?;
+        let per_channel = values.len() / c_out;
+        for (filter, s) in values.chunks_exact(per_channel).zip(&scale) {
+            weights.extend(filter.iter().map(|v| v * s));
+        }
+        bias.extend(shift);
+    }
+    let (kh, kw) = kernel_size?;
+    let g = geometry([batch, c_in, h, w], [bias.len(), c_in, kh, kw], options)?;
+    let epilogue = kernel::Epilogue { bias, low, high };
+    let y = kernel::forward_values(&x, &weights, &g, Some(&epilogue));
+    Some(Tensor::from_primitive::<Flex>(y))
 }
 
 /// The Flex op, or `None` where it does not apply.
@@ -253,6 +305,51 @@ mod tests {
             .backward();
         let reference = w.grad(&reference).expect("weight gradient").into_data();
         ours.assert_approx_eq::<f32>(&reference, Tolerance::absolute(1e-3));
+    }
+
+    /// Two convolutions with eval-mode BatchNorms (non-trivial running statistics) folded into
+    /// one stacked op equal burn's convolution, BatchNorm and clamp layer by layer.
+    #[test]
+    fn folded_batch_norms_match_convolution_then_batch_norm() {
+        use burn::module::Param;
+        use burn::nn::BatchNormConfig;
+
+        let device = Device::flex();
+        device.seed(9);
+        let case = &CASES[2 + 3]; // 7×7 stride 2, padding 3
+        let x = random(case.0, &device);
+        let bn_of = |channels: usize| {
+            let mut bn = BatchNormConfig::new(channels).with_epsilon(1e-3).init(&device);
+            bn.gamma = Param::from_tensor(random([channels], &device).add_scalar(1.5));
+            bn.beta = Param::from_tensor(random([channels], &device));
+            bn.running_mean.update(random([channels], &device));
+            bn.running_var
+                .update(random([channels], &device).abs().add_scalar(0.2));
+            bn
+        };
+        let [c_out, c_in, kh, kw] = case.1;
+        let weights = [
+            random([c_out, c_in, kh, kw], &device),
+            random([3, c_in, kh, kw], &device),
+        ];
+        let bns = [bn_of(c_out), bn_of(3)];
+        let layers = [(weights[0].clone(), &bns[0]), (weights[1].clone(), &bns[1])];
+        let ours = conv_bn_eval(&x, &layers, &options(case), (0.0, 6.0)).expect("plain Flex");
+        let reference = Tensor::cat(
+            (0..2)
+                .map(|i| {
+                    let y = module::conv2d(x.clone(), weights[i].clone(), None, options(case));
+                    bns[i].forward(y).clamp(0.0, 6.0)
+                })
+                .collect(),
+            1,
+        );
+        ours.into_data()
+            .assert_approx_eq::<f32>(&reference.into_data(), Tolerance::absolute(1e-4));
+        let tracked = Tensor::<4>::ones([1, c_in, 8, 8], &Device::flex().autodiff());
+        assert!(conv_bn_eval(&tracked, &layers, &options(case), (0.0, 6.0)).is_none());
+        let trained = [(weights[0].clone().autodiff().require_grad(), &bns[0])];
+        assert!(conv_bn_eval(&x, &trained, &options(case), (0.0, 6.0)).is_none());
     }
 
     #[test]
