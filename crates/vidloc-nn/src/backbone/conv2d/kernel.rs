@@ -1,5 +1,5 @@
 //! The arithmetic of [`super`]'s convolution: per image, im2col in NCHW order and one matrix
-//! product ([`super::gemm`]), and col2im for the input gradient.
+//! product ([`crate::gemm`]), and col2im for the input gradient.
 //!
 //! Layout: for image `n` the column matrix is `[K, P]` with `K = C_in·kh·kw` (rows ordered
 //! channel, then kernel row, then kernel column — exactly the order of a PyTorch weight
