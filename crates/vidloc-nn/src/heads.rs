@@ -109,8 +109,16 @@ impl VidLocHead {
     /// - `features`: `[batch, time, in_features]`
     /// - returns `[batch, time, 7]`, unit quaternions.
     pub fn forward(&self, features: Tensor<3>, mode: Stochastic) -> Tensor<3> {
-        let sequence = dropout(self.lstm.forward(features), self.dropout, mode);
-        normalize_quaternion(self.fc.forward(sequence))
+        self.readout(self.lstm.forward(features), mode)
+    }
+
+    /// What follows the BiLSTM: dropout and the per-step linear layer (streaming runs the
+    /// LSTM itself, [`crate::lstm::LstmStepper`]).
+    ///
+    /// - `sequence`: `[batch, time, 2H]`, the BiLSTM output
+    /// - returns `[batch, time, 7]`, unit quaternions.
+    pub fn readout(&self, sequence: Tensor<3>, mode: Stochastic) -> Tensor<3> {
+        normalize_quaternion(self.fc.forward(dropout(sequence, self.dropout, mode)))
     }
 }
 
@@ -167,9 +175,17 @@ impl MixtureHead {
     /// - `features`: `[batch, time, in_features]`
     /// - returns the mixture per time step (shapes in [`MixtureParams`]).
     pub fn forward(&self, features: Tensor<3>, mode: Stochastic) -> MixtureParams {
-        let [batch, time, _] = features.dims();
+        self.readout(self.lstm.forward(features), mode)
+    }
+
+    /// What follows the BiLSTM: dropout and the per-step mixture layer.
+    ///
+    /// - `sequence`: `[batch, time, 2H]`, the BiLSTM output
+    /// - returns the mixture per time step (shapes in [`MixtureParams`]).
+    pub fn readout(&self, sequence: Tensor<3>, mode: Stochastic) -> MixtureParams {
+        let [batch, time, _] = sequence.dims();
         let m = self.components;
-        let sequence = dropout(self.lstm.forward(features), self.dropout, mode);
+        let sequence = dropout(sequence, self.dropout, mode);
         let raw = self.fc.forward(sequence); // [B, T, M·15]
         let logits = raw.clone().narrow(2, 0, m);
         let means = raw

@@ -24,9 +24,16 @@
 //! order is PyTorch's `i, f, g, o`; `c' = f⊙c + i⊙g`, `h' = o⊙tanh(c')`, zero initial state. The
 //! bias is the sum of PyTorch's `bias_ih` and `bias_hh` ([`FusedBiLstm::from_pytorch`] maps a
 //! PyTorch state dict).
+//!
+//! Streaming ([`step`]): a stream needs the output at one step of a window per new frame;
+//! [`FusedBiLstm::project_frames`] projects each frame once and [`LstmStepper`] runs only the
+//! recurrence steps that one output depends on.
 
 mod flex_op;
 mod kernel;
+pub mod step;
+
+pub use step::LstmStepper;
 
 use burn::module::{Module, Param};
 use burn::prelude::*;

@@ -17,6 +17,7 @@ use vidloc_geometry::{CamToWorld, Pose, Quat};
 use crate::backbone::{Backbone, BackboneConfig};
 use crate::config::{ModelConfig, ModelKind};
 use crate::heads::{MixtureHead, MixtureParams, POSE_DIM, PoseNetHead, Stochastic, VidLocHead};
+use crate::lstm::FusedBiLstm;
 
 /// PoseNet: a CNN regressing one pose per image.
 #[derive(Module, Debug)]
@@ -224,5 +225,26 @@ pub fn head_forward(net: &VidLoc, features: Tensor<3>, mode: Stochastic) -> Sequ
     match &net.head {
         SequenceHead::Pose(head) => SequenceOutput::Pose(head.forward(features, mode)),
         SequenceHead::Mixture(head) => SequenceOutput::Mixture(head.forward(features, mode)),
+    }
+}
+
+/// VidLoc's head after the BiLSTM (dropout and the per-step output layer).
+///
+/// - `lstm_output`: `[batch, time, 2H]`
+/// - returns poses `[batch, time, 7]` or mixture parameters
+pub fn head_readout(net: &VidLoc, lstm_output: Tensor<3>, mode: Stochastic) -> SequenceOutput {
+    match &net.head {
+        SequenceHead::Pose(head) => SequenceOutput::Pose(head.readout(lstm_output, mode)),
+        SequenceHead::Mixture(head) => SequenceOutput::Mixture(head.readout(lstm_output, mode)),
+    }
+}
+
+impl SequenceHead {
+    /// The BiLSTM both heads start with.
+    pub fn lstm(&self) -> &FusedBiLstm {
+        match self {
+            SequenceHead::Pose(head) => &head.lstm,
+            SequenceHead::Mixture(head) => &head.lstm,
+        }
     }
 }

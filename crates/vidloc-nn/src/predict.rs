@@ -48,8 +48,9 @@ use crate::heads::{MixtureParams, POSE_DIM, Stochastic};
 use crate::model::{Network, PoseNormalizer, SequenceOutput, VidLoc, head_forward};
 use crate::pipeline;
 
+pub mod latency;
 pub mod stream;
-pub use stream::{Estimate, InputFrame, Relocalizer, StreamOptions, Uncertainty};
+pub use stream::{Estimate, InputFrame, Relocalizer, StepTiming, StreamOptions, Uncertainty};
 
 /// Frames per forward pass of PoseNet (it has no temporal window).
 const POSENET_CHUNK: usize = 32;

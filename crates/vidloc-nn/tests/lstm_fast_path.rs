@@ -101,3 +101,24 @@ fn fast_gradients_equal_tensor_ops() {
         }
     }
 }
+
+#[test]
+fn stepper_output_at_each_step_equals_the_full_pass() {
+    // Streaming's path (lstm::step): per-frame input projections, then only the recurrence
+    // steps one output depends on. Hidden sizes 1, 3, 5 leave vector tails and odd rows.
+    let device = Device::flex();
+    for (seed, &(_, time, d_input, hidden)) in CASES.iter().enumerate() {
+        device.seed(200 + seed as u64);
+        let lstm = lstm(d_input, hidden, &device);
+        let x = Tensor::<3>::random([1, time, d_input], Distribution::Normal(0.0, 1.5), &device);
+        let full = values(lstm.forward_tensor_ops(x.clone()));
+        let projected = values(lstm.project_frames(x.reshape([time, d_input])));
+        let steps: Vec<&[f32]> = projected.chunks(8 * hidden).collect();
+        let stepper = lstm.stepper();
+        for position in 0..time {
+            let row = &full[position * 2 * hidden..(position + 1) * 2 * hidden];
+            let what = format!("step {position} of T{time} H{hidden}");
+            assert_same(&what, stepper.output_at(&steps, position), row.to_vec());
+        }
+    }
+}

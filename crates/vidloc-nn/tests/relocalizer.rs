@@ -338,3 +338,39 @@ fn bad_streams_are_errors_naming_the_problem() {
     let e = r.push(&narrow).unwrap_err().to_string();
     assert!(e.contains("data.crop"), "{e}");
 }
+
+#[test]
+fn streaming_estimates_are_the_head_pass_over_their_window() {
+    let _rng = device_rng();
+    // The stream computes its estimates incrementally (cached input projections, only the
+    // recurrence steps the emitted step depends on); the reference runs the whole network over
+    // the window's frames as `vidloc eval` does on a sequence of exactly one window.
+    let dir = tempfile::tempdir().unwrap();
+    let input = frames(6, 12);
+    for (kind, lag) in [
+        (ModelKind::VidLoc, 0),
+        (ModelKind::VidLoc, 2),
+        (ModelKind::VidLocMdn, 1),
+    ] {
+        let m = model(kind, 4, 1);
+        let options = StreamOptions {
+            lag,
+            ..StreamOptions::default()
+        };
+        let streamed = stream(&m, options, &input);
+        for newest in [1usize, 3, 7, 11] {
+            let oldest = newest.saturating_sub(3);
+            let due = newest.saturating_sub(lag).max(oldest);
+            if due + lag != newest {
+                continue;
+            }
+            let seq = write_sequence(dir.path(), &input[oldest..=newest]);
+            let expected = m.predict_sequence(&seq).unwrap()[due - oldest];
+            let got = &streamed[due].1.pose;
+            assert!(
+                close(got, &expected),
+                "{kind:?} L={lag} frame {due}: {got:?} vs {expected:?}"
+            );
+        }
+    }
+}

@@ -16,6 +16,14 @@
 //!   end of a stream, each from the window ending at the stream's last frame of its spacing;
 //! * near the start of a stream a window holds fewer than `T` frames (all there are).
 //!
+//! The estimate is what the BiLSTM head gives on that window (the function `vidloc eval` runs
+//! on a window), computed incrementally: the LSTM's input projection is done once per frame
+//! and cached instead of the features, and only the recurrence steps the emitted step depends
+//! on run ([`crate::lstm::step`]: the forward direction over the window up to frame `u`, the
+//! backward one from the window's end down to `u`, one step for `L = 0`). The forward state is
+//! not carried from frame to frame: each window starts from a zero state at its first frame,
+//! as the training clips did. Results agree with the full head pass to float rounding.
+//!
 //! **Offline** ([`Relocalizer::offline`]): frames are only encoded while they arrive;
 //! [`Relocalizer::finish`] then estimates every frame as
 //! [`TrainedModel::predict_sequence_with_window`] does (covering windows, averaged), the
@@ -57,6 +65,7 @@
 
 use std::collections::VecDeque;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use burn::prelude::*;
 use rand::SeedableRng;
@@ -65,8 +74,8 @@ use vidloc_geometry::CamToWorld;
 
 use super::{FrameMixture, PredictError, TrainedModel, WindowOutput, average, scatter_outputs, to_vec};
 use crate::heads::Stochastic;
-use crate::model::Network;
-use crate::model::head_forward;
+use crate::lstm::LstmStepper;
+use crate::model::{Network, VidLoc, head_readout};
 use crate::pipeline;
 
 /// One decoded input frame.
@@ -117,12 +126,26 @@ pub struct Estimate {
     pub uncertainty: Uncertainty,
 }
 
-/// A cached frame: its index, timestamp and backbone features.
+/// Where the time of the last [`Relocalizer::push`] went, milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepTiming {
+    /// Fitting the frame to the stored size (resize, crop) and making the input tensor.
+    pub prepare_ms: f64,
+    /// The backbone on the frame.
+    pub backbone_ms: f64,
+    /// Everything after: the LSTM's input projection and recurrences and the output layer
+    /// (VidLoc), or the regressor (PoseNet).
+    pub head_ms: f64,
+}
+
+/// A cached frame: its index, timestamp and what the head reads of it.
 #[derive(Debug, Clone)]
 struct Cached {
     frame: usize,
     timestamp: f64,
-    features: Vec<f32>,
+    /// Streaming VidLoc: the LSTM's input projection of the frame (`8H`); otherwise the
+    /// backbone features.
+    values: Vec<f32>,
 }
 
 /// Turns frames into poses one at a time (see the module documentation for the semantics).
@@ -134,12 +157,16 @@ pub struct Relocalizer {
     window: usize,
     skip: usize,
     view: View,
+    /// Streaming VidLoc: the LSTM recurrences on cached projections.
+    stepper: Option<LstmStepper>,
     /// Stored frame size, fixed by the first frame, with that frame's pixel size.
     spec: Option<(StoreSpec, (u32, u32))>,
     /// The most recent frames (streaming: at most `window · skip`; offline: all), oldest first.
     cache: VecDeque<Cached>,
     /// Frames pushed so far.
     pushed: usize,
+    /// Where the last push's time went.
+    timing: StepTiming,
     /// The next frame whose estimate is due.
     next_emit: usize,
 }
@@ -174,6 +201,10 @@ impl Relocalizer {
             )));
         }
         let view = pipeline::eval_view(&model.config);
+        let stepper = match &model.network {
+            Network::VidLoc(net) if !offline => Some(net.head.lstm().stepper()),
+            _ => None,
+        };
         Ok(Relocalizer {
             model,
             options,
@@ -181,9 +212,11 @@ impl Relocalizer {
             window,
             skip,
             view,
+            stepper,
             spec: None,
             cache: VecDeque::new(),
             pushed: 0,
+            timing: StepTiming::default(),
             next_emit: 0,
         })
     }
@@ -207,18 +240,35 @@ impl Relocalizer {
         self.pushed
     }
 
+    /// Where the time of the last [`Relocalizer::push`] went.
+    pub fn last_step_timing(&self) -> StepTiming {
+        self.timing
+    }
+
     /// Adds the next frame of the stream; returns the estimate that became due (none during
     /// the first `L` frames of a stream, and none in offline mode for VidLoc).
     pub fn push(&mut self, frame: &InputFrame) -> Result<Option<Estimate>, PredictError> {
         let features = self.encode(frame)?;
+        let head_started = Instant::now();
+        let estimate = self.add(features, frame.timestamp);
+        self.timing.head_ms = ms_since(head_started);
+        estimate
+    }
+
+    /// Caches the frame just encoded; the estimate that became due.
+    fn add(&mut self, features: Vec<f32>, timestamp: f64) -> Result<Option<Estimate>, PredictError> {
+        let values = match (&self.model.network, &self.stepper) {
+            (Network::VidLoc(net), Some(_)) => self.project(net, features),
+            _ => features,
+        };
         let index = self.pushed;
         if !self.model.is_sequence_model() {
             self.cache.clear();
         }
         self.cache.push_back(Cached {
             frame: index,
-            timestamp: frame.timestamp,
-            features,
+            timestamp,
+            values,
         });
         self.pushed += 1;
         if !self.model.is_sequence_model() {
@@ -259,8 +309,9 @@ impl Relocalizer {
         Ok(out)
     }
 
-    /// The backbone features of one frame.
+    /// The backbone features of one frame (and the time of its first two stages).
     fn encode(&mut self, frame: &InputFrame) -> Result<Vec<f32>, PredictError> {
+        let started = Instant::now();
         let mode = self.model.config.data.input;
         let index = self.pushed;
         let size = match (mode.uses_color(), &frame.rgb, &frame.depth) {
@@ -305,7 +356,18 @@ impl Relocalizer {
             Network::PoseNet(net) => &net.backbone,
             Network::VidLoc(net) => &net.backbone,
         };
-        Ok(to_vec(backbone.forward(input)))
+        let backbone_started = Instant::now();
+        let features = to_vec(backbone.forward(input));
+        self.timing.prepare_ms = ms(backbone_started - started);
+        self.timing.backbone_ms = ms_since(backbone_started);
+        Ok(features)
+    }
+
+    /// The LSTM's input projection of one frame's features (`8H`).
+    fn project(&self, net: &VidLoc, features: Vec<f32>) -> Vec<f32> {
+        let dim = features.len();
+        let x = Tensor::<2>::from_data(TensorData::new(features, [1, dim]), &self.model.device);
+        to_vec(net.head.lstm().project_frames(x))
     }
 
     /// Seeds the device for dropout pass `pass` of frame `frame`.
@@ -325,10 +387,10 @@ impl Relocalizer {
             unreachable!("called for PoseNet runs only")
         };
         let cached = self.cache.back().expect("the frame just pushed");
-        let dim = cached.features.len();
+        let dim = cached.values.len();
         let input = || {
             Tensor::<2>::from_data(
-                TensorData::new(cached.features.clone(), [1, dim]),
+                TensorData::new(cached.values.clone(), [1, dim]),
                 &self.model.device,
             )
         };
@@ -370,23 +432,36 @@ impl Relocalizer {
         if oldest < first {
             unreachable!("the cache holds window · skip frames, enough for every due window");
         }
-        let dim = self.cache[0].features.len();
-        let mut values = Vec::with_capacity(steps * dim);
-        for f in (oldest..=newest).step_by(self.skip) {
-            values.extend_from_slice(&self.cache[f - first].features);
-        }
+        let steps_in: Vec<&[f32]> = (oldest..=newest)
+            .step_by(self.skip)
+            .map(|f| self.cache[f - first].values.as_slice())
+            .collect();
+        let stepper = self.stepper.as_ref().expect("streaming VidLoc has a stepper");
+        let row = stepper.output_at(&steps_in, position);
+        let width = row.len();
         let device = &self.model.device;
         let step_output = |mode| {
-            let input = Tensor::<3>::from_data(TensorData::new(values.clone(), [1, steps, dim]), device);
-            let output = head_forward(net, input, mode);
-            let mut per_step: Vec<Vec<WindowOutput>> = vec![Vec::new(); steps];
+            // Dropout draws its mask for the whole window, as the head's pass over the window
+            // does, so that the emitted step gets the same mask; without dropout only the
+            // emitted step goes through the output layer.
+            let (values, rows, at) = match mode {
+                Stochastic::On => {
+                    let mut values = vec![0.0; steps * width];
+                    values[position * width..(position + 1) * width].copy_from_slice(&row);
+                    (values, steps, position)
+                }
+                Stochastic::Off => (row.clone(), 1, 0),
+            };
+            let input = TensorData::new(values, [1, rows, width]);
+            let output = head_readout(net, Tensor::<3>::from_data(input, device), mode);
+            let mut per_step: Vec<Vec<WindowOutput>> = vec![Vec::new(); rows];
             scatter_outputs(
                 &output,
-                &[(0..steps).collect()],
+                &[(0..rows).collect()],
                 &self.model.normalizer,
                 &mut per_step,
             );
-            per_step.swap_remove(position).pop().expect("one output per step")
+            per_step.swap_remove(at).pop().expect("one output per step")
         };
         let (pose, uncertainty) = if self.options.mc_samples == 0 {
             let output = step_output(Stochastic::Off);
@@ -418,11 +493,7 @@ impl Relocalizer {
             unreachable!("called for VidLoc runs only")
         };
         let n = self.cache.len();
-        let values: Vec<f32> = self
-            .cache
-            .iter()
-            .flat_map(|c| c.features.iter().copied())
-            .collect();
+        let values: Vec<f32> = self.cache.iter().flat_map(|c| c.values.iter().copied()).collect();
         let model = &self.model;
         let mut out: Vec<Estimate> = Vec::with_capacity(n);
         if self.options.mc_samples == 0 {
@@ -460,4 +531,12 @@ impl Relocalizer {
         }
         Ok(out)
     }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn ms_since(t: Instant) -> f64 {
+    ms(t.elapsed())
 }
