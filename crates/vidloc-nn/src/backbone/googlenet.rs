@@ -10,11 +10,12 @@
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
-use burn::tensor::module::conv2d;
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
-use super::conv_bn::{ConvBn, ConvBnSpec, global_average_pool};
+use super::conv_bn::{Activation, ConvBn, ConvBnSpec, global_average_pool};
+use super::conv2d::{conv_bn_eval, conv2d};
+use super::max_pool::max_pool2d;
 
 /// Channel counts of one inception block, in torchvision's argument order:
 /// `(1×1, 3×3 reduce, 3×3, "5×5" reduce, "5×5" (a 3×3 conv), pool projection)`.
@@ -85,26 +86,37 @@ impl Inception {
     ///
     /// The three 1×1 convolutions that read `x` (branch 1 and the two reductions) run as one
     /// convolution with their filters stacked: one pass over `x` and one larger matrix product
-    /// instead of three; each branch then applies its own BatchNorm to its slice of channels.
+    /// instead of three; each branch then applies its own BatchNorm to its slice of channels (at
+    /// inference the three BatchNorms and ReLUs are folded into that one convolution).
     fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         let heads = [&self.branch1, &self.branch2[0], &self.branch3[0]];
-        let weight = Tensor::cat(heads.iter().map(|b| b.conv.weight.val()).collect(), 0);
-        let fused = conv2d(
-            x.clone(),
-            weight,
-            None,
-            ConvOptions::new([1, 1], [0, 0], [1, 1], 1),
-        );
+        let options = ConvOptions::new([1, 1], [0, 0], [1, 1], 1);
+        let layers = heads.map(|b| (b.conv.weight.val(), &b.bn));
+        let all_relu = heads.iter().all(|b| b.activation == Activation::Relu);
+        let folded = all_relu
+            .then(|| conv_bn_eval(&x, &layers, &options, Activation::Relu.clamp()))
+            .flatten();
+        let fused = match &folded {
+            Some(y) => y.clone(),
+            None => {
+                let weight = Tensor::cat(layers.iter().map(|(w, _)| w.clone()).collect(), 0);
+                conv2d(x.clone(), weight, options)
+            }
+        };
         let mut start = 0;
         let [b1, r2, r3] = heads.map(|b| {
             let width = b.out_channels();
-            let y = b.normalize(fused.clone().narrow(1, start, width));
+            let slice = fused.clone().narrow(1, start, width);
             start += width;
-            y
+            if folded.is_some() {
+                slice
+            } else {
+                b.normalize(slice)
+            }
         });
         let b2 = self.branch2[1].forward(r2);
         let b3 = self.branch3[1].forward(r3);
-        let b4 = self.branch4_proj.forward(self.branch4_pool.forward(x));
+        let b4 = self.branch4_proj.forward(max_pool2d(&self.branch4_pool, x));
         Tensor::cat(vec![b1, b2, b3, b4], 1)
     }
 }
@@ -168,12 +180,10 @@ impl GoogLeNet {
     /// Inception 5b's output before the average pool: `[batch, in_channels, h, w]` →
     /// `[batch, out_dim, ⌈h/32⌉, ⌈w/32⌉]` (7×7 at 224²).
     pub fn feature_map(&self, x: Tensor<4>) -> Tensor<4> {
-        let x = self.pool_3x3_s2.forward(self.conv1.forward(x));
-        let x = self
-            .pool_3x3_s2
-            .forward(self.conv3.forward(self.conv2.forward(x)));
+        let x = max_pool2d(&self.pool_3x3_s2, self.conv1.forward(x));
+        let x = max_pool2d(&self.pool_3x3_s2, self.conv3.forward(self.conv2.forward(x)));
         let x = self.inception3b.forward(self.inception3a.forward(x));
-        let x = self.pool_3x3_s2.forward(x);
+        let x = max_pool2d(&self.pool_3x3_s2, x);
         let x = [
             &self.inception4a,
             &self.inception4b,
@@ -183,7 +193,7 @@ impl GoogLeNet {
         ]
         .iter()
         .fold(x, |x, block| block.forward(x));
-        let x = self.pool_2x2_s2.forward(x);
+        let x = max_pool2d(&self.pool_2x2_s2, x);
         self.inception5b.forward(self.inception5a.forward(x))
     }
 

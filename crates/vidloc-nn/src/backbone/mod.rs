@@ -9,11 +9,14 @@
 //! [`crate::weights`], which depends on this module (never the other way round).
 
 mod batch_norm;
+mod conv2d;
 mod conv_bn;
 pub mod efficientnet;
 pub mod googlenet;
 pub mod input;
+mod max_pool;
 pub mod small;
+mod window;
 
 use burn::module::Module;
 use burn::tensor::module::adaptive_avg_pool2d;
