@@ -67,6 +67,10 @@ fn every_input_kind_gives_the_same_poses_and_score_matches_eval() {
     let reference = poses(&by_seq.join("poses.txt"));
     assert_eq!(reference.len(), n, "a pose per frame");
     assert!(!by_seq.join("poses.txt.partial").exists());
+    // Without --score: the estimated trajectory, from above and per axis.
+    for file in ["plots/top.png", "plots/axes.png"] {
+        assert!(by_seq.join(file).is_file(), "{file}");
+    }
 
     // A folder holding copies of the colour images (and depth, paired by the naming rule).
     let folder = dir.path().join("folder");
@@ -286,4 +290,152 @@ fn an_h264_mp4_gives_the_poses_of_its_decoded_frames() {
     let out = predict(&run, s(&decoded), &by_frames, &["--lag", "2"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert_eq!(poses(&by_frames.join("poses.txt")), from_video);
+}
+
+#[test]
+fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = common::tiny_room(dir.path(), 7);
+    let model = dir.path().join("room.forest");
+    let out = vidloc(&[
+        "forest",
+        "train",
+        "--data",
+        s(&data),
+        "--out",
+        s(&model),
+        "--trees",
+        "2",
+        "--depth",
+        "10",
+        "--frames-per-tree",
+        "60",
+        "--pixels-per-frame",
+        "300",
+        "--features-per-node",
+        "16",
+        "--min-samples-leaf",
+        "2",
+        "--seed",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let dataset = vidloc_data::Dataset::open(&data).unwrap();
+    let seq = dataset.sequences(vidloc_data::Split::Test).next().unwrap();
+    assert_eq!(dataset.sequences(vidloc_data::Split::Test).count(), 1);
+    let seq_dir = data.join(&seq.name);
+    // A weak forest (40x30 frames): some frames pass the inlier test, some do not.
+    const LOCALIZE: [&str; 4] = ["--pixels", "400", "--min-inlier-fraction", "0.05"];
+    let forest_predict = |input: &Path, out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "predict",
+            "--forest",
+            s(&model),
+            "--input",
+            s(input),
+            "--out",
+            s(out),
+        ];
+        args.extend_from_slice(&LOCALIZE);
+        args.extend_from_slice(extra);
+        vidloc(&args)
+    };
+
+    // --score on the test sequence gives `vidloc forest eval`'s numbers (same draws per frame).
+    let eval_dir = dir.path().join("eval");
+    let out = vidloc(&[
+        "forest",
+        "eval",
+        "--model",
+        s(&model),
+        "--data",
+        s(&data),
+        "--out",
+        s(&eval_dir),
+        LOCALIZE[0],
+        LOCALIZE[1],
+        LOCALIZE[2],
+        LOCALIZE[3],
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let eval: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(eval_dir.join("metrics.json")).unwrap()).unwrap();
+    let scored = dir.path().join("scored");
+    let out = forest_predict(&seq_dir, &scored, &["--score"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let ours: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scored.join("metrics.json")).unwrap()).unwrap();
+    let (a, b) = (
+        &eval["scenes"]["room"]["SCoRe Forest"],
+        &ours["scenes"][seq.name.as_str()]["SCoRe Forest"],
+    );
+    for key in [
+        "frames",
+        "frames_without_estimate",
+        "median_translation_m",
+        "median_rotation_deg",
+        "answered_mean_translation_m",
+        "pct_5cm_5deg",
+    ] {
+        assert_eq!(a[key], b[key], "{key}: forest eval {a}, predict {b}");
+    }
+
+    // Per frame: the inliers, or a null pose with the reason; a TUM line only with a pose.
+    let rec = records(&scored);
+    assert_eq!(rec.len(), seq.frames.len());
+    let estimated = rec.iter().filter(|r| !r["pose"].is_null()).count();
+    assert_eq!(
+        estimated as u64,
+        b["frames"].as_u64().unwrap() - b["frames_without_estimate"].as_u64().unwrap()
+    );
+    assert!(
+        estimated > 0 && estimated < rec.len(),
+        "frames with and without an estimate: {estimated} of {}",
+        rec.len()
+    );
+    for r in &rec {
+        match r["uncertainty"]["kind"].as_str().unwrap() {
+            "forest" => assert!(r["uncertainty"]["inliers"].as_u64().unwrap() > 0, "{r}"),
+            "no_estimate" => {
+                assert!(r["pose"].is_null() && r["error"].is_null(), "{r}");
+                assert!(!r["uncertainty"]["reason"].as_str().unwrap().is_empty());
+            }
+            other => panic!("unexpected uncertainty {other}: {r}"),
+        }
+    }
+    let logged = poses(&scored.join("poses.txt"));
+    assert_eq!(
+        logged.len(),
+        estimated,
+        "poses.txt holds the estimated frames only"
+    );
+
+    // A folder of the same colour + depth files (paired by name) gives the same poses; without
+    // --score the trajectory figures are drawn from the estimates alone.
+    let folder = dir.path().join("folder");
+    std::fs::create_dir_all(&folder).unwrap();
+    for f in &seq.frames {
+        for p in [&f.color, f.depth.as_ref().unwrap()] {
+            std::fs::copy(p, folder.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let by_folder = dir.path().join("by-folder");
+    let scale = dataset.depth_units_per_metre().to_string();
+    let out = forest_predict(&folder, &by_folder, &["--depth-scale", &scale]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(poses(&by_folder.join("poses.txt")), logged, "folder");
+    for file in ["plots/top.png", "plots/axes.png"] {
+        assert!(by_folder.join(file).is_file(), "{file}");
+    }
+
+    // Colour without depth is refused, naming the frame.
+    let colour_only = dir.path().join("colour-only");
+    std::fs::create_dir_all(&colour_only).unwrap();
+    let first = &seq.frames[0].color;
+    std::fs::copy(first, colour_only.join(first.file_name().unwrap())).unwrap();
+    let line = error_line(&forest_predict(&colour_only, &dir.path().join("x"), &[]));
+    assert!(
+        line.contains("no depth image") || line.contains("RGB-D"),
+        "{line}"
+    );
 }

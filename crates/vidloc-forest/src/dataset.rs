@@ -10,7 +10,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use vidloc_data::image::{load_depth_scaled, load_rgb, resize_rgb};
+use vidloc_data::image::{DepthImage, RgbImage, load_depth_scaled, load_rgb, resize_rgb};
 use vidloc_data::{Dataset, Frame, Intrinsics, Split};
 
 use crate::ForestError;
@@ -50,11 +50,24 @@ pub fn load_rgbd(
     })?;
     let depth = load_depth_scaled(depth_path, units_per_metre)?;
     check_size(depth_path, depth.width, depth.height, intrinsics)?;
-    let mut rgb = load_rgb(&frame.color)?;
-    if (rgb.width, rgb.height) != (depth.width, depth.height) {
-        rgb = resize_rgb(&rgb, depth.width, depth.height);
-    }
+    rgbd_image(depth, load_rgb(&frame.color)?)
+}
+
+/// The forest's image of a decoded frame: depth in metres, and the colour image resized onto
+/// the depth grid if its size differs (see the module docs).
+pub fn rgbd_image(depth: DepthImage, rgb: RgbImage) -> Result<RgbdImage, ForestError> {
+    let rgb = if (rgb.width, rgb.height) != (depth.width, depth.height) {
+        resize_rgb(&rgb, depth.width, depth.height)
+    } else {
+        rgb
+    };
     RgbdImage::new(depth.width as usize, depth.height as usize, depth.data, rgb.data)
+}
+
+/// The seed of the pixel and RANSAC draws of frame `frame` of the `sequence`-th sequence of a
+/// split, derived from `seed`: results do not depend on which frames are localized together.
+pub fn frame_seed(seed: u64, sequence: usize, frame: usize) -> u64 {
+    derived_seed(seed, &[sequence as u64, frame as u64])
 }
 
 fn check_size(path: &Path, width: u32, height: u32, k: &Intrinsics) -> Result<(), ForestError> {
@@ -130,8 +143,8 @@ pub struct SequenceEstimates {
 }
 
 /// Localize every frame of `split`, one frame at a time (each frame uses all cores, so the times
-/// are per-frame latencies). Frame `i` of sequence `s` uses a seed derived from `seed`, `s` and
-/// `i`, so results do not depend on which frames are evaluated together.
+/// are per-frame latencies). Frame `i` of sequence `s` uses [`frame_seed`]`(seed, s, i)`, so
+/// results do not depend on which frames are evaluated together.
 pub fn localize_split(
     forest: &Forest,
     dataset: &Dataset,
@@ -150,8 +163,7 @@ pub fn localize_split(
             let t0 = Instant::now();
             let image = load_rgbd(frame, &intrinsics, units)?;
             let t1 = Instant::now();
-            let frame_seed = derived_seed(seed, &[s as u64, frame.index as u64]);
-            let result = forest.localize(&image, &camera, config, frame_seed);
+            let result = forest.localize(&image, &camera, config, frame_seed(seed, s, frame.index));
             let t2 = Instant::now();
             frames.push(FrameEstimate {
                 index: frame.index,

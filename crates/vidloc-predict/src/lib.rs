@@ -7,26 +7,35 @@
 //! ```text
 //! <out>/poses.txt       TUM pose log (timestamp tx ty tz qx qy qz qw), a line per estimate
 //! <out>/frames.jsonl    a FrameRecord per frame: pose, uncertainty, compute time, error
+//! <out>/plots/top.png   without --score: the estimated trajectory from above
+//! <out>/plots/axes.png  without --score: x, y, z, roll, pitch, yaw of the estimates over time
 //! <out>/metrics.json    with --score: the metrics vidloc eval computes, for this sequence
-//! <out>/score/          with --score: vidloc eval's pose logs, errors.csv and figures
+//! <out>/score/          with --score: vidloc eval's pose logs, errors.csv and figures (the
+//!                       trajectory figures with the ground truth)
 //! ```
+//!
+//! A trained network ([`predict`]) or a SCoRe Forest ([`predict_forest`], RGB-D frames) runs
+//! through the same loop; a frame without an estimate has a `null` pose in its record, no line
+//! in the pose log, and counts as a failure in the score.
 //!
 //! Both logs grow while the stream runs (each line flushed) under a `.partial` name until the
 //! source ends. The score goes through the same functions as `vidloc eval`
 //! ([`vidloc_eval::sequence_result`], [`vidloc_eval::MethodMetrics`],
 //! [`vidloc_eval::write_scene_outputs`]), so the numbers are the same for the same estimates.
 
+mod forest;
 mod growing;
 mod record;
 mod run;
 
 use std::path::{Path, PathBuf};
 
+pub use forest::{ForestPredictOptions, predict_forest};
 pub use growing::GrowingFile;
 pub use record::{ComponentRecord, ErrorRecord, FrameRecord, PoseRecord, UncertaintyRecord};
 pub use run::{
-    FRAMES_FILE, METRICS_FILE, POSES_FILE, PredictOptions, PredictSummary, SCORE_DIR, method_name,
-    percentile, predict,
+    AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, PredictOptions, PredictSummary, SCORE_DIR,
+    TOP_VIEW_PLOT, method_name, percentile, predict,
 };
 
 /// Why a prediction run failed.
@@ -38,6 +47,8 @@ pub enum PredictError {
     Data(#[from] vidloc_data::DataError),
     #[error(transparent)]
     Eval(#[from] vidloc_eval::EvalError),
+    #[error(transparent)]
+    Forest(#[from] vidloc_forest::ForestError),
     #[error("{}: {error}", path.display())]
     Io { path: PathBuf, error: std::io::Error },
     #[error("{0}")]

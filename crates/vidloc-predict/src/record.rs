@@ -6,7 +6,9 @@ use serde::Serialize;
 use vidloc_eval::bayesian::aggregate_samples;
 use vidloc_eval::tum::tum_line;
 use vidloc_geometry::{CamToWorld, frame_error};
-use vidloc_nn::predict::{Estimate, Uncertainty};
+use vidloc_nn::predict::Uncertainty;
+
+use crate::run::Outcome;
 
 /// One frame's record.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -62,6 +64,11 @@ pub enum UncertaintyRecord {
         /// Root-mean-square angle of the sampled orientations about their mean, degrees.
         rotation_std_deg: Option<f64>,
     },
+    /// SCoRe Forest: the RANSAC inliers of the pose among the pixels scored.
+    Forest { inliers: usize, observations: usize },
+    /// No estimate for the frame (the pose is `null`), and why: SCoRe Forest's RANSAC found no
+    /// pose it trusts.
+    NoEstimate { reason: String },
 }
 
 /// One mixture component.
@@ -113,23 +120,24 @@ impl UncertaintyRecord {
 }
 
 impl FrameRecord {
-    /// The record of an estimate of the frame named `source`, with its ground truth if known.
-    pub fn of(
-        estimate: &Estimate,
+    /// The record of the outcome for the frame named `source`, with its ground truth if known
+    /// (no error without an estimate: scores count such a frame as a failure).
+    pub(crate) fn of(
+        outcome: &Outcome,
         source: String,
         truth: Option<&CamToWorld>,
         compute_ms: f64,
     ) -> FrameRecord {
         FrameRecord {
-            frame: estimate.frame,
-            timestamp: estimate.timestamp,
+            frame: outcome.frame,
+            timestamp: outcome.timestamp,
             source,
-            pose: Some(PoseRecord::from(&estimate.pose)),
-            estimate: Some(estimate.pose),
-            uncertainty: UncertaintyRecord::of(&estimate.uncertainty),
+            pose: outcome.estimate.as_ref().map(PoseRecord::from),
+            estimate: outcome.estimate,
+            uncertainty: outcome.uncertainty.clone(),
             compute_ms,
-            error: truth.map(|t| {
-                let e = frame_error(&estimate.pose, t);
+            error: outcome.estimate.as_ref().zip(truth).map(|(p, t)| {
+                let e = frame_error(p, t);
                 ErrorRecord {
                     translation_m: e.translation_m,
                     rotation_deg: e.rotation_deg,

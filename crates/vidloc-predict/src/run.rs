@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use vidloc_data::frames::FrameSource;
-use vidloc_eval::plots::PlotStyle;
+use vidloc_eval::plots::{PlotStyle, plot_estimated_axes, plot_estimated_top_view};
 use vidloc_eval::protocol::names;
 use vidloc_eval::tum::TUM_HEADER;
 use vidloc_eval::{MethodMetrics, MethodResult, MetricsFile, sequence_result, write_scene_outputs};
@@ -16,7 +16,7 @@ use vidloc_nn::config::ModelKind;
 use vidloc_nn::predict::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel};
 
 use crate::growing::GrowingFile;
-use crate::{FrameRecord, PredictError};
+use crate::{FrameRecord, PredictError, UncertaintyRecord};
 
 /// The TUM pose log, one line per estimated frame.
 pub const POSES_FILE: &str = "poses.txt";
@@ -26,6 +26,10 @@ pub const FRAMES_FILE: &str = "frames.jsonl";
 pub const METRICS_FILE: &str = "metrics.json";
 /// With `--score`: `vidloc eval`'s per-scene outputs (pose logs, errors.csv, plots).
 pub const SCORE_DIR: &str = "score";
+/// Without `--score`: the estimated trajectory from above.
+pub const TOP_VIEW_PLOT: &str = "plots/top.png";
+/// Without `--score`: x, y, z, roll, pitch, yaw of the estimates against time.
+pub const AXES_PLOT: &str = "plots/axes.png";
 
 /// How `predict` runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,37 +79,99 @@ struct Pending {
     truth: Option<CamToWorld>,
 }
 
+/// One frame's outcome, whatever method produced it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Outcome {
+    /// Index of the frame in the source.
+    pub frame: usize,
+    /// Seconds.
+    pub timestamp: f64,
+    /// The pose; `None`: no estimate.
+    pub estimate: Option<CamToWorld>,
+    pub uncertainty: UncertaintyRecord,
+}
+
+impl Outcome {
+    fn of(e: &Estimate) -> Outcome {
+        Outcome {
+            frame: e.frame,
+            timestamp: e.timestamp,
+            estimate: Some(e.pose),
+            uncertainty: UncertaintyRecord::of(&e.uncertainty),
+        }
+    }
+}
+
+/// What turns frames into outcomes, in frame order: a trained network's relocalizer, or a
+/// SCoRe Forest.
+pub(crate) trait Localizer {
+    /// The outcome that became due with `frame`, read from `name` (none while a lag holds it
+    /// back).
+    fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError>;
+    /// The outcomes still due at the end of the source.
+    fn finish(&mut self) -> Result<Vec<Outcome>, PredictError>;
+}
+
+impl Localizer for Relocalizer {
+    fn push(&mut self, frame: InputFrame, _name: &str) -> Result<Option<Outcome>, PredictError> {
+        Ok(Relocalizer::push(self, &frame)?.as_ref().map(Outcome::of))
+    }
+    fn finish(&mut self) -> Result<Vec<Outcome>, PredictError> {
+        Ok(Relocalizer::finish(self)?.iter().map(Outcome::of).collect())
+    }
+}
+
 /// Runs `model` over `source`, writing `poses.txt` and `frames.jsonl` into `out` as the
 /// estimates come (each line flushed; the files carry a `.partial` suffix until the source
 /// ends), then, with `options.score`, the metrics and `vidloc eval`'s per-sequence outputs.
 /// `on_record` sees every record as soon as it is written (for `--format jsonl` and progress).
 pub fn predict(
     model: Arc<TrainedModel>,
-    mut source: FrameSource,
+    source: FrameSource,
     out: &Path,
     options: &PredictOptions,
     on_record: &mut dyn FnMut(&FrameRecord) -> std::io::Result<()>,
 ) -> Result<PredictSummary, PredictError> {
-    let sequence = source.sequence.take();
-    if options.score && sequence.is_none() {
-        return Err(PredictError::Usage(format!(
-            "--score needs a dataset sequence with ground truth; the input is a {}",
-            source.description
-        )));
-    }
-    std::fs::create_dir_all(out).map_err(|e| PredictError::io(out, e))?;
+    check_score(&source, options.score)?;
     let name = method_name(&model, options.stream.mc_samples);
     let mut relocalizer = if options.offline {
         Relocalizer::offline(model, options.stream)?
     } else {
         Relocalizer::streaming(model, options.stream)?
     };
+    run_source(&mut relocalizer, name, source, out, options.score, on_record)
+}
+
+/// `--score` needs ground truth.
+pub(crate) fn check_score(source: &FrameSource, score: bool) -> Result<(), PredictError> {
+    if score && source.sequence.is_none() {
+        return Err(PredictError::Usage(format!(
+            "--score needs a dataset sequence with ground truth; the input is a {}",
+            source.description
+        )));
+    }
+    Ok(())
+}
+
+/// The loop shared by every method: frames from `source` through `localizer` into the output
+/// files, then the score of the method named `name`.
+pub(crate) fn run_source(
+    localizer: &mut dyn Localizer,
+    name: String,
+    mut source: FrameSource,
+    out: &Path,
+    score: bool,
+    on_record: &mut dyn FnMut(&FrameRecord) -> std::io::Result<()>,
+) -> Result<PredictSummary, PredictError> {
+    let sequence = source.sequence.take();
+    std::fs::create_dir_all(out).map_err(|e| PredictError::io(out, e))?;
     let mut poses = GrowingFile::create(&out.join(POSES_FILE))?;
     poses.line(TUM_HEADER)?;
     let mut records = GrowingFile::create(&out.join(FRAMES_FILE))?;
     let mut sink = Sink {
         pending: VecDeque::new(),
         estimates: Vec::new(),
+        timestamps: Vec::new(),
         compute_ms: Vec::new(),
         poses: &mut poses,
         records: &mut records,
@@ -115,30 +181,30 @@ pub fn predict(
     let mut frames = 0;
     for frame in source.by_ref() {
         let frame = frame?;
-        sink.pending.push_back(Pending {
-            index: frame.index,
-            name: frame.name,
-            truth: frame.truth,
-        });
         let input = InputFrame {
             rgb: frame.rgb,
             depth: frame.depth,
             timestamp: frame.timestamp,
         };
         let step = Instant::now();
-        let estimate = relocalizer.push(&input)?;
+        let outcome = localizer.push(input, &frame.name)?;
         let ms = step.elapsed().as_secs_f64() * 1e3;
+        sink.pending.push_back(Pending {
+            index: frame.index,
+            name: frame.name,
+            truth: frame.truth,
+        });
         sink.compute_ms.push(ms);
         frames += 1;
-        if let Some(e) = estimate {
-            sink.emit(&e, ms)?;
+        if let Some(o) = outcome {
+            sink.emit(&o, ms)?;
         }
     }
     let step = Instant::now();
-    let rest = relocalizer.finish()?;
+    let rest = localizer.finish()?;
     let ms = step.elapsed().as_secs_f64() * 1e3;
-    for e in &rest {
-        sink.emit(e, ms)?;
+    for o in &rest {
+        sink.emit(o, ms)?;
     }
     let seconds = start.elapsed().as_secs_f64();
     if frames == 0 {
@@ -149,20 +215,18 @@ pub fn predict(
     }
     let mut compute_ms = std::mem::take(&mut sink.compute_ms);
     let estimates = std::mem::take(&mut sink.estimates);
+    let timestamps = std::mem::take(&mut sink.timestamps);
     poses.finish()?;
     records.finish()?;
     let mut written = vec![PathBuf::from(POSES_FILE), PathBuf::from(FRAMES_FILE)];
-    let score = match (&sequence, options.score) {
+    let style = PlotStyle::detect();
+    let score = match (&sequence, score) {
         (Some(seq), true) => {
             let result = MethodResult {
                 method: name.clone(),
                 sequences: vec![sequence_result(seq, &estimates)?],
             };
-            let outputs = write_scene_outputs(
-                &out.join(SCORE_DIR),
-                std::slice::from_ref(&result),
-                &PlotStyle::detect(),
-            )?;
+            let outputs = write_scene_outputs(&out.join(SCORE_DIR), std::slice::from_ref(&result), &style)?;
             written.extend(outputs.pose_logs.iter().map(|p| Path::new(SCORE_DIR).join(p)));
             written.push(Path::new(SCORE_DIR).join(&outputs.errors_csv));
             written.extend(outputs.plots.iter().map(|(p, _)| Path::new(SCORE_DIR).join(p)));
@@ -172,7 +236,21 @@ pub fn predict(
             written.push(PathBuf::from(METRICS_FILE));
             Some((name, MethodMetrics::of(&result)))
         }
-        _ => None,
+        _ => {
+            let title = sequence
+                .as_ref()
+                .map_or("estimated trajectory", |s| s.name.as_str());
+            let estimated: Vec<(f64, CamToWorld)> = estimates
+                .iter()
+                .zip(&timestamps)
+                .filter_map(|(e, &t)| e.map(|e| (t, e)))
+                .collect();
+            let poses: Vec<CamToWorld> = estimated.iter().map(|(_, p)| *p).collect();
+            plot_estimated_top_view(&out.join(TOP_VIEW_PLOT), title, &name, &poses, &style)?;
+            plot_estimated_axes(&out.join(AXES_PLOT), title, &name, &estimated, &style)?;
+            written.extend([PathBuf::from(TOP_VIEW_PLOT), PathBuf::from(AXES_PLOT)]);
+            None
+        }
     };
     compute_ms.sort_by(f64::total_cmp);
     Ok(PredictSummary {
@@ -198,8 +276,10 @@ pub fn percentile(sorted: &[f64], q: f64) -> f64 {
 /// Where estimates go as they come.
 struct Sink<'a> {
     pending: VecDeque<Pending>,
-    /// Per frame in order: the estimate (kept for the score).
+    /// Per frame in order: the estimate (kept for the score and the figures).
     estimates: Vec<Option<CamToWorld>>,
+    /// Per frame in order: its timestamp.
+    timestamps: Vec<f64>,
     compute_ms: Vec<f64>,
     poses: &'a mut GrowingFile,
     records: &'a mut GrowingFile,
@@ -207,18 +287,19 @@ struct Sink<'a> {
 }
 
 impl Sink<'_> {
-    fn emit(&mut self, estimate: &Estimate, ms: f64) -> Result<(), PredictError> {
+    fn emit(&mut self, outcome: &Outcome, ms: f64) -> Result<(), PredictError> {
         let pending = self
             .pending
             .pop_front()
-            .expect("every estimate is of a frame read before");
-        debug_assert_eq!(pending.index, estimate.frame, "estimates come in frame order");
-        let record = FrameRecord::of(estimate, pending.name, pending.truth.as_ref(), ms);
+            .expect("every outcome is of a frame read before");
+        debug_assert_eq!(pending.index, outcome.frame, "outcomes come in frame order");
+        let record = FrameRecord::of(outcome, pending.name, pending.truth.as_ref(), ms);
         if let Some(line) = record.tum_line() {
             self.poses.line(&line)?;
         }
         self.records.line(&record.to_json_line())?;
         self.estimates.push(record.estimate);
+        self.timestamps.push(record.timestamp);
         (self.on_record)(&record).map_err(|e| PredictError::io(Path::new("<stdout>"), e))?;
         Ok(())
     }

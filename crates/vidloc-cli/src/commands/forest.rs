@@ -107,6 +107,16 @@ struct EvalArgs {
     /// Split to relocalize.
     #[arg(long, default_value_t = Split::Test)]
     split: Split,
+    #[command(flatten)]
+    localize: LocalizeArgs,
+    /// Seed of the per-frame pixel and RANSAC draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+/// How a frame is localized (`vidloc forest eval`, `vidloc predict --forest`).
+#[derive(Args)]
+pub(super) struct LocalizeArgs {
     /// Pixels with depth drawn per frame and pushed through the forest.
     #[arg(long, default_value_t = LocalizeConfig::default().pixels)]
     pixels: usize,
@@ -128,9 +138,38 @@ struct EvalArgs {
     /// A frame whose best pose explains less than this share of its pixels gets no estimate.
     #[arg(long, default_value_t = RansacConfig::default().min_inlier_fraction)]
     min_inlier_fraction: f64,
-    /// Seed of the per-frame pixel and RANSAC draws.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+}
+
+impl LocalizeArgs {
+    /// The localization settings, checked.
+    pub(super) fn config(&self) -> anyhow::Result<LocalizeConfig> {
+        let a = self;
+        let config = LocalizeConfig {
+            pixels: a.pixels,
+            ransac: RansacConfig {
+                hypotheses: a.hypotheses,
+                batch_size: a.batch_size,
+                inlier_threshold_m: a.inlier_threshold_m,
+                inlier_threshold_px: a.inlier_threshold_px,
+                min_inliers: a.min_inliers,
+                min_inlier_fraction: a.min_inlier_fraction,
+                ..RansacConfig::default()
+            },
+        };
+        if config.pixels == 0 || config.ransac.hypotheses == 0 || config.ransac.batch_size == 0 {
+            anyhow::bail!("--pixels, --hypotheses and --batch-size must be at least 1");
+        }
+        if !(0.0..=1.0).contains(&config.ransac.min_inlier_fraction) {
+            anyhow::bail!("--min-inlier-fraction must be between 0 and 1");
+        }
+        if !(config.ransac.inlier_threshold_m.is_finite() && config.ransac.inlier_threshold_m > 0.0) {
+            anyhow::bail!("--inlier-threshold-m must be a positive number of metres");
+        }
+        if !(config.ransac.inlier_threshold_px.is_finite() && config.ransac.inlier_threshold_px >= 0.0) {
+            anyhow::bail!("--inlier-threshold-px must be a non-negative number of pixels");
+        }
+        Ok(config)
+    }
 }
 
 /// Run `vidloc forest …`.
@@ -192,30 +231,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
-    let config = LocalizeConfig {
-        pixels: a.pixels,
-        ransac: RansacConfig {
-            hypotheses: a.hypotheses,
-            batch_size: a.batch_size,
-            inlier_threshold_m: a.inlier_threshold_m,
-            inlier_threshold_px: a.inlier_threshold_px,
-            min_inliers: a.min_inliers,
-            min_inlier_fraction: a.min_inlier_fraction,
-            ..RansacConfig::default()
-        },
-    };
-    if config.pixels == 0 || config.ransac.hypotheses == 0 || config.ransac.batch_size == 0 {
-        anyhow::bail!("--pixels, --hypotheses and --batch-size must be at least 1");
-    }
-    if !(0.0..=1.0).contains(&config.ransac.min_inlier_fraction) {
-        anyhow::bail!("--min-inlier-fraction must be between 0 and 1");
-    }
-    if !(config.ransac.inlier_threshold_m.is_finite() && config.ransac.inlier_threshold_m > 0.0) {
-        anyhow::bail!("--inlier-threshold-m must be a positive number of metres");
-    }
-    if !(config.ransac.inlier_threshold_px.is_finite() && config.ransac.inlier_threshold_px >= 0.0) {
-        anyhow::bail!("--inlier-threshold-px must be a non-negative number of pixels");
-    }
+    let config = a.localize.config()?;
     let evaluation = evaluate_forest(&a.model, &a.data, a.split, &config, a.seed, &a.out)?;
     let metrics = &evaluation.metrics;
     let shared = &metrics.shared;

@@ -1,6 +1,7 @@
-//! `vidloc predict`: apply a trained run to frames without poses — a folder of images, a list
-//! file, a dataset sequence, or a live stream on standard input — and write a pose per frame.
-//! The work is `vidloc_predict::predict`; this file parses arguments and reports.
+//! `vidloc predict`: apply a trained run (or a SCoRe Forest model, `--forest`) to frames without
+//! poses — a folder of images, a list file, a dataset sequence, a video, or a live stream on
+//! standard input — and write a pose per frame. The work is `vidloc_predict::predict` /
+//! `predict_forest`; this file parses arguments and reports.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -12,17 +13,22 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use vidloc_data::frames::{self, SourceOptions};
 use vidloc_nn::predict::{StreamOptions, TrainedModel};
-use vidloc_predict::{FrameRecord, PredictOptions, predict};
+use vidloc_predict::{ForestPredictOptions, FrameRecord, PredictOptions, predict, predict_forest};
 
 use super::device::DeviceArgs;
+use super::forest::LocalizeArgs;
 
 /// Apply a trained run to new frames: a TUM pose log, per-frame records with the model's
 /// uncertainty, and with `--score` the errors against the sequence's ground truth.
 #[derive(Args)]
 pub struct PredictArgs {
     /// Run directory written by `vidloc train`.
-    #[arg(long)]
-    run: PathBuf,
+    #[arg(long, required_unless_present = "forest", conflicts_with = "forest")]
+    run: Option<PathBuf>,
+    /// A SCoRe Forest model written by `vidloc forest train` instead of a run (RGB-D frames from
+    /// the camera it was trained on).
+    #[arg(long, value_name = "MODEL")]
+    forest: Option<PathBuf>,
     /// Frames: a folder of images, a list file, a dataset sequence directory, or `-` for
     /// PNG/JPEG (or `--raw`) frames on standard input.
     #[arg(long)]
@@ -43,7 +49,7 @@ pub struct PredictArgs {
     /// Monte-Carlo dropout passes per frame (Bayesian PoseNet; 0: none).
     #[arg(long, default_value_t = 0)]
     mc_samples: usize,
-    /// Seed of the dropout passes.
+    /// Seed of the dropout passes (with --forest: of the per-frame pixel and RANSAC draws).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Frame rate of inputs without timestamps (default 30).
@@ -66,6 +72,8 @@ pub struct PredictArgs {
     format: Option<Format>,
     #[command(flatten)]
     device: DeviceArgs,
+    #[command(flatten, next_help_heading = "SCoRe Forest (--forest)")]
+    localize: LocalizeArgs,
 }
 
 /// Records on standard output.
@@ -90,10 +98,28 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// Run `vidloc predict`.
 pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
-    let device = args.device.select()?.device;
-    let model = TrainedModel::load(&args.run, &device)
-        .with_context(|| format!("loading trained run {}", args.run.display()))?;
-    let input_mode = model.config().data.input;
+    // What the source must decode: a forest reads RGB-D, a network its run's input mode.
+    let (model, forest) = match (&args.run, &args.forest) {
+        (Some(run), _) => {
+            let device = args.device.select()?.device;
+            let model = TrainedModel::load(run, &device)
+                .with_context(|| format!("loading trained run {}", run.display()))?;
+            (Some(model), None)
+        }
+        (None, Some(path)) => {
+            let forest = vidloc_forest::model_io::load(path)
+                .with_context(|| format!("loading forest model {}", path.display()))?;
+            (None, Some(forest))
+        }
+        (None, None) => anyhow::bail!("--run or --forest is required"),
+    };
+    let (load_color, load_depth) = match &model {
+        Some(m) => (
+            m.config().data.input.uses_color(),
+            m.config().data.input.uses_depth(),
+        ),
+        None => (true, true),
+    };
     let source = frames::open(
         &args.input,
         &SourceOptions {
@@ -101,8 +127,8 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
             timestamps: args.timestamps.clone(),
             raw: args.raw,
             depth_units_per_metre: args.depth_scale,
-            load_color: input_mode.uses_color(),
-            load_depth: input_mode.uses_depth(),
+            load_color,
+            load_depth,
         },
     )?;
     let description = source.description.clone();
@@ -134,17 +160,30 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
         }
         Ok(())
     };
-    let options = PredictOptions {
-        stream: StreamOptions {
-            lag: args.lag,
-            window: args.window,
-            mc_samples: args.mc_samples,
-            seed: args.seed,
-        },
-        offline: args.offline,
-        score: args.score,
+    let summary = match (model, forest) {
+        (Some(model), _) => {
+            let options = PredictOptions {
+                stream: StreamOptions {
+                    lag: args.lag,
+                    window: args.window,
+                    mc_samples: args.mc_samples,
+                    seed: args.seed,
+                },
+                offline: args.offline,
+                score: args.score,
+            };
+            predict(Arc::new(model), source, &args.out, &options, &mut on_record)?
+        }
+        (None, Some(forest)) => {
+            let options = ForestPredictOptions {
+                localize: args.localize.config()?,
+                seed: args.seed,
+                score: args.score,
+            };
+            predict_forest(&forest, source, &args.out, &options, &mut on_record)?
+        }
+        (None, None) => unreachable!("checked above"),
     };
-    let summary = predict(Arc::new(model), source, &args.out, &options, &mut on_record)?;
     bar.finish_and_clear();
     eprintln!(
         "{description}: {} frames, {} estimated, {:.1} frames/s; compute per frame p50 {:.2} ms, p99 {:.2} ms",

@@ -11,10 +11,14 @@ use super::{
 };
 use crate::euler::{roll_pitch_yaw_deg, unwrap_deg};
 use crate::{EvalError, MethodResult, SequenceResult};
+use vidloc_geometry::CamToWorld;
+
+/// Timestamped `[x, y, z, roll, pitch, yaw]` of a series of poses.
+type Coordinates = Vec<(f64, [f64; 6])>;
 
 /// Per-frame `[x, y, z, roll, pitch, yaw]` series (angles unwrapped) of the estimates or the truth.
-fn coordinates(s: &SequenceResult, truth: bool) -> Vec<(f64, [f64; 6])> {
-    let poses: Vec<(f64, vidloc_geometry::CamToWorld)> = s
+fn coordinates(s: &SequenceResult, truth: bool) -> Coordinates {
+    let poses: Vec<(f64, CamToWorld)> = s
         .frames
         .iter()
         .filter_map(|f| {
@@ -25,6 +29,11 @@ fn coordinates(s: &SequenceResult, truth: bool) -> Vec<(f64, [f64; 6])> {
             }
         })
         .collect();
+    pose_coordinates(&poses)
+}
+
+/// `[x, y, z, roll, pitch, yaw]` (angles unwrapped) of timestamped poses.
+fn pose_coordinates(poses: &[(f64, CamToWorld)]) -> Coordinates {
     let rpy: Vec<[f64; 3]> = poses
         .iter()
         .map(|(_, p)| roll_pitch_yaw_deg(p.orientation()))
@@ -66,7 +75,35 @@ pub fn plot_pose_axes(
         .iter()
         .map(|(m, s)| (m.method.as_str(), coordinates(s, false)))
         .collect();
-    let tr = padded_range(gt.iter().map(|(t, _)| *t));
+    draw_axes(path, sequence, &gt, &est, style)
+}
+
+/// Plot the six coordinates of one method's estimated trajectory `poses` (timestamp, pose),
+/// without ground truth.
+pub fn plot_estimated_axes(
+    path: &Path,
+    title: &str,
+    method: &str,
+    poses: &[(f64, CamToWorld)],
+    style: &PlotStyle,
+) -> Result<(), EvalError> {
+    draw_axes(path, title, &[], &[(method, pose_coordinates(poses))], style)
+}
+
+/// The six panels: every series of `est` (name, coordinates) over the black ground truth `gt`
+/// (none drawn when empty).
+fn draw_axes(
+    path: &Path,
+    sequence: &str,
+    gt: &[(f64, [f64; 6])],
+    est: &[(&str, Coordinates)],
+    style: &PlotStyle,
+) -> Result<(), EvalError> {
+    let times = gt
+        .iter()
+        .chain(est.iter().flat_map(|(_, e)| e.iter()))
+        .map(|(t, _)| *t);
+    let tr = padded_range(times);
     let names = ["x (m)", "y (m)", "z (m)", "roll (°)", "pitch (°)", "yaw (°)"];
     render(path, (1200, 1000), |root| {
         let panels = root.split_evenly((3, 2));
@@ -91,13 +128,15 @@ pub fn plot_pose_axes(
                     .label(*name)
                     .legend(legend_line(color));
             }
-            chart
-                .draw_series(LineSeries::new(
-                    gt.iter().map(|(t, v)| (*t, v[c])),
-                    BLACK.stroke_width(2),
-                ))?
-                .label("ground truth")
-                .legend(legend_line(BLACK));
+            if !gt.is_empty() {
+                chart
+                    .draw_series(LineSeries::new(
+                        gt.iter().map(|(t, v)| (*t, v[c])),
+                        BLACK.stroke_width(2),
+                    ))?
+                    .label("ground truth")
+                    .legend(legend_line(BLACK));
+            }
             if i == 0 {
                 draw_legend(&mut chart, style)?;
             }

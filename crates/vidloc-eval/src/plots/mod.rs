@@ -9,11 +9,11 @@ mod errors;
 mod trajectory;
 mod window;
 
-pub use axes::plot_pose_axes;
+pub use axes::{plot_estimated_axes, plot_pose_axes};
 pub use density::plot_density;
 pub use errors::{HISTOGRAM_BINS, error_histogram, plot_error_cdf, plot_error_histogram};
 pub(crate) use trajectory::{draw_top_view, floor_axes};
-pub use trajectory::{equal_scale, plot_top_view};
+pub use trajectory::{equal_scale, plot_estimated_top_view, plot_top_view};
 pub use window::plot_window_study;
 
 use std::error::Error;

@@ -40,8 +40,8 @@ fn plotting_pixels(size: (u32, u32), style: &PlotStyle, caption: &str) -> (u32, 
         .unwrap_or(size)
 }
 
-/// A labelled top view of `series` (name, colour, points) over the black ground truth `gt`, on
-/// axes `(ax, ay)` with equal scales.
+/// A labelled top view of `series` (name, colour, points) over the black ground truth `gt` (none
+/// drawn when empty), on axes `(ax, ay)` with equal scales.
 pub(crate) fn draw_top_view(
     path: &Path,
     caption: &str,
@@ -75,13 +75,15 @@ pub(crate) fn draw_top_view(
                 .label(name.as_str())
                 .legend(legend_line(*color));
         }
-        chart
-            .draw_series(LineSeries::new(
-                gt.iter().map(|p| (p[ax], p[ay])),
-                BLACK.stroke_width(2),
-            ))?
-            .label("ground truth")
-            .legend(legend_line(BLACK));
+        if !gt.is_empty() {
+            chart
+                .draw_series(LineSeries::new(
+                    gt.iter().map(|p| (p[ax], p[ay])),
+                    BLACK.stroke_width(2),
+                ))?
+                .label("ground truth")
+                .legend(legend_line(BLACK));
+        }
         draw_legend(&mut chart, style)?;
         Ok(())
     })
@@ -128,6 +130,28 @@ pub fn plot_top_view(
         (ax, ay),
         &gt,
         &series,
+        style,
+    )
+}
+
+/// Plot the estimated trajectory `poses` of one method from above, without ground truth (on the
+/// two axes along which the estimates spread most).
+pub fn plot_estimated_top_view(
+    path: &Path,
+    title: &str,
+    method: &str,
+    poses: &[vidloc_geometry::CamToWorld],
+    style: &PlotStyle,
+) -> Result<(), EvalError> {
+    let pts: Vec<[f64; 3]> = poses.iter().map(|p| p.position()).collect();
+    let (ax, ay) = floor_axes(&pts);
+    let names = ["x", "y", "z"];
+    draw_top_view(
+        path,
+        &format!("{title}: top view ({} vs {})", names[ay], names[ax]),
+        (ax, ay),
+        &[],
+        &[(method.to_string(), method_color(0), pts)],
         style,
     )
 }

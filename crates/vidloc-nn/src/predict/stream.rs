@@ -3,7 +3,8 @@
 //! **Streaming** ([`Relocalizer::streaming`]). Frame `t` may use only frames `≤ t + L`, where
 //! `L` is the lag ([`StreamOptions::lag`]):
 //!
-//! * per new frame the backbone runs **once**; its feature vector goes into a ring buffer that
+//! * per new frame the backbone runs **once**; its feature vector (for VidLoc, the LSTM's input
+//!   projection of it, see below) goes into a ring buffer that
 //!   holds the last `T · skip` frames (`T` = [`StreamOptions::window`], by default the run's
 //!   `clip.length`; `skip` = the run's `clip.skip`);
 //! * after frame `t` arrives, the pose of frame `u = t − L` is emitted. The BiLSTM reads the
