@@ -364,7 +364,10 @@ fn streaming_estimates_are_the_head_pass_over_their_window() {
             if due + lag != newest {
                 continue;
             }
-            let seq = write_sequence(dir.path(), &input[oldest..=newest]);
+            // A directory per window: the model caches features by image path.
+            let window_dir = dir.path().join(format!("{kind:?}-{lag}-{newest}"));
+            std::fs::create_dir_all(&window_dir).unwrap();
+            let seq = write_sequence(&window_dir, &input[oldest..=newest]);
             let expected = m.predict_sequence(&seq).unwrap()[due - oldest];
             let got = &streamed[due].1.pose;
             assert!(

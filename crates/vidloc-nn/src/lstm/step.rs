@@ -20,19 +20,19 @@
 //!   `[H] × [H, 4H]`, no matmul over the window's features.
 //!
 //! Same gate equations as the module's other paths (gate order `i, f, g, o`, `c' = f⊙c + i⊙g`,
-//! `h' = o⊙tanh(c')`). The arithmetic is plain `f32` with the standard library's `exp`/`tanh`,
-//! so results agree with [`FusedBiLstm::forward`] to float rounding, not bit for bit (a test
-//! compares them); they are deterministic and do not depend on what came before the window.
+//! `h' = o⊙tanh(c')`); the recurrent product is [`crate::gemm::matmul_into`] on the calling
+//! thread, the gates use the standard library's `exp`/`tanh`, so results agree with
+//! [`FusedBiLstm::forward`] to float rounding, not bit for bit (a test compares them); they are
+//! deterministic and do not depend on what came before the window.
 
 use burn::prelude::*;
 
 use super::FusedBiLstm;
+use crate::gemm::{View, matmul_into};
 
 /// Runs a [`FusedBiLstm`]'s recurrences on cached input projections (see the module docs).
 #[derive(Clone)]
 pub struct LstmStepper {
-    /// The CPU's vector instructions, detected once (the loops are compiled for them).
-    arch: pulp::Arch,
     hidden: usize,
     /// Recurrent weights per direction, `[H, 4H]` row-major (index 0 forward, 1 backward).
     weights: [Vec<f32>; 2],
@@ -66,7 +66,6 @@ impl FusedBiLstm {
             .expect("float tensor data");
         let (forward, backward) = all.split_at(h * 4 * h);
         LstmStepper {
-            arch: pulp::Arch::new(),
             hidden: h,
             weights: [forward.to_vec(), backward.to_vec()],
         }
@@ -113,11 +112,14 @@ impl LstmStepper {
             assert_eq!(x.len(), 2 * gates, "a projected step has 8H numbers");
             pre.copy_from_slice(&x[direction * gates..(direction + 1) * gates]);
             if k > 0 {
-                self.arch.dispatch(AddVecMat {
-                    out: &mut pre,
-                    x: hidden,
-                    matrix: weights,
-                });
+                // pre += h · W, in place (the product the kernel's recurrence uses too).
+                matmul_into(
+                    &mut pre,
+                    View::rows(hidden, 1, h),
+                    View::rows(weights, h, gates),
+                    true,
+                    false,
+                );
             }
             let (i, rest) = pre.split_at_mut(h);
             let (f, rest) = rest.split_at_mut(h);
@@ -134,54 +136,4 @@ impl LstmStepper {
 #[inline]
 fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
-}
-
-/// `out += x · M` for `M` `[x.len(), out.len()]` row-major, in the CPU's widest vector
-/// instructions ([`pulp`] picks them at run time; the workspace allows no `unsafe` for
-/// `target_feature` of our own). Terms are added in row order with one rounding each
-/// (fused multiply-add, exact on every machine), so the result does not depend on the CPU.
-struct AddVecMat<'a> {
-    out: &'a mut [f32],
-    x: &'a [f32],
-    matrix: &'a [f32],
-}
-
-impl pulp::WithSimd for AddVecMat<'_> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, simd: S) {
-        let cols = self.out.len();
-        let (out_head, out_tail) = S::as_mut_simd_f32s(self.out);
-        let tail_start = cols - out_tail.len();
-        // Four rows per pass over `out`: a quarter of the loads and stores of `out`.
-        let mut rows = self.matrix.chunks_exact(cols);
-        let mut x = self.x.chunks_exact(4);
-        for x4 in &mut x {
-            let r: [&[f32]; 4] = std::array::from_fn(|_| rows.next().expect("one row per x"));
-            let a: [S::f32s; 4] = std::array::from_fn(|k| simd.splat_f32s(x4[k]));
-            let heads: [&[S::f32s]; 4] = std::array::from_fn(|k| S::as_simd_f32s(r[k]).0);
-            for (i, o) in out_head.iter_mut().enumerate() {
-                let mut v = *o;
-                for k in 0..4 {
-                    v = simd.mul_add_f32s(a[k], heads[k][i], v);
-                }
-                *o = v;
-            }
-            for (i, o) in out_tail.iter_mut().enumerate() {
-                for k in 0..4 {
-                    *o = x4[k].mul_add(r[k][tail_start + i], *o);
-                }
-            }
-        }
-        for (&xj, row) in x.remainder().iter().zip(rows) {
-            let a = simd.splat_f32s(xj);
-            for (o, &m) in out_head.iter_mut().zip(S::as_simd_f32s(row).0) {
-                *o = simd.mul_add_f32s(a, m, *o);
-            }
-            for (o, &m) in out_tail.iter_mut().zip(&row[tail_start..]) {
-                *o = xj.mul_add(m, *o);
-            }
-        }
-    }
 }
