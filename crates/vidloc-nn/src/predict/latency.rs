@@ -64,6 +64,10 @@ pub struct LatencyReport {
     pub max_ms: f64,
     /// Frames per second sustained over the timed frames (pushed back to back).
     pub frames_per_s: f64,
+    /// CPU time of the process per timed frame (all threads, user + system), milliseconds:
+    /// less sensitive than wall time to other processes on a loaded machine. Linux only
+    /// (`/proc/self/stat`, 10 ms ticks summed over all frames); `None` elsewhere.
+    pub cpu_ms_per_frame: Option<f64>,
     /// Medians of the stages of [`super::StepTiming`].
     pub prepare_p50_ms: f64,
     pub backbone_p50_ms: f64,
@@ -107,9 +111,11 @@ pub fn measure(
     let mut stages = [const { Vec::new() }; 3];
     let started = Instant::now();
     let mut timed_from = started;
+    let mut cpu_from = None;
     for i in 0..warmup + options.frames {
         if i == warmup {
             timed_from = Instant::now();
+            cpu_from = process_cpu_seconds();
         }
         let mut frame = pool[i % pool.len()].clone();
         frame.timestamp = i as f64 / 30.0;
@@ -126,6 +132,9 @@ pub fn measure(
     }
     let seconds = timed_from.elapsed().as_secs_f64();
     let n = times.len();
+    let cpu_ms_per_frame = cpu_from
+        .zip(process_cpu_seconds())
+        .map(|(from, to)| (to - from) * 1e3 / n as f64);
     let mean = times.iter().sum::<f64>() / n as f64;
     for v in stages.iter_mut().chain(std::iter::once(&mut times)) {
         v.sort_by(f64::total_cmp);
@@ -139,10 +148,22 @@ pub fn measure(
         mean_ms: mean,
         max_ms: times[n - 1],
         frames_per_s: n as f64 / seconds.max(1e-12),
+        cpu_ms_per_frame,
         prepare_p50_ms: percentile(&stages[0], 0.5),
         backbone_p50_ms: percentile(&stages[1], 0.5),
         head_p50_ms: percentile(&stages[2], 0.5),
     })
+}
+
+/// User + system CPU seconds of this process so far (Linux: `/proc/self/stat`, assuming the
+/// usual 100 ticks per second).
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 /// Nearest-rank percentile of sorted, non-empty values.
