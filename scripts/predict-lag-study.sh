@@ -23,7 +23,8 @@ row() { # label, args...
     python3 - "$W/predict-$label" "$label" <<'PY'
 import json, re, sys
 d, label = sys.argv[1], sys.argv[2]
-m = next(iter(json.load(open(f"{d}/metrics.json"))["scenes"].values()))["VidLoc"]
+# The one method scored, under vidloc eval's column name (e.g. "VidLoc (RGB-D)").
+m = next(iter(next(iter(json.load(open(f"{d}/metrics.json"))["scenes"].values())).values()))
 # Per pushed frame (backbone, plus the head over the window when streaming), from the summary.
 p50, p99 = re.search(r"p50 ([0-9.]+) ms, p99 ([0-9.]+) ms", open(f"{d}.log").read()).groups()
 print(f"| {label} | {m['median_translation_m']:.3f} | {m['median_rotation_deg']:.2f} | {m['pct_5cm_5deg']:.1f} | {p50} | {p99} |")
