@@ -37,17 +37,17 @@ pub struct PredictArgs {
     #[arg(long, default_value = "out/predict")]
     out: PathBuf,
     /// VidLoc: emit the pose of frame t−L after frame t (0: causal, the newest frame's pose).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "forest")]
     lag: usize,
     /// VidLoc: frames the BiLSTM reads (default: the run's clip length).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "forest")]
     window: Option<usize>,
     /// The offline protocol of `vidloc eval` (covering windows over the whole input, averaged)
     /// instead of streaming; poses come at the end.
-    #[arg(long, conflicts_with = "lag")]
+    #[arg(long, conflicts_with_all = ["lag", "forest"])]
     offline: bool,
     /// Monte-Carlo dropout passes per frame (Bayesian PoseNet; 0: none).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "forest")]
     mc_samples: usize,
     /// Seed of the dropout passes (with --forest: of the per-frame pixel and RANSAC draws).
     #[arg(long, default_value_t = 0)]
