@@ -108,8 +108,19 @@ pub struct TrainedModel {
     features: Mutex<HashMap<FeatureKey, Arc<Vec<f32>>>>,
 }
 
-/// A sequence's identity for the feature cache: its name and every frame's image files.
-type FeatureKey = (String, Vec<(PathBuf, Option<PathBuf>)>);
+/// A sequence's identity for the feature cache: its name and every frame's image files, each with
+/// its size and modification time (a file rewritten in place is a different frame).
+type FeatureKey = (String, Vec<(FileStamp, Option<FileStamp>)>);
+
+/// A file's path, length and modification time (`None` where the file cannot be read: then
+/// decoding it reports the error).
+type FileStamp = (PathBuf, Option<(u64, std::time::SystemTime)>);
+
+fn stamp(path: &Path) -> FileStamp {
+    let meta = std::fs::metadata(path).ok();
+    let stamp = meta.and_then(|m| Some((m.len(), m.modified().ok()?)));
+    (path.to_path_buf(), stamp)
+}
 
 /// Sequences whose features the cache holds at most (it is emptied when full).
 const CACHED_SEQUENCES: usize = 32;
@@ -258,7 +269,7 @@ impl TrainedModel {
             seq.name.clone(),
             seq.frames
                 .iter()
-                .map(|f| (f.color.clone(), f.depth.clone()))
+                .map(|f| (stamp(&f.color), f.depth.as_deref().map(stamp)))
                 .collect(),
         );
         if let Some(found) = self.cache().get(&key) {
