@@ -103,6 +103,16 @@ struct EvalArgs {
     /// Split to relocalize.
     #[arg(long, default_value_t = Split::Test)]
     split: Split,
+    #[command(flatten)]
+    localize: LocalizeArgs,
+    /// Seed of the per-frame pixel and RANSAC draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+/// How a frame is localized (`vidloc forest eval`, `vidloc predict --forest`).
+#[derive(Args)]
+pub(super) struct LocalizeArgs {
     /// Pixels with depth drawn per frame and pushed through the forest.
     #[arg(long, default_value_t = LocalizeConfig::default().pixels)]
     pixels: usize,
@@ -124,9 +134,28 @@ struct EvalArgs {
     /// A frame whose best pose explains less than this share of its pixels gets no estimate.
     #[arg(long, default_value_t = RansacConfig::default().min_inlier_fraction)]
     min_inlier_fraction: f64,
-    /// Seed of the per-frame pixel and RANSAC draws.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+}
+
+impl LocalizeArgs {
+    /// The localization settings, checked.
+    pub(super) fn config(&self) -> anyhow::Result<LocalizeConfig> {
+        let a = self;
+        let config = LocalizeConfig {
+            pixels: a.pixels,
+            ransac: RansacConfig {
+                hypotheses: a.hypotheses,
+                batch_size: a.batch_size,
+                inlier_threshold_m: a.inlier_threshold_m,
+                inlier_threshold_px: a.inlier_threshold_px,
+                min_inliers: a.min_inliers,
+                min_inlier_fraction: a.min_inlier_fraction,
+                ..RansacConfig::default()
+            },
+        };
+        // One rule for every caller (forest eval, predict --forest, the library).
+        config.validate()?;
+        Ok(config)
+    }
 }
 
 /// Run `vidloc forest …`.
@@ -167,18 +196,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
-    let config = LocalizeConfig {
-        pixels: a.pixels,
-        ransac: RansacConfig {
-            hypotheses: a.hypotheses,
-            batch_size: a.batch_size,
-            inlier_threshold_m: a.inlier_threshold_m,
-            inlier_threshold_px: a.inlier_threshold_px,
-            min_inliers: a.min_inliers,
-            min_inlier_fraction: a.min_inlier_fraction,
-            ..RansacConfig::default()
-        },
-    };
+    let config = a.localize.config()?;
     let evaluation = evaluate_forest(&a.model, &a.data, a.split, &config, a.seed, &a.out)?;
     out!("{}", evaluation.render());
     Ok(ExitCode::SUCCESS)
