@@ -20,10 +20,14 @@ set -u
 KILLS=${1:-20}
 SEED=${2:-1}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-V=${VIDLOC:-$ROOT/target/release/vidloc}
-[ -x "$V" ] || { echo "error: $V missing: cargo build --release -p vidloc-cli" >&2; exit 2; }
+BIN=${VIDLOC:-$ROOT/target/release/vidloc}
+[ -x "$BIN" ] || { echo "error: $BIN missing: cargo build --release -p vidloc-cli" >&2; exit 2; }
 W=$(mktemp -d "${TMPDIR:-/tmp}/vidloc-kill-XXXXXX")
 trap 'rm -rf "$W"' EXIT
+# A copy, so that a rebuild during the campaign cannot swap binaries between a reference run and
+# the runs compared with it.
+V=$W/vidloc
+cp "$BIN" "$V"
 RANDOM=$SEED
 FAILURES=0
 cd "$W" || exit 2
@@ -104,12 +108,19 @@ check_partial() {
     done < <(find "$out" -type f -print0)
 }
 
+# The files of a tree that a rerun must reproduce: not under temporary names (a killed run's
+# staging directory `<out>.tmp-*` may stay behind), not the wall-clock logs.
+final_files() {
+    (cd "$1" && find . -type f | grep -v -e '/\.tmp-' -e '\.tmp-[^/]*/' -e '\.old-[^/]*/' -e '\.tmp/' -e '\.old/' \
+        -e '/train\.log$' -e '/report\.md$' -e '/\.vidloc-cache/' -e '/optimizer\.bpk$' | sort)
+}
+
 # same_tree A B: identical files (masked) under identical names, temporary names ignored.
 same_tree() {
     local a=$1 b=$2 rel
     local la lb
-    la=$(cd "$a" && find . -type f | grep -v -e '/\.tmp-' -e '/train\.log$' -e '/report\.md$' -e '/\.vidloc-cache/' -e '/optimizer\.bpk$' | sort)
-    lb=$(cd "$b" && find . -type f | grep -v -e '/\.tmp-' -e '/train\.log$' -e '/report\.md$' -e '/\.vidloc-cache/' -e '/optimizer\.bpk$' | sort)
+    la=$(final_files "$a")
+    lb=$(final_files "$b")
     [ "$la" = "$lb" ] || { echo "  file lists differ: $(diff <(echo "$la") <(echo "$lb") | head -5 | tr '\n' ' ')"; return 1; }
     while IFS= read -r rel; do
         if [ "${rel##*/}" = metrics.jsonl ]; then
