@@ -10,6 +10,8 @@
 use std::path::Path;
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use vidloc_data::image::{DepthImage, RgbImage, load_depth_scaled, load_rgb, resize_rgb};
 use vidloc_data::{Dataset, Frame, Intrinsics, Split};
 
@@ -158,21 +160,26 @@ pub fn localize_split(
     let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");
     let mut out = Vec::new();
     for (s, seq) in dataset.sequences(split).enumerate() {
-        let mut frames = Vec::with_capacity(seq.frames.len());
-        for frame in &seq.frames {
-            let t0 = Instant::now();
-            let image = load_rgbd(frame, &intrinsics, units)?;
-            let t1 = Instant::now();
-            let result = forest.localize(&image, &camera, config, frame_seed(seed, s, frame.index));
-            let t2 = Instant::now();
-            frames.push(FrameEstimate {
-                index: frame.index,
-                result,
-                load_ms: 1e3 * (t1 - t0).as_secs_f64(),
-                localize_ms: 1e3 * (t2 - t1).as_secs_f64(),
-            });
-            bar.inc(1);
-        }
+        // Frames in parallel (each seeded by its index, so the results do not depend on the
+        // order): one frame's preemptive RANSAC alone keeps the cores busy only in short bursts.
+        let frames = seq
+            .frames
+            .par_iter()
+            .map(|frame| {
+                let t0 = Instant::now();
+                let image = load_rgbd(frame, &intrinsics, units)?;
+                let t1 = Instant::now();
+                let result = forest.localize(&image, &camera, config, frame_seed(seed, s, frame.index));
+                let t2 = Instant::now();
+                bar.inc(1);
+                Ok(FrameEstimate {
+                    index: frame.index,
+                    result,
+                    load_ms: 1e3 * (t1 - t0).as_secs_f64(),
+                    localize_ms: 1e3 * (t2 - t1).as_secs_f64(),
+                })
+            })
+            .collect::<Result<Vec<_>, ForestError>>()?;
         out.push(SequenceEstimates {
             sequence: seq.name.clone(),
             frames,
