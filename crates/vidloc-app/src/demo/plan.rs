@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use vidloc_forest::{ForestConfig, LocalizeConfig, TreeConfig};
+use vidloc_forest::{ForestConfig, LocalizeConfig, RansacConfig, TreeConfig};
 use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig};
 use vidloc_synth::{Preset, SynthOptions};
 
@@ -77,6 +77,10 @@ pub struct ForestPlan {
     pub pixels_per_frame: usize,
     pub max_depth: usize,
     pub localize_pixels: usize,
+    /// A pose needs at least this many inliers …
+    pub min_inliers: usize,
+    /// … and at least this share of the sampled pixels as inliers.
+    pub min_inlier_fraction: f64,
 }
 
 /// The plan of one scene (the file's keys with that scene's overrides applied).
@@ -222,9 +226,14 @@ impl Plan {
 
     /// The forest's localization options.
     pub fn localize_config(&self) -> LocalizeConfig {
+        let defaults = LocalizeConfig::default();
         LocalizeConfig {
             pixels: self.forest.localize_pixels,
-            ..LocalizeConfig::default()
+            ransac: RansacConfig {
+                min_inliers: self.forest.min_inliers,
+                min_inlier_fraction: self.forest.min_inlier_fraction,
+                ..defaults.ransac
+            },
         }
     }
 
