@@ -267,9 +267,9 @@ pub(crate) struct Epilogue {
 }
 
 impl Epilogue {
-    /// Applies to one image's `[C_out, P]` block.
-    fn apply(&self, block: &mut [f32], p: usize) {
-        for (plane, &b) in block.chunks_exact_mut(p).zip(&self.bias) {
+    /// Applies to one image's `[C_out, P]` block, or to its channels from `first_channel` on.
+    fn apply(&self, block: &mut [f32], p: usize, first_channel: usize) {
+        for (plane, &b) in block.chunks_exact_mut(p).zip(&self.bias[first_channel..]) {
             for v in plane {
                 *v = (*v + b).max(self.low).min(self.high);
             }
@@ -297,6 +297,10 @@ pub(crate) fn forward_values(
     for_each_group(&mut out, co * p, g, |first, len, block, scratch, threads| {
         let Scratch { col, tmp } = scratch;
         let columns = group_columns(xs, first, len, g, col, threads);
+        if len == 1 && threads {
+            product_by_row_blocks(block, weight, g.k(), columns, epilogue);
+            return;
+        }
         if len == 1 {
             matmul_into(block, w, columns, false, threads);
         } else {
@@ -307,10 +311,36 @@ pub(crate) fn forward_values(
         if let Some(epilogue) = epilogue {
             block
                 .chunks_exact_mut(co * p)
-                .for_each(|image| epilogue.apply(image, p));
+                .for_each(|image| epilogue.apply(image, p, 0));
         }
     });
     flex(out, [g.batch, co, g.out_h, g.out_w])
+}
+
+/// `dst = W × columns` (then the epilogue) for a lone image, its output channels split into one
+/// block per rayon thread, each a single-threaded product: one fork-join per convolution. gemm's
+/// own threading synchronises several times per product, and at batch 1 that cost more than it
+/// saved (GoogLeNet b1: 36.8 ms on one thread, 54 ms on two).
+fn product_by_row_blocks(
+    dst: &mut [f32],
+    weight: &[f32],
+    k: usize,
+    columns: View<'_>,
+    epilogue: Option<&Epilogue>,
+) {
+    let n = columns.cols;
+    let rows = dst.len() / n;
+    let per_block = rows.div_ceil(rayon::current_num_threads()).max(1);
+    dst.par_chunks_mut(per_block * n)
+        .enumerate()
+        .for_each(|(i, block)| {
+            let (first, count) = (i * per_block, block.len() / n);
+            let w = View::rows(&weight[first * k..(first + count) * k], count, k);
+            matmul_into(block, w, columns, false, false);
+            if let Some(epilogue) = epilogue {
+                epilogue.apply(block, n, first);
+            }
+        });
 }
 
 /// `∂L/∂x` `[N, C_in, H, W]` from `grad_output: [N, C_out, H_out, W_out]`.
