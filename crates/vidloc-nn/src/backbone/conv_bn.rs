@@ -96,7 +96,7 @@ pub struct ConvBn {
 
 impl ConvBn {
     /// `x: [batch, in_channels, h, w]` → `[batch, out_channels, h', w']`. On plain Flex (inference)
-    /// the BatchNorm is folded into the convolution ([`conv_bn_eval`]): one pass, same values.
+    /// the BatchNorm and activation run in the convolution's output pass ([`conv_bn_eval`]).
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         if self.conv.bias.is_some() {
             return self.normalize(self.conv.forward(x));

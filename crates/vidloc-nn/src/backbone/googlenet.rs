@@ -87,7 +87,7 @@ impl Inception {
     /// The three 1×1 convolutions that read `x` (branch 1 and the two reductions) run as one
     /// convolution with their filters stacked: one pass over `x` and one larger matrix product
     /// instead of three; each branch then applies its own BatchNorm to its slice of channels (at
-    /// inference the three BatchNorms and ReLUs are folded into that one convolution).
+    /// inference the three BatchNorms and ReLUs run in that one convolution's output pass).
     fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         let heads = [&self.branch1, &self.branch2[0], &self.branch3[0]];
         let options = ConvOptions::new([1, 1], [0, 0], [1, 1], 1);

@@ -258,10 +258,11 @@ where
 }
 
 /// What runs on each output channel right after its product, while the block is in cache:
-/// `y = clamp(y + bias[c], low, high)` (a folded eval-mode BatchNorm and its ReLU / ReLU6).
+/// `y = clamp(y·scale[c] + shift[c], low, high)` (an eval-mode BatchNorm and its ReLU / ReLU6).
 #[derive(Clone, Debug)]
 pub(crate) struct Epilogue {
-    pub bias: Vec<f32>,
+    pub scale: Vec<f32>,
+    pub shift: Vec<f32>,
     pub low: f32,
     pub high: f32,
 }
@@ -269,9 +270,12 @@ pub(crate) struct Epilogue {
 impl Epilogue {
     /// Applies to one image's `[C_out, P]` block, or to its channels from `first_channel` on.
     fn apply(&self, block: &mut [f32], p: usize, first_channel: usize) {
-        for (plane, &b) in block.chunks_exact_mut(p).zip(&self.bias[first_channel..]) {
+        let coefficients = self.scale[first_channel..]
+            .iter()
+            .zip(&self.shift[first_channel..]);
+        for (plane, (&a, &b)) in block.chunks_exact_mut(p).zip(coefficients) {
             for v in plane {
-                *v = (*v + b).max(self.low).min(self.high);
+                *v = (*v * a + b).max(self.low).min(self.high);
             }
         }
     }

@@ -31,6 +31,7 @@ use burn::tensor::ops::ConvOptions;
 use burn::tensor::{DType, Tensor};
 
 use super::batch_norm;
+use crate::flex_buffers::{contiguous, f32s};
 use kernel::Geometry;
 
 /// `x: [N, C_in, H, W]`, `weight: [C_out, C_in / groups, kh, kw]` → `[N, C_out, H_out, W_out]`,
@@ -43,10 +44,11 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, options: ConvOptions<2>) -> Tenso
 }
 
 /// Convolutions followed by eval-mode BatchNorms (running statistics) and a clamp, on plain
-/// Flex, with each BatchNorm folded into its convolution: `W' = W·scale` per output channel and
-/// the shift added as a bias, then `clamp(·, low, high)` (ReLU: `0, ∞`; ReLU6: `0, 6`), all in the
-/// pass that writes the product. Several `(weight, bn)` pairs reading the same input run as one
-/// convolution with their output channels stacked in order.
+/// Flex, in one pass: each BatchNorm's per-channel `scale` and `shift` and then
+/// `clamp(·, low, high)` (ReLU: `0, ∞`; ReLU6: `0, 6`) are applied in the pass that writes the
+/// product, so the weights are used as they are (no per-call rescaled copy). Several
+/// `(weight, bn)` pairs reading the same input run as one convolution with their output channels
+/// stacked in order.
 ///
 /// - `x`: `[N, C_in, H, W]`; each weight `[C_out_i, C_in, kh, kw]`
 /// - returns `[N, Σ C_out_i, H_out, W_out]`, or `None` off plain Flex (then run the layers one by one)
@@ -62,33 +64,38 @@ pub(crate) fn conv_bn_eval(
     if tracked || x.dtype() != DType::F32 {
         return None;
     }
-    if options.groups != 1 || options.dilation != [1, 1] {
-        return None;
-    }
     let [batch, c_in, h, w] = x.dims();
     let x = x.clone().try_into_primitive::<Flex>().ok()?;
-    let (mut weights, mut bias) = (Vec::new(), Vec::new());
+    let (mut weights, mut scale, mut shift) = (Vec::with_capacity(layers.len()), Vec::new(), Vec::new());
     let mut kernel_size = None;
     for (weight, bn) in layers {
         let [c_out, w_in, kh, kw] = weight.dims();
         if weight.dtype() != DType::F32 || w_in != c_in || *kernel_size.get_or_insert((kh, kw)) != (kh, kw) {
             return None;
         }
-        let (scale, shift) = batch_norm::eval_affine(bn)?;
-        if scale.len() != c_out {
+        let (layer_scale, layer_shift) = batch_norm::eval_affine(bn)?;
+        if layer_scale.len() != c_out {
             return None;
         }
-        let values = weight.clone().into_data().try_to_vec::<f32>().ok()?;
-        let per_channel = values.len() / c_out;
-        for (filter, s) in values.chunks_exact(per_channel).zip(&scale) {
-            weights.extend(filter.iter().map(|v| v * s));
-        }
-        bias.extend(shift);
+        weights.push(contiguous(&weight.clone().try_into_primitive::<Flex>().ok()?));
+        scale.extend(layer_scale);
+        shift.extend(layer_shift);
     }
     let (kh, kw) = kernel_size?;
-    let g = geometry([batch, c_in, h, w], [bias.len(), c_in, kh, kw], options)?;
-    let epilogue = kernel::Epilogue { bias, low, high };
-    let y = kernel::forward_values(&x, &weights, &g, Some(&epilogue));
+    let g = geometry([batch, c_in, h, w], [scale.len(), c_in, kh, kw], options)?;
+    let epilogue = kernel::Epilogue {
+        scale,
+        shift,
+        low,
+        high,
+    };
+    let y = match weights.as_slice() {
+        [one] => kernel::forward_values(&x, f32s(one), &g, Some(&epilogue)),
+        stacked => {
+            let values: Vec<f32> = stacked.iter().flat_map(|w| f32s(w).iter().copied()).collect();
+            kernel::forward_values(&x, &values, &g, Some(&epilogue))
+        }
+    };
     Some(Tensor::from_primitive::<Flex>(y))
 }
 
@@ -97,17 +104,18 @@ fn flex_conv2d(x: &Tensor<4>, weight: &Tensor<4>, options: &ConvOptions<2>) -> O
     if x.dtype() != DType::F32 || weight.dtype() != DType::F32 {
         return None;
     }
-    if options.groups != 1 || options.dilation != [1, 1] {
-        return None;
-    }
     let g = geometry(x.dims(), weight.dims(), options)?;
     plain(x, weight, &g)
         .or_else(|| tracked::<NoCheckpointing>(x, weight, &g))
         .or_else(|| tracked::<BalancedCheckpointing>(x, weight, &g))
 }
 
-/// The kernel's shapes, or `None` for an empty tensor or a mismatch burn should report.
+/// The kernel's shapes, or `None` for what the kernel does not cover (groups, dilation), an empty
+/// tensor or a mismatch burn should report.
 fn geometry(x: [usize; 4], w: [usize; 4], options: &ConvOptions<2>) -> Option<Geometry> {
+    if options.groups != 1 || options.dilation != [1, 1] {
+        return None;
+    }
     let [batch, in_channels, in_h, in_w] = x;
     let [out_channels, w_in, kernel_h, kernel_w] = w;
     let [(pad_top, pad_bottom), (pad_left, pad_right)] = options.padding;
