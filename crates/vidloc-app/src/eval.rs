@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use vidloc_data::Dataset;
 use vidloc_eval::Report;
 use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::protocol::{EvalOptions, evaluate_scene, read_pose_logs, write_all};
+use vidloc_eval::protocol::{EvalOptions, choose_window, evaluate_scene, read_pose_logs, write_all};
 use vidloc_nn::Device;
+use vidloc_nn::config::ModelKind;
 
 use crate::{AppError, LoadedRun};
 
@@ -24,7 +25,14 @@ pub struct EvalRequest {
     pub poses: Vec<(String, PathBuf)>,
     /// How the derived methods are computed.
     pub options: EvalOptions,
+    /// When not empty, VidLoc's window is chosen among these lengths on the VidLoc run's
+    /// held-out validation frames (as `vidloc demo` does; never on the test split), overriding
+    /// `options.window`.
+    pub window_candidates: Vec<usize>,
 }
+
+/// The window lengths `vidloc eval --window auto` chooses among (the demo's candidates).
+pub const AUTO_WINDOWS: [usize; 5] = [10, 20, 50, 100, 200];
 
 /// Open a dataset, naming its root in the error.
 pub fn open_dataset(path: &std::path::Path) -> Result<Dataset, AppError> {
@@ -34,7 +42,8 @@ pub fn open_dataset(path: &std::path::Path) -> Result<Dataset, AppError> {
     })
 }
 
-/// Evaluate and write `out/{metrics.json, table.md, report.md, <scene>/…}`; returns the table.
+/// Evaluate and write `out/{metrics.json, table.md, report.md, <scene>/…}`; returns the table
+/// (preceded by the window choice when `window_candidates` asked for one).
 pub fn evaluate(request: &EvalRequest, device: &Device) -> Result<String, AppError> {
     let dataset = open_dataset(&request.data)?;
     let runs = request
@@ -47,9 +56,24 @@ pub fn evaluate(request: &EvalRequest, device: &Device) -> Result<String, AppErr
         .iter()
         .map(|(name, dir)| read_pose_logs(name, dir, &dataset))
         .collect::<Result<Vec<_>, _>>()?;
-    let scene = evaluate_scene(&dataset, &runs, extra, &request.options)?;
+    let mut options = request.options;
+    let mut window_note = None;
+    if !request.window_candidates.is_empty()
+        && let Some(vidloc) = runs.iter().find(|r| r.model_kind() == ModelKind::VidLoc)
+    {
+        let choice = choose_window(vidloc, &dataset, &request.window_candidates)?;
+        window_note = Some(format!("VidLoc window: {}", choice.note()));
+        options.window = Some(choice.window);
+    }
+    let scene = evaluate_scene(&dataset, &runs, extra, &options)?;
     let mut report = Report::new(&format!("Evaluation of {}", dataset.name));
+    if let Some(note) = &window_note {
+        report.paragraph(note);
+    }
     let (_, table) = write_all(&request.out, &[scene], &mut report, &PlotStyle::detect())?;
     report.write(&request.out.join("report.md"))?;
-    Ok(table)
+    Ok(match window_note {
+        Some(note) => format!("{note}\n\n{table}"),
+        None => table,
+    })
 }

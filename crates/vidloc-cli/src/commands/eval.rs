@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
-use vidloc_app::eval::{EvalRequest, evaluate};
+use vidloc_app::eval::{AUTO_WINDOWS, EvalRequest, evaluate};
 use vidloc_eval::protocol::EvalOptions;
 
 use super::device::DeviceArgs;
@@ -32,15 +32,34 @@ pub struct EvalArgs {
     /// Seed of the MC-dropout passes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Window length T for VidLoc runs (default: each run's training clip length).
-    #[arg(long)]
-    window: Option<usize>,
+    /// Window length T for VidLoc runs: a number, or `auto` to choose it among 10, 20, 50, 100
+    /// and 200 on the VidLoc run's held-out validation frames (never the test split), as `vidloc
+    /// demo` does. Default: each run's training clip length.
+    #[arg(long, value_parser = parse_window)]
+    window: Option<WindowArg>,
     /// Another method's TUM pose logs, `NAME=DIR` with one `DIR/<sequence>.txt` per test
     /// sequence (e.g. from `vidloc forest eval`); frames missing from a log count as "no estimate".
     #[arg(long = "poses", value_name = "NAME=DIR")]
     poses: Vec<String>,
     #[command(flatten)]
     device: DeviceArgs,
+}
+
+/// `--window`: a fixed length or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum WindowArg {
+    Fixed(usize),
+    Auto,
+}
+
+fn parse_window(text: &str) -> Result<WindowArg, String> {
+    if text == "auto" {
+        return Ok(WindowArg::Auto);
+    }
+    match text.parse::<usize>() {
+        Ok(t) if t >= 1 => Ok(WindowArg::Fixed(t)),
+        _ => Err(format!("expected a window length ≥ 1 or `auto`, got {text:?}")),
+    }
 }
 
 /// `NAME=DIR` → (name, directory).
@@ -65,8 +84,15 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         poses,
         options: EvalOptions {
             mc_samples: args.mc_samples,
-            window: args.window,
+            window: match args.window {
+                Some(WindowArg::Fixed(t)) => Some(t),
+                _ => None,
+            },
             seed: args.seed,
+        },
+        window_candidates: match args.window {
+            Some(WindowArg::Auto) => AUTO_WINDOWS.to_vec(),
+            _ => Vec::new(),
         },
     };
     let table = evaluate(&request, &device)?;
