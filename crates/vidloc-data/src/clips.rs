@@ -74,6 +74,54 @@ pub fn covering_windows(seq_len: usize, length: usize) -> Result<Vec<Vec<usize>>
     Ok(starts.into_iter().map(|s| (s..s + length).collect()).collect())
 }
 
+/// Evaluation windows of `length` frames starting every `hop` frames (the last one moved back to
+/// end at the last frame), and for every frame the one window whose estimate it takes: the window
+/// in which it is most central, i.e. with the most context on its shorter side,
+/// `min(k, length − 1 − k)` at position `k` (ties: the earlier window). A bidirectional head
+/// sees `k` frames before and `length − 1 − k` after the frame, so the frames near a window's
+/// ends are its least informed; with `hop < length` every frame away from the sequence ends is
+/// read from a window that extends at least `(length − hop) / 2` frames to either side. The
+/// paper's VidLoc runs such a sliding window over the video. `hop == length` gives
+/// [`covering_windows`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SlidingWindows {
+    /// Frame indices of each window.
+    pub windows: Vec<Vec<usize>>,
+    /// Per frame, `(window, position in window)` of the window it is read from.
+    pub owner: Vec<(usize, usize)>,
+}
+
+/// See [`SlidingWindows`]; `hop` is clamped to `1..=length`.
+pub fn sliding_windows(seq_len: usize, length: usize, hop: usize) -> Result<SlidingWindows, DataError> {
+    if length == 0 {
+        return Err(clip_error("clip length must be at least 1".to_string()));
+    }
+    if length > seq_len {
+        return Err(clip_error(format!(
+            "clip length {length} is longer than the sequence ({seq_len} frames)"
+        )));
+    }
+    let hop = hop.clamp(1, length);
+    let mut starts: Vec<usize> = (0..=seq_len - length).step_by(hop).collect();
+    if starts.last() != Some(&(seq_len - length)) {
+        starts.push(seq_len - length);
+    }
+    let mut owner = vec![(0, 0); seq_len];
+    let mut best = vec![None; seq_len];
+    for (w, &start) in starts.iter().enumerate() {
+        for k in 0..length {
+            let context = k.min(length - 1 - k);
+            let frame = start + k;
+            if best[frame].is_none_or(|b| context > b) {
+                best[frame] = Some(context);
+                owner[frame] = (w, k);
+            }
+        }
+    }
+    let windows = starts.into_iter().map(|s| (s..s + length).collect()).collect();
+    Ok(SlidingWindows { windows, owner })
+}
+
 /// For evaluation windows from [`covering_windows`], which window provides the prediction of each
 /// frame: `(window, position in window)` per frame, the earliest window owning a frame winning,
 /// so each frame is reported exactly once.

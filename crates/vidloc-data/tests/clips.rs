@@ -1,6 +1,6 @@
 //! Clip windows: inside one sequence, with stride and skip; evaluation windows cover every frame.
 
-use vidloc_data::clips::{ClipSpec, covering_owners, covering_windows, training_windows};
+use vidloc_data::clips::{ClipSpec, covering_owners, covering_windows, sliding_windows, training_windows};
 
 #[test]
 fn training_windows_follow_stride_and_skip() {
@@ -60,6 +60,65 @@ fn covering_windows_cover_every_frame_and_end_aligned() {
             );
         }
     }
+}
+
+#[test]
+fn sliding_windows_read_each_frame_where_it_is_most_central() {
+    // 10 frames, windows of 4 every 2: starts 0, 2, 4, 6. Context of position k is min(k, 3 - k):
+    // 0, 1, 1, 0. Frame 0: only window 0 (k = 0). Frame 1: window 0 k = 1 (context 1). Frame 2:
+    // window 0 k = 2 (context 1) ties window 1 k = 0 (0) → window 0. Frame 3: window 0 k = 3 (0),
+    // window 1 k = 1 (1) → window 1. Frame 4: window 1 k = 2 (1) ties window 2 k = 0 (0) →
+    // window 1; frame 5: window 2 k = 1; 6: window 2 k = 2; 7: window 3 k = 1; 8: window 3 k = 2;
+    // 9: window 3 k = 3.
+    let s = sliding_windows(10, 4, 2).unwrap();
+    assert_eq!(
+        s.windows,
+        vec![
+            vec![0, 1, 2, 3],
+            vec![2, 3, 4, 5],
+            vec![4, 5, 6, 7],
+            vec![6, 7, 8, 9]
+        ]
+    );
+    assert_eq!(
+        s.owner,
+        vec![
+            (0, 0),
+            (0, 1),
+            (0, 2),
+            (1, 1),
+            (1, 2),
+            (2, 1),
+            (2, 2),
+            (3, 1),
+            (3, 2),
+            (3, 3)
+        ]
+    );
+    // hop = length: the covering windows, each frame from its own window.
+    for len in 1..25 {
+        for length in 1..=len {
+            let s = sliding_windows(len, length, length).unwrap();
+            assert_eq!(
+                s.windows,
+                covering_windows(len, length).unwrap(),
+                "len {len} length {length}"
+            );
+            for (frame, &(w, k)) in s.owner.iter().enumerate() {
+                assert_eq!(s.windows[w][k], frame);
+            }
+            // Any hop: every frame is owned by a window that contains it, the last ends at the end.
+            for hop in 1..=length + 1 {
+                let s = sliding_windows(len, length, hop).unwrap();
+                assert_eq!(*s.windows.last().unwrap().last().unwrap(), len - 1);
+                for (frame, &(w, k)) in s.owner.iter().enumerate() {
+                    assert_eq!(s.windows[w][k], frame, "len {len} length {length} hop {hop}");
+                }
+            }
+        }
+    }
+    assert!(sliding_windows(5, 6, 2).is_err());
+    assert!(sliding_windows(5, 0, 2).is_err());
 }
 
 #[test]

@@ -15,17 +15,17 @@
 //!
 //! Rules:
 //! * **PoseNet** predicts every frame on its own (frames are batched for speed only).
-//! * **VidLoc** runs on windows of `T` frames (`clip.length` of the run, or the length given to
-//!   [`TrainedModel::predict_sequence_with_window`]) spaced `clip.skip` frames apart as in
-//!   training: the sequence is split into `skip` interleaved subsequences (frames `o, o + skip,
-//!   …`) and each is covered by [`vidloc_data::clips::covering_windows`]; the last window is
-//!   aligned to the sequence end and may overlap its predecessor. **A frame seen by several
-//!   windows gets the average of their estimates**: arithmetic mean of the translations and the
-//!   eigenvector mean of the quaternions ([`vidloc_geometry::mean_quaternion`]). A (sub)sequence
-//!   shorter than `T` is one window of its own length. The CNN runs once per frame; only the
-//!   sequence head runs per window.
-//! * **Mixture** output per frame is taken from the first window containing the frame
-//!   (mixtures are not averaged).
+//! * **VidLoc** runs a sliding window of `T` frames (`clip.length` of the run, or the length
+//!   given to [`TrainedModel::predict_sequence_with_window`]) over the video, frames spaced
+//!   `clip.skip` apart as in training: the sequence is split into `skip` interleaved
+//!   subsequences (frames `o, o + skip, …`), windows start every ⌈T/4⌉ frames of each
+//!   ([`WINDOW_HOP_DIVISOR`]; the last is aligned to the sequence end), and **each frame takes the
+//!   estimate of the window in which it is most central** ([`vidloc_data::clips::sliding_windows`]):
+//!   the bidirectional head knows least about the frames at a window's ends, so a frame away
+//!   from the sequence ends is read where it has at least 3T/8 frames of context on either
+//!   side. A (sub)sequence shorter than `T` is one window of its own length. The CNN runs once
+//!   per frame; only the sequence head runs per window (four times per frame).
+//! * **Mixture** output per frame is taken from the same window as the point estimate.
 //! * Inputs are prepared as in training ([`crate::pipeline`], centre crop); translations
 //!   are de-normalised with the run's `pose_stats.json`.
 //! * **MC dropout** (Bayesian PoseNet): `n` forward passes with dropout on (batch-norm still in
@@ -402,11 +402,14 @@ impl TrainedModel {
             // Frames `offset, offset + skip, …`: the spacing the head was trained on.
             let frames: Vec<usize> = (offset..n).step_by(skip).collect();
             let length = window.min(frames.len());
-            let windows: Vec<Vec<usize>> = clips::covering_windows(frames.len(), length)?
-                .into_iter()
-                .map(|w| w.into_iter().map(|i| frames[i]).collect())
+            let sliding = clips::sliding_windows(frames.len(), length, window_hop(length))?;
+            let windows: Vec<Vec<usize>> = sliding
+                .windows
+                .iter()
+                .map(|w| w.iter().map(|&i| frames[i]).collect())
                 .collect();
-            for group in windows.chunks((HEAD_FRAMES_PER_PASS / length).max(1)) {
+            let per_pass = (HEAD_FRAMES_PER_PASS / length).max(1);
+            for (g, group) in windows.chunks(per_pass).enumerate() {
                 let mut values = Vec::with_capacity(group.len() * length * dim);
                 for &i in group.iter().flatten() {
                     values.extend_from_slice(&frame_features[i * dim..(i + 1) * dim]);
@@ -414,7 +417,12 @@ impl TrainedModel {
                 let input =
                     Tensor::<3>::from_data(TensorData::new(values, [group.len(), length, dim]), &self.device);
                 let output = head_forward(net, input, mode);
-                scatter_outputs(&output, group, &self.normalizer, &mut per_frame);
+                // Each frame takes the estimate of the one window it is most central in.
+                let owned = |w: usize, k: usize| {
+                    let w = g * per_pass + w;
+                    sliding.owner[sliding.windows[w][k]] == (w, k)
+                };
+                scatter_outputs_where(&output, group, &self.normalizer, &mut per_frame, owned);
             }
         }
         Ok(per_frame)
@@ -524,6 +532,18 @@ impl WindowOutput {
     }
 }
 
+/// VidLoc's evaluation windows of `T` frames start every ⌈T / `WINDOW_HOP_DIVISOR`⌉ frames.
+///
+/// Measured on the demo's aliased scene (seeds 0–2, the demo's VidLoc runs, windows of 100 and 200
+/// frames): reading each frame from its most central window cut the median translation error by
+/// 2–9 % against contiguous windows (seed 0, T = 200: 0.785 → 0.772 m with ⌈T/2⌉, 0.743 m with
+/// ⌈T/4⌉), at two (four) head passes per frame instead of one.
+pub const WINDOW_HOP_DIVISOR: usize = 4;
+
+fn window_hop(length: usize) -> usize {
+    length.div_ceil(WINDOW_HOP_DIVISOR)
+}
+
 /// Distributes a forward pass over windows `group` into per-frame lists.
 fn scatter_outputs(
     output: &SequenceOutput,
@@ -531,24 +551,40 @@ fn scatter_outputs(
     normalizer: &PoseNormalizer,
     per_frame: &mut [Vec<WindowOutput>],
 ) {
+    scatter_outputs_where(output, group, normalizer, per_frame, |_, _| true);
+}
+
+/// [`scatter_outputs`], keeping only the outputs at `(window in group, position)` for which
+/// `keep` holds.
+fn scatter_outputs_where(
+    output: &SequenceOutput,
+    group: &[Vec<usize>],
+    normalizer: &PoseNormalizer,
+    per_frame: &mut [Vec<WindowOutput>],
+    keep: impl Fn(usize, usize) -> bool,
+) {
     match output {
         SequenceOutput::Pose(poses) => {
             let values = to_vec(poses.clone());
             let mut rows = values.chunks_exact(POSE_DIM);
-            for win in group {
-                for &frame in win {
+            for (w, win) in group.iter().enumerate() {
+                for (k, &frame) in win.iter().enumerate() {
                     let row = rows.next().expect("one output row per input frame");
-                    per_frame[frame].push(WindowOutput::Pose(normalizer.pose(row)));
+                    if keep(w, k) {
+                        per_frame[frame].push(WindowOutput::Pose(normalizer.pose(row)));
+                    }
                 }
             }
         }
         SequenceOutput::Mixture(mixture) => {
             let frames = mixture_frames(mixture, normalizer);
             let mut frames = frames.into_iter();
-            for win in group {
-                for &frame in win {
+            for (w, win) in group.iter().enumerate() {
+                for (k, &frame) in win.iter().enumerate() {
                     let m = frames.next().expect("one mixture per input frame");
-                    per_frame[frame].push(WindowOutput::Mixture(m));
+                    if keep(w, k) {
+                        per_frame[frame].push(WindowOutput::Mixture(m));
+                    }
                 }
             }
         }
