@@ -139,6 +139,19 @@ fn methods_in_table_order_chosen_off_the_test_split_and_written() {
     assert_eq!(choice.sequences, ["seq-03"]);
     assert!(vidloc.asked.borrow().iter().all(|(s, _)| s == "seq-03"));
     vidloc.asked.borrow_mut().clear();
+    // Within 5 % of the best the longest window wins; beyond it, the best.
+    let near = Toy::new(RunKind::VidLoc, |w| match w {
+        Some(5) => 1.0,
+        Some(10) => 1.04,
+        _ => 2.0,
+    });
+    assert_eq!(choose_window(&near, &ds, &[2, 5, 10]).unwrap().window, 10);
+    let far = Toy::new(RunKind::VidLoc, |w| match w {
+        Some(5) => 1.0,
+        Some(10) => 1.06,
+        _ => 2.0,
+    });
+    assert_eq!(choose_window(&far, &ds, &[2, 5, 10]).unwrap().window, 5);
 
     let options = EvalOptions {
         mc_samples: 3,

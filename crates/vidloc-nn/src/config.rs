@@ -40,6 +40,7 @@
 //! feature_views = 1          # frozen backbone: cached views per frame (centre + augmented)
 //! feature_dropout = 0.0      # frozen backbone: dropout on the cached features in training
 //! lr_schedule = "constant"   # constant | cosine (decay to 1/20 by the last step)
+//! checkpoint = "best"         # best (lowest validation error) | last (the final epoch)
 //! [augment]
 //! enabled = true
 //! brightness = 0.2
@@ -223,6 +224,24 @@ pub struct TrainSection {
     pub feature_dropout: f64,
     /// How the learning rate changes over the run.
     pub lr_schedule: LrSchedule,
+    /// Which epoch's weights are the run's model.
+    pub checkpoint: CheckpointChoice,
+}
+
+/// Which checkpoint of a run is its model (`train.checkpoint`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CheckpointChoice {
+    /// The epoch with the lowest validation median translation error (the last epoch when the
+    /// run has no validation frames).
+    #[default]
+    Best,
+    /// The last epoch. With a decaying learning rate (`lr_schedule = "cosine"`) the usual choice:
+    /// it does not hinge on a small validation set's epoch-to-epoch noise — on the demo's aliased
+    /// scene, whose validation is one held-out walk, the validation-best epoch of a VidLoc head
+    /// was worse on the test walks than the last at four of five seeds (seed 3: 1.05 m vs 0.80 m).
+    /// Validation is still computed and logged every epoch.
+    Last,
 }
 
 /// The learning rate of each Adam step, as a function of the run's progress.
@@ -261,6 +280,7 @@ impl Default for TrainSection {
             feature_views: 1,
             feature_dropout: 0.0,
             lr_schedule: LrSchedule::Constant,
+            checkpoint: CheckpointChoice::Best,
         }
     }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use vidloc_forest::{ForestConfig, LocalizeConfig, RansacConfig, TreeConfig};
-use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig};
+use vidloc_nn::config::{CheckpointChoice, LrSchedule, ModelKind, TrainConfig};
 use vidloc_synth::{Preset, SynthOptions};
 
 use crate::AppError;
@@ -32,6 +32,8 @@ pub struct NetworkPlan {
     pub feature_grid: [usize; 2],
     pub posenet_dropout: f64,
     pub vidloc_dropout: f64,
+    /// LSTM hidden size per direction of the VidLoc heads (`model.hidden_size`).
+    pub vidloc_hidden: usize,
 }
 
 /// `[clip]`: VidLoc's training clips.
@@ -57,6 +59,8 @@ pub struct TrainPlan {
     pub alpha_rotation: f64,
     pub feature_views: usize,
     pub feature_dropout: f64,
+    /// Which epoch of every run is its model (`train.checkpoint`).
+    pub checkpoint: CheckpointChoice,
 }
 
 /// `[eval]`.
@@ -284,6 +288,7 @@ impl Plan {
             c.model.init_backbone_from = Some(posenet_run.to_path_buf());
             c.model.freeze_backbone = true;
             c.model.dropout = self.network.vidloc_dropout;
+            c.model.hidden_size = self.network.vidloc_hidden;
             c.train.feature_views = t.feature_views;
             c.train.feature_dropout = t.feature_dropout;
             c.train.batch_size = t.clip_batch;
@@ -291,6 +296,7 @@ impl Plan {
         c.train.epochs = epochs;
         c.train.learning_rate = t.learning_rate;
         c.train.alpha_rotation = t.alpha_rotation;
+        c.train.checkpoint = t.checkpoint;
         c
     }
 }

@@ -22,7 +22,7 @@ use vidloc_geometry::{ErrorSummary, frame_error};
 
 use crate::backbone::{Backbone, BackboneConfig};
 use crate::checkpoint::{self, CheckpointError, CheckpointState};
-use crate::config::{ConfigError, TrainConfig};
+use crate::config::{CheckpointChoice, ConfigError, TrainConfig};
 use crate::heads::Stochastic;
 use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceOutput};
@@ -301,6 +301,7 @@ pub fn train(
 
         state.epochs_done = epoch + 1;
         if let Some((val_t, _)) = validation
+            && config.train.checkpoint == CheckpointChoice::Best
             && state.best.is_none_or(|(best, _): (f64, usize)| val_t < best)
         {
             state.best = Some((val_t, epoch + 1));
@@ -312,6 +313,9 @@ pub fn train(
         Some((best, epoch)) => log.line(&format!(
             "done: best validation median translation {best:.3} m at epoch {epoch}"
         )),
+        None if config.train.checkpoint == CheckpointChoice::Last => {
+            log.line("done: the last epoch is the model (train.checkpoint = \"last\")")
+        }
         None => log.line("done: no validation, the last epoch is the model"),
     }
     Ok(TrainOutcome {
