@@ -353,4 +353,18 @@ fn validation_rules_reach_the_log_and_none_keeps_the_last_epoch() {
     ]);
     let line = error_line(&out);
     assert!(line.contains("no training sequence 'seq-09'"), "{line}");
+
+    // train.checkpoint = "last": validated every epoch, but the last epoch is the model.
+    let dir = tmp.path().join("last");
+    train(&cfg, &dir, &["--set", "train.checkpoint=\"last\""]);
+    let log = std::fs::read_to_string(dir.join("train.log")).unwrap();
+    assert!(log.contains("validation median"), "{log}");
+    assert!(
+        log.contains("the last epoch is the model (train.checkpoint"),
+        "{log}"
+    );
+    assert!(!dir.join("checkpoints/best").exists());
+    assert!(dir.join("checkpoints/last/state.json").is_file());
+    let resolved = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    assert!(resolved.contains("checkpoint = \"last\""), "{resolved}");
 }
