@@ -233,6 +233,18 @@ fn pretrained_features_are_cached_reused_and_recomputed_for_other_weights() {
         log_of(&vidloc_b)
     );
     assert_eq!(feature_files().len(), 4);
+    // The same run again, now from the cache it wrote: the same training.
+    let vidloc_b2 = tmp.path().join("vidloc-b2");
+    train(
+        &config(tmp.path(), &data, "vidloc", 1, &frozen(&weights_b)),
+        &vidloc_b2,
+    );
+    assert!(log_of(&vidloc_b2).contains("read from the feature cache"));
+    assert_eq!(
+        train_losses(&vidloc_b),
+        train_losses(&vidloc_b2),
+        "a head trained on features just computed and one trained on the same features read back"
+    );
 
     // The frozen runs keep the pretrained backbone exactly.
     let pretrained = vidloc_nn::weights::load_pretrained(

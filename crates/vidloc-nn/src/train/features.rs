@@ -263,6 +263,12 @@ pub fn training_features(
     cache_dir: &Path,
     device: &Device,
 ) -> Result<(FeatureCache, CacheStatus, PathBuf), DataError> {
+    // Before the cache lookup, whether or not the features are then computed: `valid()` maps
+    // every parameter of the network, which materialises the head's lazily initialised ones
+    // from the device generator as seeded by the trainer. Taken after a cache hit instead, the
+    // head would be initialised later, from other draws, and a run reading the cache would not
+    // train as the run that wrote it (test: `pretrained_features_are_cached_reused_…`).
+    let backbone = backbone_of(network);
     let source_bytes = std::fs::read(source).map_err(|e| DataError::io(source, e))?;
     let views = FeatureViews {
         centre: pipeline::eval_view(config),
@@ -293,7 +299,7 @@ pub fn training_features(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     rng.set_stream(2);
-    let cache = FeatureCache::compute(&backbone_of(network), &data.store, &views, &mut rng, device);
+    let cache = FeatureCache::compute(&backbone, &data.store, &views, &mut rng, device);
     std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
     cache.write(&key, &data_path, &json_path)?;
     Ok((cache, CacheStatus::Built, data_path))
