@@ -12,10 +12,11 @@ use vidloc_eval::pipeline::{McSampler, MixtureModel, PoseRegressor};
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::names::{BAYESIAN_POSENET, POSENET, SCORE_FOREST, SMOOTHING, VIDLOC};
 use vidloc_eval::protocol::{
-    EvalOptions, RunKind, TrainedRun, choose_window, claims, evaluate_scene, write_all,
+    EvalOptions, RunKind, TrainedRun, choose_window, claims, evaluate_scene, trajectory_claims,
+    write_all,
 };
 use vidloc_eval::uncertainty::MixtureComponent;
-use vidloc_eval::{EvalError, MethodResult, Report, method_result};
+use vidloc_eval::{EvalError, MethodMetrics, MethodResult, Report, WindowRow, method_result};
 use vidloc_geometry::{CamToWorld, Pose, Quat};
 
 fn sequence(name: &str, split: Split, frames: usize) -> Sequence {
@@ -200,6 +201,40 @@ fn claims_state_the_numbers() {
         c[0].contains("0.25× PoseNet's") && c[0].contains("holds"),
         "{c:?}"
     );
+}
+
+#[test]
+fn outdoor_claims_need_a_fall_at_every_step_and_every_t_below_posenet() {
+    let ds = scene();
+    let posenet = Toy::new(RunKind::PoseNet, |_| 0.4);
+    let options = EvalOptions {
+        mc_samples: 0,
+        window: None,
+        seed: 0,
+    };
+    let eval = evaluate_scene(&ds, &[posenet], vec![], &options).unwrap();
+    let posenet_median = MethodMetrics::of(&eval.methods[0]).median_translation_m.unwrap();
+    let rows = |medians: &[f64]| -> Vec<WindowRow> {
+        medians
+            .iter()
+            .zip([10, 20, 50, 100])
+            .map(|(&m, length)| WindowRow {
+                length,
+                metrics: MethodMetrics {
+                    median_translation_m: Some(m),
+                    ..MethodMetrics::of(&eval.methods[0])
+                },
+            })
+            .collect()
+    };
+    let below = posenet_median * 0.9;
+    let c = trajectory_claims(&eval, &rows(&[below, below * 0.8, below * 0.5, below * 0.4]));
+    assert!(c[0].contains("(T=10) →") && c[0].ends_with(" holds."), "{c:?}");
+    assert!(c[1].ends_with(" holds."), "{c:?}");
+    // Flat from 50 to 100 is not a fall; one T above PoseNet fails the second claim.
+    let c = trajectory_claims(&eval, &rows(&[posenet_median * 1.5, below, below * 0.5, below * 0.5]));
+    assert!(c[0].ends_with("does NOT hold."), "{c:?}");
+    assert!(c[1].ends_with("does NOT hold."), "{c:?}");
 }
 
 #[test]

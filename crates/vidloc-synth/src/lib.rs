@@ -22,6 +22,7 @@
 
 pub mod aliasing;
 pub mod camera;
+mod choice;
 pub mod color;
 mod error;
 pub mod floorplan;
@@ -39,6 +40,7 @@ pub mod texture;
 pub mod trajectory;
 
 pub use camera::Camera;
+pub use choice::SceneChoice;
 pub use error::SynthError;
 pub use lighting::Appearance;
 pub use options::{SynthOptions, SynthReport};

@@ -1,13 +1,17 @@
 //! `vidloc demo`: the whole paper in one call, with no data to download. It renders the built-in
 //! synthetic scenes (a distinctive `room` and the perceptually `aliased` chain of rooms with
-//! identical twins), trains PoseNet, VidLoc and VidLoc with the mixture-density head as the plan
+//! identical twins; on request the outdoor `street` route in the RobotCar layout, read back
+//! through the RobotCar reader), trains PoseNet, VidLoc and VidLoc with the mixture-density head as the plan
 //! ([`plan`]) says, trains and runs the SCoRe Forest, evaluates every method of the paper's
 //! Table 1 through `vidloc-eval`'s protocol, runs the window-length study and the uncertainty
-//! calibration where the plan asks for them, checks the paper's claims and writes `report.md`
-//! with every figure next to it.
+//! calibration where the plan asks for them, the paper's outdoor trajectory figures (VidLoc at
+//! several window lengths over the ground truth, error CDF and histogram) where the plan asks for
+//! them (`eval.trajectories`, the street), checks the paper's claims and writes `report.md` with
+//! every figure next to it. Scenes without depth (the street) have no SCoRe Forest.
 //!
 //! Layout under `out`: `data/<scene>/` (rendered datasets), `runs/<scene>/<model>/` (training
-//! runs), `<scene>/` (per-scene outputs, see `vidloc eval`), `metrics.json`, `table.md`,
+//! runs), `<scene>/` (per-scene outputs, see `vidloc eval`; `<scene>/trajectories/`, see
+//! `vidloc experiment trajectories`), `metrics.json`, `table.md`,
 //! `report.md`. A second demo in the same directory replaces what the first wrote there.
 
 pub mod plan;
@@ -20,9 +24,10 @@ use std::time::Instant;
 use vidloc_eval::Report;
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::{WINDOW_PNG, WindowStudy, claims, split_by_aliasing, write_all};
+use vidloc_eval::trajectories::TrajectoryStudy;
 use vidloc_eval::window::window_markdown;
 use vidloc_nn::Device;
-use vidloc_synth::Preset;
+use vidloc_synth::{Preset, SceneChoice};
 
 pub use plan::{Plan, PlanFile};
 pub use summary::DemoSummary;
@@ -41,8 +46,8 @@ pub struct DemoRequest {
     pub quick: bool,
     /// Seed of rendering, training and evaluation.
     pub seed: u64,
-    /// The scenes, run in [`Preset::ALL`]'s order.
-    pub scenes: Vec<Preset>,
+    /// The scenes, run in [`SceneChoice::ALL`]'s order.
+    pub scenes: Vec<SceneChoice>,
 }
 
 /// Wall-clock seconds of each step, for the report.
@@ -71,9 +76,9 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
     let mut timings = Timings::default();
     let mut evaluations = Vec::new();
     let mut extras: Vec<SceneExtras> = Vec::new();
-    for preset in Preset::ALL.into_iter().filter(|p| request.scenes.contains(p)) {
-        let plan = request.plan.for_scene(preset)?;
-        let (evaluation, extra) = run_scene(preset, &plan, request.seed, out, device, &mut timings)?;
+    for scene in SceneChoice::ALL.into_iter().filter(|s| request.scenes.contains(s)) {
+        let plan = request.plan.for_scene(scene)?;
+        let (evaluation, extra) = run_scene(scene, &plan, request.seed, out, device, &mut timings)?;
         evaluations.push(evaluation);
         extras.push(extra);
     }
@@ -93,7 +98,7 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
     })?;
     let mut claim_lines = Vec::new();
     for (evaluation, extra) in evaluations.iter().zip(&extras) {
-        if extra.preset == Preset::Aliased {
+        if extra.scene == SceneChoice::Indoor(Preset::Aliased) {
             claim_lines = claims(evaluation, extra.study.as_ref().map(|s| s.rows.as_slice()));
             if let Some(views) = &extra.twin_views {
                 claim_lines.extend(split_by_aliasing(evaluation, views));
@@ -102,9 +107,17 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
     }
     report.heading("The paper's claims on the aliased scene");
     report.bullets(&claim_lines);
+    let mut trajectories: Vec<(String, TrajectoryStudy)> = Vec::new();
+    for extra in &mut extras {
+        if let Some((study, lines)) = extra.trajectories.take() {
+            report_trajectories(&mut report, out, extra.scene.name(), &study, &lines);
+            claim_lines.extend(lines);
+            trajectories.push((extra.scene.name().to_string(), study));
+        }
+    }
     let studies: Vec<(String, WindowStudy)> = extras
         .into_iter()
-        .filter_map(|r| r.study.map(|s| (r.preset.name().to_string(), s)))
+        .filter_map(|r| r.study.map(|s| (r.scene.name().to_string(), s)))
         .collect();
     for (scene, study) in &studies {
         report.heading(&format!("Window length ({scene} scene, VidLoc)"));
@@ -124,11 +137,36 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
     Ok(DemoSummary {
         table,
         studies,
+        trajectories,
         calibrations,
         claims: claim_lines,
         report: report_path,
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The outdoor figures of one scene: the table per window length, the claims, the trajectories
+/// per test sequence and the error distribution.
+fn report_trajectories(report: &mut Report, out: &Path, scene: &str, study: &TrajectoryStudy, claims: &[String]) {
+    report.heading(&format!(
+        "Outdoor trajectories ({scene} scene, VidLoc at window lengths {:?})",
+        study.rows.iter().map(|r| r.length).collect::<Vec<_>>()
+    ));
+    report.paragraph(&window_markdown(&study.rows));
+    report.bullets(claims);
+    report.bullets(&study.notes);
+    for file in study.files.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
+        let relative = file.strip_prefix(out).unwrap_or(file);
+        let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        let caption = if let Some(seq) = stem.strip_prefix("trajectory_") {
+            format!("{seq}: estimated trajectories over the ground truth (top view)")
+        } else if stem.starts_with("error_cdf") {
+            format!("translation error CDF at T={}", study.cdf_length)
+        } else {
+            format!("translation error histogram at T={}", study.cdf_length)
+        };
+        report.image(relative, &caption);
+    }
 }
 
 fn intro(plan: &Plan, quick: bool) -> String {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use vidloc_forest::{ForestConfig, LocalizeConfig, RansacConfig, TreeConfig};
 use vidloc_nn::config::{LrSchedule, ModelKind, TrainConfig};
-use vidloc_synth::{Preset, SynthOptions};
+use vidloc_synth::{SceneChoice, SynthOptions};
 
 use crate::AppError;
 
@@ -66,6 +66,11 @@ pub struct EvalPlan {
     pub mc_samples: usize,
     pub windows: Vec<usize>,
     pub study_windows: Vec<usize>,
+    /// Window lengths of the outdoor trajectory figures (VidLoc's estimated trajectories over
+    /// the ground truth per test sequence; error CDF and histogram at the longest). Empty (the
+    /// default): none.
+    #[serde(default)]
+    pub trajectories: Vec<usize>,
 }
 
 /// `[forest]`.
@@ -160,13 +165,10 @@ impl PlanFile {
             scenes,
         };
         for name in file.scenes.keys() {
-            let preset: Preset = name.parse().map_err(|_| {
-                AppError::Invalid(format!(
-                    "demo plan {}: [scene.{name}]: no such scene (room, aliased)",
-                    path.display()
-                ))
+            let scene: SceneChoice = name.parse().map_err(|e| {
+                AppError::Invalid(format!("demo plan {}: [scene.{name}]: {e}", path.display()))
             })?;
-            file.for_scene(preset)?;
+            file.for_scene(scene)?;
         }
         file.common()?;
         Ok(file)
@@ -179,16 +181,16 @@ impl PlanFile {
             .map_err(|e| plan_error(&self.path, e))
     }
 
-    /// The plan of `preset`.
-    pub fn for_scene(&self, preset: Preset) -> Result<Plan, AppError> {
+    /// The plan of `scene`.
+    pub fn for_scene(&self, scene: SceneChoice) -> Result<Plan, AppError> {
         let mut table = self.base.clone();
-        match self.scenes.get(preset.name()) {
+        match self.scenes.get(scene.name()) {
             Some(toml::Value::Table(over)) => merge(&mut table, over),
             Some(_) => {
                 return Err(AppError::Invalid(format!(
                     "demo plan {}: scene.{} must be a table",
                     self.path.display(),
-                    preset.name()
+                    scene.name()
                 )));
             }
             None => {}
@@ -298,19 +300,29 @@ impl Plan {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use vidloc_synth::Preset;
 
     #[test]
     fn builtin_plans_parse_and_scenes_override() {
         for quick in [false, true] {
             let file = PlanFile::builtin(quick).unwrap();
-            let aliased = file.for_scene(Preset::Aliased).unwrap();
+            let aliased = file.for_scene(SceneChoice::Indoor(Preset::Aliased)).unwrap();
             assert!(aliased.train.models.contains(&ModelKind::VidLocMdn));
             assert!(!aliased.eval.study_windows.is_empty());
-            let room = file.for_scene(Preset::Room).unwrap();
+            let room = file.for_scene(SceneChoice::Indoor(Preset::Room)).unwrap();
             assert!(!room.train.models.contains(&ModelKind::VidLocMdn));
+            assert!(room.eval.trajectories.is_empty());
+            // The street: the paper's outdoor figures at T = 10, 20, 50, 100 (quick: shorter).
+            let street = file.for_scene(SceneChoice::Street).unwrap();
+            assert!(!street.eval.trajectories.is_empty());
+            assert!(!street.train.models.contains(&ModelKind::VidLocMdn));
         }
         let full = PlanFile::builtin(false).unwrap();
-        assert_eq!(full.for_scene(Preset::Room).unwrap().synth.sequences, 18);
+        assert_eq!(full.for_scene(SceneChoice::Indoor(Preset::Room)).unwrap().synth.sequences, 18);
+        assert_eq!(
+            full.for_scene(SceneChoice::Street).unwrap().eval.trajectories,
+            [10, 20, 50, 100]
+        );
         assert_eq!(full.common().unwrap().synth.sequences, 9);
     }
 

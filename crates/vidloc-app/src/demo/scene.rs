@@ -1,4 +1,5 @@
-//! One scene of the demo: render, train, run the forest, choose the window, evaluate, study.
+//! One scene of the demo: render, train, run the forest (scenes with depth), choose the window,
+//! evaluate, study (window lengths; the outdoor trajectory figures).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -7,15 +8,17 @@ use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::{
-    EvalOptions, SceneEvaluation, WindowStudy, choose_window, evaluate_scene, window_length_study,
+    EvalOptions, SceneEvaluation, TrainedRun, WindowStudy, choose_window, evaluate_scene,
+    trajectory_claims, window_length_study,
 };
+use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
 use vidloc_eval::{EvalError, MethodResult, slug};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_nn::Device;
 use vidloc_nn::config::{ModelKind, TrainConfig, ValidationRule};
 use vidloc_nn::train::{TrainOptions, train};
 use vidloc_synth::aliasing::twin_view;
-use vidloc_synth::{Camera, Preset, Renderer, render_scene};
+use vidloc_synth::{Camera, Preset, Renderer, SceneChoice};
 
 use super::Timings;
 use super::plan::Plan;
@@ -25,7 +28,7 @@ use crate::{AppError, LoadedRun};
 
 /// What a scene adds to the report besides its evaluation.
 pub(crate) struct SceneExtras {
-    pub(crate) preset: Preset,
+    pub(crate) scene: SceneChoice,
     /// Sizes of the scene, one line.
     pub(crate) size_note: String,
     /// How VidLoc's window was chosen (when a VidLoc run was trained).
@@ -34,6 +37,9 @@ pub(crate) struct SceneExtras {
     pub(crate) study: Option<WindowStudy>,
     /// Test frames that show only a twin room (the aliased scene).
     pub(crate) twin_views: Option<BTreeSet<(String, usize)>>,
+    /// The trajectory figures (when the plan asks for them and a VidLoc run was trained) and
+    /// the outdoor claims checked on them.
+    pub(crate) trajectories: Option<(TrajectoryStudy, Vec<String>)>,
 }
 
 /// The demo validates on its last training walk, held out whole (`data.validation =
@@ -53,6 +59,9 @@ fn held_out_walk(dataset: &Dataset) -> Result<ValidationRule, AppError> {
         })
 }
 
+/// Where a scene's trajectory figures go, under its output directory.
+pub(crate) const TRAJECTORIES_DIR: &str = "trajectories";
+
 fn kind_dir(kind: ModelKind) -> &'static str {
     match kind {
         ModelKind::PoseNet => "posenet",
@@ -62,20 +71,27 @@ fn kind_dir(kind: ModelKind) -> &'static str {
 }
 
 pub(crate) fn run_scene(
-    preset: Preset,
+    scene: SceneChoice,
     plan: &Plan,
     seed: u64,
     out: &Path,
     device: &Device,
     timings: &mut Timings,
 ) -> Result<(SceneEvaluation, SceneExtras), AppError> {
-    let name = preset.name();
-    let size_note = format!(
+    let name = scene.name();
+    let mut size_note = format!(
         "{name}: {} sequences of {} frames, PoseNet {} epochs, VidLoc clips every {} frames",
         plan.synth.sequences, plan.synth.frames, plan.train.posenet_epochs, plan.clip.stride
     );
+    if !scene.has_depth() {
+        size_note += &format!(
+            " (outdoor route in the Oxford RobotCar layout at {} Hz, read through the RobotCar reader; \
+             VidLoc clips of {} frames; no depth, so no SCoRe Forest)",
+            plan.synth.frame_rate_hz, plan.clip.length
+        );
+    }
     let data_dir = out.join("data").join(name);
-    timings.time(format!("render {name}"), || render(preset, plan, seed, &data_dir))?;
+    timings.time(format!("render {name}"), || render(scene, plan, seed, &data_dir))?;
     let dataset = open_dataset(&data_dir)?;
     let runs_dir = out.join("runs").join(name);
     let mut runs = Vec::new();
@@ -89,9 +105,13 @@ pub(crate) fn run_scene(
         })?;
         runs.push(LoadedRun::load(&run_dir, device)?);
     }
-    let forest = timings.time(format!("SCoRe Forest on {name}"), || {
-        score_forest(&dataset, plan, seed)
-    })?;
+    // The SCoRe Forest regresses scene coordinates from depth: only scenes with depth have it.
+    let mut forest = Vec::new();
+    if scene.has_depth() {
+        forest.push(timings.time(format!("SCoRe Forest on {name}"), || {
+            score_forest(&dataset, plan, seed)
+        })?);
+    }
     let vidloc = runs.iter().find(|r| r.model_kind() == ModelKind::VidLoc);
     let mut options = EvalOptions {
         mc_samples: plan.eval.mc_samples,
@@ -105,10 +125,10 @@ pub(crate) fn run_scene(
         options.window = Some(choice.window);
     }
     let evaluation = timings.time(format!("evaluate {name}"), || {
-        Ok(evaluate_scene(&dataset, &runs, vec![forest], &options)?)
+        Ok(evaluate_scene(&dataset, &runs, forest, &options)?)
     })?;
-    let twin_views = match preset {
-        Preset::Aliased => Some(twin_room_frames(preset, plan, &dataset)?),
+    let twin_views = match scene {
+        SceneChoice::Indoor(Preset::Aliased) => Some(twin_room_frames(Preset::Aliased, plan, &dataset)?),
         _ => None,
     };
     let mut study = None;
@@ -124,24 +144,46 @@ pub(crate) fn run_scene(
             )?)
         })?);
     }
+    let mut trajectories = None;
+    if let (Some(vidloc), Some(&longest)) = (vidloc, plan.eval.trajectories.iter().max()) {
+        let spec = TrajectorySpec {
+            lengths: plan.eval.trajectories.clone(),
+            distribution_at: longest,
+        };
+        let dir = out.join(slug(name)).join(TRAJECTORIES_DIR);
+        let study = timings.time(format!("trajectories on {name}"), || {
+            Ok(trajectory_study(
+                vidloc.kind().method_name(),
+                vidloc,
+                &dataset,
+                &spec,
+                &dir,
+                &PlotStyle::detect(),
+                |_| {},
+            )?)
+        })?;
+        let claims = trajectory_claims(&evaluation, &study.rows);
+        trajectories = Some((study, claims));
+    }
     let extras = SceneExtras {
-        preset,
+        scene,
         size_note,
         window_note,
         study,
         twin_views,
+        trajectories,
     };
     Ok((evaluation, extras))
 }
 
-fn render(preset: Preset, plan: &Plan, seed: u64, dir: &Path) -> Result<(), AppError> {
+fn render(scene: SceneChoice, plan: &Plan, seed: u64, dir: &Path) -> Result<(), AppError> {
     let options = plan.synth_options(seed);
     let pb = bar(
         (options.sequences * options.frames) as u64,
-        &format!("rendering {}", preset.name()),
+        &format!("rendering {scene}"),
     );
-    render_scene(preset, &options, dir, &|| pb.inc(1)).map_err(|source| AppError::Synth {
-        scene: preset.name().to_string(),
+    scene.render(&options, dir, &|| pb.inc(1)).map_err(|source| AppError::Synth {
+        scene: scene.name().to_string(),
         dir: dir.to_path_buf(),
         source,
     })?;

@@ -4,6 +4,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use vidloc_eval::protocol::WindowStudy;
+use vidloc_eval::trajectories::TrajectoryStudy;
 use vidloc_eval::uncertainty::{Calibration, calibration_markdown};
 use vidloc_eval::window::window_markdown;
 
@@ -14,6 +15,8 @@ pub struct DemoSummary {
     pub table: String,
     /// Window-length studies, by scene.
     pub studies: Vec<(String, WindowStudy)>,
+    /// The outdoor trajectory studies (VidLoc per window length), by scene.
+    pub trajectories: Vec<(String, TrajectoryStudy)>,
     /// Calibrations of the mixture output, labelled.
     pub calibrations: Vec<(String, Calibration)>,
     /// The paper's claims, one sentence each.
@@ -36,6 +39,13 @@ impl fmt::Display for DemoSummary {
             for n in &study.notes {
                 writeln!(f, "note: {n}")?;
             }
+        }
+        for (scene, study) in &self.trajectories {
+            writeln!(
+                f,
+                "Trajectories ({scene} scene, VidLoc per window length; figures in {scene}/trajectories/):\n{}",
+                window_markdown(&study.rows)
+            )?;
         }
         for (scene, c) in &self.calibrations {
             writeln!(

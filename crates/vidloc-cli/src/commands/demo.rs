@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use vidloc_app::demo::{DemoRequest, PlanFile, run_demo};
-use vidloc_synth::Preset;
+use vidloc_synth::SceneChoice;
 
 use super::device::DeviceArgs;
 
@@ -30,14 +30,15 @@ pub struct DemoArgs {
     /// Seed of scene rendering, training and evaluation.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Scenes to run, comma separated.
+    /// Scenes to run, comma separated: `room`, `aliased` and `street` (the outdoor route in the
+    /// RobotCar layout, with the paper's trajectory figures; not run unless named).
     #[arg(long, value_delimiter = ',', default_value = "room,aliased", value_parser = parse_scene)]
-    scenes: Vec<Preset>,
+    scenes: Vec<SceneChoice>,
     #[command(flatten)]
     device: DeviceArgs,
 }
 
-fn parse_scene(s: &str) -> Result<Preset, String> {
+fn parse_scene(s: &str) -> Result<SceneChoice, String> {
     s.parse()
 }
 

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use vidloc_data::progress::bar;
-use vidloc_synth::{Preset, SynthOptions, SynthReport, render_scene, render_street};
+use vidloc_synth::{SceneChoice, SynthOptions, SynthReport};
 
 /// Render a synthetic indoor scene (colour, depth, poses, splits, scene.json) in the 7-Scenes
 /// layout, or a driving route in the RobotCar layout.
@@ -57,42 +57,21 @@ pub struct SynthArgs {
     quiet: bool,
 }
 
-/// What `--scene` names.
-#[derive(Clone, Copy)]
-enum SceneChoice {
-    Indoor(Preset),
-    Street,
-}
-
 fn parse_scene(s: &str) -> Result<SceneChoice, String> {
-    if s == "street" {
-        return Ok(SceneChoice::Street);
-    }
     s.parse()
-        .map(SceneChoice::Indoor)
-        .map_err(|e| format!("{e}, or street"))
 }
 
-impl std::fmt::Display for SceneChoice {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SceneChoice::Indoor(p) => p.fmt(f),
-            SceneChoice::Street => f.write_str("street"),
-        }
-    }
-}
-
-/// Renders `preset` into `out` with a progress bar on stderr (hidden when `quiet`).
+/// Renders `scene` into `out` with a progress bar on stderr (hidden when `quiet`).
 pub fn render_with_progress(
-    preset: Preset,
+    scene: SceneChoice,
     opts: &SynthOptions,
     out: &Path,
     quiet: bool,
 ) -> anyhow::Result<SynthReport> {
     vidloc_data::progress::set_quiet(quiet);
     let total = (opts.sequences * opts.frames) as u64;
-    let pb = bar(total, &format!("rendering {}", preset.name()));
-    let report = render_scene(preset, opts, out, &|| pb.inc(1));
+    let pb = bar(total, &format!("rendering {scene}"));
+    let report = scene.render(opts, out, &|| pb.inc(1));
     pb.finish_and_clear();
     Ok(report?)
 }
@@ -108,16 +87,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         sensor_noise: !args.no_noise,
         force: args.force,
     };
-    let report = match args.scene {
-        SceneChoice::Indoor(preset) => render_with_progress(preset, &opts, &args.out, args.quiet)?,
-        SceneChoice::Street => {
-            vidloc_data::progress::set_quiet(args.quiet);
-            let pb = bar((opts.sequences * opts.frames) as u64, "rendering street");
-            let report = render_street(&opts, &args.out, &|| pb.inc(1));
-            pb.finish_and_clear();
-            report?
-        }
-    };
+    let report = render_with_progress(args.scene, &opts, &args.out, args.quiet)?;
     let list = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
     outln!(
         "rendered {} frames of '{}' ({} sequences: train {}, test {}; {} aliased frames) to {} in {:.1} s: {:.0} frames/s",

@@ -55,6 +55,42 @@ pub fn claims(scene: &SceneEvaluation, window: Option<&[WindowRow]>) -> Vec<Stri
     out
 }
 
+/// The paper's outdoor (RobotCar) claims on the trajectory study's `rows` (VidLoc at each window
+/// length T, over all test frames): the median translation error falls at **every** step as T
+/// grows, and it is below PoseNet's (from `scene`, the same test frames) at every T.
+pub fn trajectory_claims(scene: &SceneEvaluation, rows: &[WindowRow]) -> Vec<String> {
+    let verdict = |holds: bool| if holds { "holds" } else { "does NOT hold" };
+    let medians: Vec<(usize, f64)> = rows
+        .iter()
+        .map(|r| (r.length, r.metrics.median_translation_m.unwrap_or(f64::INFINITY)))
+        .collect();
+    let mut out = Vec::new();
+    if medians.len() >= 2 {
+        let path: Vec<String> = medians
+            .iter()
+            .map(|(t, m)| format!("{m:.2} m (T={t})"))
+            .collect();
+        let falls = medians.windows(2).all(|w| w[1].1 < w[0].1);
+        out.push(format!(
+            "VidLoc's median translation error {}: claim (falls at every step as T grows) {}.",
+            path.join(" → "),
+            verdict(falls)
+        ));
+    }
+    let posenet = scene
+        .methods
+        .iter()
+        .find(|m| is_method(&m.method, POSENET))
+        .and_then(|m| MethodMetrics::of(m).median_translation_m);
+    if let (Some(p), Some(worst)) = (posenet, medians.iter().map(|(_, m)| *m).reduce(f64::max)) {
+        out.push(format!(
+            "PoseNet {p:.2} m; VidLoc at most {worst:.2} m over these T: claim (VidLoc below PoseNet at every T) {}.",
+            verdict(worst < p)
+        ));
+    }
+    out
+}
+
 /// Median translation error of each method on the ambiguous test frames `views` (sequence,
 /// frame index) and on the others: where the methods differ, and why.
 pub fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usize)>) -> Vec<String> {

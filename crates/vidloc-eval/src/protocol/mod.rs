@@ -23,7 +23,7 @@ mod select;
 mod study;
 mod write;
 
-pub use claims::{claims, split_by_aliasing};
+pub use claims::{claims, split_by_aliasing, trajectory_claims};
 pub use run::{RunKind, TrainedRun};
 pub use scene::{EvalOptions, SceneEvaluation, SmoothingChoice, evaluate_scene, read_pose_logs};
 pub use select::{WindowChoice, choose_window};
