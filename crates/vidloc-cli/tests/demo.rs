@@ -146,7 +146,10 @@ fn quick_demo_runs_the_street_through_the_robotcar_reader() {
     assert_eq!(rows.lines().count(), 1 + 3, "T = 10, 20, 50: {rows}");
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(report.contains("## Outdoor trajectories (street scene"), "{report}");
+    assert!(
+        report.contains("## Outdoor trajectories (street scene"),
+        "{report}"
+    );
     let mut figures = 0;
     for line in report.lines().filter(|l| l.starts_with("![")) {
         let path = &line[line.find("](").unwrap() + 2..line.len() - 1];

@@ -107,6 +107,28 @@ fn frozen_backbone_vidloc_trains_its_head_only() {
 }
 
 #[test]
+fn a_head_trains_on_several_clip_lengths_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path(), 3);
+    let posenet = tmp.path().join("posenet-run");
+    train(&config(tmp.path(), &data, "posenet", 1, ""), &posenet);
+    let frozen = format!("init_backbone_from = \"{}\"\nfreeze_backbone = true", s(&posenet));
+    let cfg = config(tmp.path(), &data, "vidloc", 4, &frozen);
+    let one = std::fs::read_to_string(&cfg).unwrap();
+    let mixed = one.replace("skip = 2\n", "skip = 2\ntrain_lengths = [3, 12]\n");
+    assert_ne!(one, mixed);
+    std::fs::write(&cfg, &mixed).unwrap();
+    let run = tmp.path().join("vidloc-run");
+    train(&cfg, &run);
+    let log = std::fs::read_to_string(run.join("train.log")).unwrap();
+    assert!(log.contains("samples of 3/12 frames"), "{log}");
+    let losses = train_losses(&run);
+    assert!(losses[3] < losses[0], "loss {losses:?}");
+    let resolved = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(resolved.contains("train_lengths = [3, 12]"), "{resolved}");
+}
+
+#[test]
 fn freeze_backbone_without_a_source_run_is_one_error_line() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("absent");

@@ -12,8 +12,7 @@ use vidloc_eval::pipeline::{McSampler, MixtureModel, PoseRegressor};
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::names::{BAYESIAN_POSENET, POSENET, SCORE_FOREST, SMOOTHING, VIDLOC};
 use vidloc_eval::protocol::{
-    EvalOptions, RunKind, TrainedRun, choose_window, claims, evaluate_scene, trajectory_claims,
-    write_all,
+    EvalOptions, RunKind, TrainedRun, choose_window, claims, evaluate_scene, trajectory_claims, write_all,
 };
 use vidloc_eval::uncertainty::MixtureComponent;
 use vidloc_eval::{EvalError, MethodMetrics, MethodResult, Report, WindowRow, method_result};
@@ -232,7 +231,10 @@ fn outdoor_claims_need_a_fall_at_every_step_and_every_t_below_posenet() {
     assert!(c[0].contains("(T=10) →") && c[0].ends_with(" holds."), "{c:?}");
     assert!(c[1].ends_with(" holds."), "{c:?}");
     // Flat from 50 to 100 is not a fall; one T above PoseNet fails the second claim.
-    let c = trajectory_claims(&eval, &rows(&[posenet_median * 1.5, below, below * 0.5, below * 0.5]));
+    let c = trajectory_claims(
+        &eval,
+        &rows(&[posenet_median * 1.5, below, below * 0.5, below * 0.5]),
+    );
     assert!(c[0].ends_with("does NOT hold."), "{c:?}");
     assert!(c[1].ends_with("does NOT hold."), "{c:?}");
 }

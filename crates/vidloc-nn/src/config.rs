@@ -189,6 +189,24 @@ pub struct ClipConfig {
     pub stride: usize,
     /// Step between the frames of a clip.
     pub skip: usize,
+    /// Clip lengths trained on, when they are more than `length` alone (empty, the default:
+    /// `length` only). A head trained on one length is best at windows of that length and
+    /// worse both at shorter ones and past it (the street's measurements in the README); trained
+    /// on several, it serves every window among them. Clips of each length start every `stride`
+    /// frames; a batch holds clips of one length. `length` stays the run's default window.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub train_lengths: Vec<usize>,
+}
+
+impl ClipConfig {
+    /// The lengths training clips are cut at: `train_lengths`, or `length` when it is empty.
+    pub fn training_lengths(&self) -> Vec<usize> {
+        if self.train_lengths.is_empty() {
+            vec![self.length]
+        } else {
+            self.train_lengths.clone()
+        }
+    }
 }
 
 impl Default for ClipConfig {
@@ -197,6 +215,7 @@ impl Default for ClipConfig {
             length: 20,
             stride: 10,
             skip: 1,
+            train_lengths: Vec::new(),
         }
     }
 }
@@ -393,6 +412,11 @@ impl TrainConfig {
         ];
         if let Some((key, _)) = positive.iter().find(|(_, v)| *v == 0) {
             return Err(InvalidValue::Zero { key });
+        }
+        if self.clip.train_lengths.contains(&0) {
+            return Err(InvalidValue::Zero {
+                key: "clip.train_lengths",
+            });
         }
         for (key, value) in [
             ("model.dropout", self.model.dropout),

@@ -61,10 +61,13 @@ impl fmt::Display for SceneChoice {
 impl FromStr for SceneChoice {
     type Err = String;
     fn from_str(s: &str) -> Result<SceneChoice, String> {
-        SceneChoice::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = SceneChoice::ALL.iter().map(|c| c.name()).collect();
-            format!("unknown scene '{s}' (expected one of: {})", names.join(", "))
-        })
+        SceneChoice::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = SceneChoice::ALL.iter().map(|c| c.name()).collect();
+                format!("unknown scene '{s}' (expected one of: {})", names.join(", "))
+            })
     }
 }
 

@@ -76,7 +76,10 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
     let mut timings = Timings::default();
     let mut evaluations = Vec::new();
     let mut extras: Vec<SceneExtras> = Vec::new();
-    for scene in SceneChoice::ALL.into_iter().filter(|s| request.scenes.contains(s)) {
+    for scene in SceneChoice::ALL
+        .into_iter()
+        .filter(|s| request.scenes.contains(s))
+    {
         let plan = request.plan.for_scene(scene)?;
         let (evaluation, extra) = run_scene(scene, &plan, request.seed, out, device, &mut timings)?;
         evaluations.push(evaluation);
@@ -147,7 +150,13 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
 
 /// The outdoor figures of one scene: the table per window length, the claims, the trajectories
 /// per test sequence and the error distribution.
-fn report_trajectories(report: &mut Report, out: &Path, scene: &str, study: &TrajectoryStudy, claims: &[String]) {
+fn report_trajectories(
+    report: &mut Report,
+    out: &Path,
+    scene: &str,
+    study: &TrajectoryStudy,
+    claims: &[String],
+) {
     report.heading(&format!(
         "Outdoor trajectories ({scene} scene, VidLoc at window lengths {:?})",
         study.rows.iter().map(|r| r.length).collect::<Vec<_>>()
@@ -155,7 +164,11 @@ fn report_trajectories(report: &mut Report, out: &Path, scene: &str, study: &Tra
     report.paragraph(&window_markdown(&study.rows));
     report.bullets(claims);
     report.bullets(&study.notes);
-    for file in study.files.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
+    for file in study
+        .files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "png"))
+    {
         let relative = file.strip_prefix(out).unwrap_or(file);
         let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
         let caption = if let Some(seq) = stem.strip_prefix("trajectory_") {

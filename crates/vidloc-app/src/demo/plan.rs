@@ -41,6 +41,9 @@ pub struct ClipPlan {
     pub length: usize,
     pub stride: usize,
     pub skip: usize,
+    /// Clip lengths trained on (`clip.train_lengths`; empty, the default: `length` only).
+    #[serde(default)]
+    pub train_lengths: Vec<usize>,
 }
 
 /// `[train]`.
@@ -276,6 +279,7 @@ impl Plan {
         c.clip.length = self.clip.length;
         c.clip.stride = self.clip.stride;
         c.clip.skip = self.clip.skip;
+        c.clip.train_lengths = self.clip.train_lengths.clone();
         c.model.feature_grid = self.network.feature_grid;
         c.augment.random_crop = false;
         c.train.lr_schedule = LrSchedule::Cosine;
@@ -318,7 +322,13 @@ mod tests {
             assert!(!street.train.models.contains(&ModelKind::VidLocMdn));
         }
         let full = PlanFile::builtin(false).unwrap();
-        assert_eq!(full.for_scene(SceneChoice::Indoor(Preset::Room)).unwrap().synth.sequences, 18);
+        assert_eq!(
+            full.for_scene(SceneChoice::Indoor(Preset::Room))
+                .unwrap()
+                .synth
+                .sequences,
+            18
+        );
         assert_eq!(
             full.for_scene(SceneChoice::Street).unwrap().eval.trajectories,
             [10, 20, 50, 100]

@@ -8,8 +8,8 @@ use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::{
-    EvalOptions, SceneEvaluation, TrainedRun, WindowStudy, choose_window, evaluate_scene,
-    trajectory_claims, window_length_study,
+    EvalOptions, SceneEvaluation, TrainedRun, WindowStudy, choose_window, evaluate_scene, trajectory_claims,
+    window_length_study,
 };
 use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
 use vidloc_eval::{EvalError, MethodResult, slug};
@@ -182,11 +182,13 @@ fn render(scene: SceneChoice, plan: &Plan, seed: u64, dir: &Path) -> Result<(), 
         (options.sequences * options.frames) as u64,
         &format!("rendering {scene}"),
     );
-    scene.render(&options, dir, &|| pb.inc(1)).map_err(|source| AppError::Synth {
-        scene: scene.name().to_string(),
-        dir: dir.to_path_buf(),
-        source,
-    })?;
+    scene
+        .render(&options, dir, &|| pb.inc(1))
+        .map_err(|source| AppError::Synth {
+            scene: scene.name().to_string(),
+            dir: dir.to_path_buf(),
+            source,
+        })?;
     pb.finish_and_clear();
     Ok(())
 }

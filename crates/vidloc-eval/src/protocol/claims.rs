@@ -66,10 +66,7 @@ pub fn trajectory_claims(scene: &SceneEvaluation, rows: &[WindowRow]) -> Vec<Str
         .collect();
     let mut out = Vec::new();
     if medians.len() >= 2 {
-        let path: Vec<String> = medians
-            .iter()
-            .map(|(t, m)| format!("{m:.2} m (T={t})"))
-            .collect();
+        let path: Vec<String> = medians.iter().map(|(t, m)| format!("{m:.2} m (T={t})")).collect();
         let falls = medians.windows(2).all(|w| w[1].1 < w[0].1);
         out.push(format!(
             "VidLoc's median translation error {}: claim (falls at every step as T grows) {}.",

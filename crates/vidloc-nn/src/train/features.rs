@@ -150,7 +150,7 @@ impl FeatureCache {
         rng: &mut impl Rng,
         device: &Device,
     ) -> (Tensor<3>, Tensor<3>) {
-        let t = data.frames_per_sample();
+        let t = data.samples[ids[0]].len();
         let mut features = Vec::with_capacity(ids.len() * t * self.dim);
         let mut targets = Vec::with_capacity(ids.len() * t * POSE_DIM);
         for &id in ids {

@@ -144,7 +144,11 @@ pub fn train(
         dataset.root.display(),
         data.train_sequences.join(", "),
         data.samples.len(),
-        data.frames_per_sample(),
+        if config.model.kind.is_sequence() {
+            lengths_text(&config.clip.training_lengths())
+        } else {
+            "1".to_string()
+        },
         data.validation.description,
         match data.cache_status {
             CacheStatus::Built => "decoded and cached",
@@ -230,12 +234,14 @@ pub fn train(
         let mut augment = ChaCha8Rng::seed_from_u64(seed);
         augment.set_stream(1);
 
-        let frames_total = (order.len() * data.frames_per_sample()) as u64;
+        let frames_total = data.frames_total() as u64;
         let bar = progress_bar(options.progress, frames_total, epoch + 1, config.train.epochs);
         let mut loss_sum = 0.0;
-        let batches = order.chunks(config.train.batch_size);
+        let mut batch_order = ChaCha8Rng::seed_from_u64(seed);
+        batch_order.set_stream(3);
+        let batches = data.batches(&order, config.train.batch_size, &mut batch_order);
         let batch_count = batches.len();
-        for (step, ids) in batches.enumerate() {
+        for (step, ids) in batches.iter().enumerate() {
             let progress = (epoch * batch_count + step) as f64
                 / (config.train.epochs * batch_count).saturating_sub(1).max(1) as f64;
             let learning_rate = config.train.learning_rate * config.train.lr_schedule.factor(progress);
@@ -259,7 +265,7 @@ pub fn train(
             loss_sum += value;
             let grads = GradientsParams::from_grads(loss.backward(), &network);
             network = optimizer.step(learning_rate, network, grads);
-            bar.inc((ids.len() * data.frames_per_sample()) as u64);
+            bar.inc(ids.iter().map(|&id| data.samples[id].len()).sum::<usize>() as u64);
             bar.set_message(format!("loss {value:.4}"));
         }
         bar.finish_and_clear();
@@ -431,4 +437,9 @@ fn progress_bar(enabled: bool, frames: u64, epoch: usize, epochs: usize) -> Prog
 /// Writes `bytes` to `path` atomically ([`vidloc_data::atomic`]).
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), TrainError> {
     vidloc_data::atomic::write_bytes(path, bytes).map_err(|e| run_error(path, e.to_string()))
+}
+
+/// `10`, or `10/20/50/100` for several clip lengths.
+fn lengths_text(lengths: &[usize]) -> String {
+    lengths.iter().map(usize::to_string).collect::<Vec<_>>().join("/")
 }

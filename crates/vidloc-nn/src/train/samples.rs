@@ -12,6 +12,7 @@ use std::sync::Arc;
 
 use burn::prelude::*;
 use rand::Rng;
+use rand::seq::SliceRandom;
 use vidloc_data::cache::{CacheStatus, FrameStore};
 use vidloc_data::clips::{self, ClipSpec};
 use vidloc_data::holdout::{HoldOut, Validation};
@@ -147,30 +148,37 @@ pub fn prepare(
     let normalizer = PoseNormalizer { stats };
     let targets = train_poses.iter().map(|p| normalizer.target(p)).collect();
 
-    let spec = if config.model.kind.is_sequence() {
-        ClipSpec {
-            length: config.clip.length,
-            stride: config.clip.stride,
-            skip: config.clip.skip,
-        }
+    let specs: Vec<ClipSpec> = if config.model.kind.is_sequence() {
+        config
+            .clip
+            .training_lengths()
+            .into_iter()
+            .map(|length| ClipSpec {
+                length,
+                stride: config.clip.stride,
+                skip: config.clip.skip,
+            })
+            .collect()
     } else {
-        ClipSpec {
+        vec![ClipSpec {
             length: 1,
             stride: 1,
             skip: 1,
-        }
+        }]
     };
     let mut samples = Vec::new();
-    for (name, range) in &train_ranges {
-        let windows = clips::training_windows(range.len(), &spec).map_err(|e| DataError::Clip {
-            what: format!("training sequence {name} ({} frames trained on)", range.len()),
-            reason: e.to_string(),
-        })?;
-        samples.extend(
-            windows
-                .into_iter()
-                .map(|w| w.into_iter().map(|i| range.start + i).collect::<Vec<_>>()),
-        );
+    for spec in &specs {
+        for (name, range) in &train_ranges {
+            let windows = clips::training_windows(range.len(), spec).map_err(|e| DataError::Clip {
+                what: format!("training sequence {name} ({} frames trained on)", range.len()),
+                reason: e.to_string(),
+            })?;
+            samples.extend(
+                windows
+                    .into_iter()
+                    .map(|w| w.into_iter().map(|i| range.start + i).collect::<Vec<_>>()),
+            );
+        }
     }
     if samples.is_empty() {
         return Err(DataError::File {
@@ -220,9 +228,15 @@ fn test_validation(
 }
 
 impl EpochData {
-    /// Frames a sample holds (`T`, or 1 for PoseNet).
-    pub fn frames_per_sample(&self) -> usize {
-        self.samples[0].len()
+    /// Frames of all samples together (a sample is a clip of `T` frames, or one frame for
+    /// PoseNet; with several `clip.train_lengths` the clips differ, see [`EpochData::batches`]).
+    pub fn frames_total(&self) -> usize {
+        self.samples.iter().map(Vec::len).sum()
+    }
+
+    /// The epoch's batches of `batch_size` sample ids, in `order` (see [`batches_by_length`]).
+    pub fn batches(&self, order: &[usize], batch_size: usize, rng: &mut impl Rng) -> Vec<Vec<usize>> {
+        batches_by_length(&self.samples, order, batch_size, rng)
     }
 
     /// The input and target tensors of the samples `ids`.
@@ -230,7 +244,7 @@ impl EpochData {
     /// - returns clips `[batch, T, C, H, W]` and targets `[batch, T, 7]`; every clip draws one crop
     ///   position and one colour jitter from `rng` for all its frames.
     pub fn batch(&self, ids: &[usize], rng: &mut impl Rng, device: &Device) -> (Tensor<5>, Tensor<3>) {
-        let t = self.frames_per_sample();
+        let t = self.samples[ids[0]].len();
         let mode = self.store.spec().mode;
         let (w, h) = (self.view.width as usize, self.view.height as usize);
         let mut pixels = Vec::with_capacity(ids.len() * t * mode.channels() * w * h);
@@ -254,5 +268,74 @@ impl EpochData {
         );
         let targets = Tensor::from_data(TensorData::new(targets, [ids.len(), t, POSE_DIM]), device);
         (clips, targets)
+    }
+}
+
+/// Batches of at most `batch_size` ids of `samples`, taken in `order` (a permutation of the
+/// ids). When every sample has the same length these are `order`'s consecutive chunks (as
+/// before several clip lengths existed: same seed, same batches); with several lengths each
+/// batch holds samples of one length (a tensor has one `T`): the ids of each length keep
+/// `order`'s order and are chunked, and the batches are shuffled by `rng` so the lengths
+/// interleave.
+pub fn batches_by_length(
+    samples: &[Vec<usize>],
+    order: &[usize],
+    batch_size: usize,
+    rng: &mut impl Rng,
+) -> Vec<Vec<usize>> {
+    let mut lengths: Vec<usize> = samples.iter().map(Vec::len).collect();
+    lengths.sort_unstable();
+    lengths.dedup();
+    if lengths.len() <= 1 {
+        return order.chunks(batch_size).map(<[usize]>::to_vec).collect();
+    }
+    let mut batches: Vec<Vec<usize>> = Vec::new();
+    for t in lengths {
+        let ids: Vec<usize> = order
+            .iter()
+            .copied()
+            .filter(|&id| samples[id].len() == t)
+            .collect();
+        batches.extend(ids.chunks(batch_size).map(<[usize]>::to_vec));
+    }
+    batches.shuffle(rng);
+    batches
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn one_length_keeps_the_order_and_several_lengths_never_share_a_batch() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let same: Vec<Vec<usize>> = (0..7).map(|i| vec![i, i + 1]).collect();
+        let order = [3, 0, 6, 1, 5, 2, 4];
+        assert_eq!(
+            batches_by_length(&same, &order, 3, &mut rng),
+            [vec![3, 0, 6], vec![1, 5, 2], vec![4]]
+        );
+
+        // Ids 0..5 are clips of 2 frames, 5..9 clips of 4.
+        let mixed: Vec<Vec<usize>> = (0..9).map(|i| vec![0; if i < 5 { 2 } else { 4 }]).collect();
+        let order = [8, 0, 5, 1, 2, 7, 3, 6, 4];
+        let batches = batches_by_length(&mixed, &order, 2, &mut rng);
+        assert_eq!(batches.len(), 3 + 2);
+        for b in &batches {
+            assert!(
+                b.len() <= 2 && b.iter().all(|&id| mixed[id].len() == mixed[b[0]].len()),
+                "{b:?}"
+            );
+        }
+        let mut all: Vec<usize> = batches.concat();
+        all.sort_unstable();
+        assert_eq!(all, (0..9).collect::<Vec<_>>(), "every id once");
+        // Within a length, `order`'s order, cut into consecutive chunks.
+        let mut short: Vec<&Vec<usize>> = batches.iter().filter(|b| b[0] < 5).collect();
+        short.sort_by_key(|b| order.iter().position(|&o| o == b[0]));
+        let expected: Vec<usize> = order.iter().copied().filter(|&id| id < 5).collect();
+        assert_eq!(short.into_iter().flatten().copied().collect::<Vec<_>>(), expected);
     }
 }
