@@ -60,7 +60,7 @@ fn held_out_walk(dataset: &Dataset) -> Result<ValidationRule, AppError> {
 }
 
 /// Where a scene's trajectory figures go, under its output directory.
-pub(crate) const TRAJECTORIES_DIR: &str = "trajectories";
+const TRAJECTORIES_DIR: &str = "trajectories";
 
 fn kind_dir(kind: ModelKind) -> &'static str {
     match kind {
@@ -84,10 +84,15 @@ pub(crate) fn run_scene(
         plan.synth.sequences, plan.synth.frames, plan.train.posenet_epochs, plan.clip.stride
     );
     if !scene.has_depth() {
+        let lengths: Vec<String> = match plan.clip.train_lengths.as_slice() {
+            [] => vec![plan.clip.length.to_string()],
+            several => several.iter().map(usize::to_string).collect(),
+        };
         size_note += &format!(
             " (outdoor route in the Oxford RobotCar layout at {} Hz, read through the RobotCar reader; \
              VidLoc clips of {} frames; no depth, so no SCoRe Forest)",
-            plan.synth.frame_rate_hz, plan.clip.length
+            plan.synth.frame_rate_hz,
+            lengths.join("/")
         );
     }
     let data_dir = out.join("data").join(name);
