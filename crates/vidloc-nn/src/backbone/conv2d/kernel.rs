@@ -23,69 +23,10 @@
 use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
-use crate::backbone::window::{gather, scatter_add, valid_range};
+use super::geometry::{Epilogue, Geometry};
+use crate::backbone::window::{gather, scatter_add};
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::gemm::{View, matmul_into};
-
-/// Shapes of one 2-D convolution (groups 1, dilation 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Geometry {
-    pub batch: usize,
-    pub in_channels: usize,
-    pub in_h: usize,
-    pub in_w: usize,
-    pub out_channels: usize,
-    pub kernel_h: usize,
-    pub kernel_w: usize,
-    pub stride_h: usize,
-    pub stride_w: usize,
-    /// Zero rows above the input.
-    pub pad_top: usize,
-    /// Zero columns left of the input.
-    pub pad_left: usize,
-    pub out_h: usize,
-    pub out_w: usize,
-}
-
-impl Geometry {
-    /// Rows of an image's column matrix: `C_in·kh·kw`.
-    pub fn k(&self) -> usize {
-        self.in_channels * self.kernel_h * self.kernel_w
-    }
-
-    /// Output positions per image: `H_out·W_out`.
-    pub fn out_plane(&self) -> usize {
-        self.out_h * self.out_w
-    }
-
-    fn in_plane(&self) -> usize {
-        self.in_h * self.in_w
-    }
-
-    /// A 1×1, stride-1, unpadded convolution: the column matrix is the input itself.
-    pub fn is_pointwise(&self) -> bool {
-        self.kernel_h == 1
-            && self.kernel_w == 1
-            && self.stride_h == 1
-            && self.stride_w == 1
-            && self.pad_top == 0
-            && self.pad_left == 0
-            && self.out_h == self.in_h
-            && self.out_w == self.in_w
-    }
-
-    /// The output columns `ox` whose input column `ox·stride + kx − pad_left` lies inside the
-    /// image, as a half-open range, and the input column of its first element.
-    fn valid_columns(&self, kx: usize) -> (std::ops::Range<usize>, usize) {
-        let offset = kx as isize - self.pad_left as isize;
-        valid_range(offset, self.stride_w, self.in_w, self.out_w)
-    }
-
-    fn valid_rows(&self, ky: usize) -> (std::ops::Range<usize>, usize) {
-        let offset = ky as isize - self.pad_top as isize;
-        valid_range(offset, self.stride_h, self.in_h, self.out_h)
-    }
-}
 
 /// Output positions one product should cover at least. A product per image over fewer leaves
 /// most of gemm's 64-row micro-tiles empty (the small CNN's 6×6 and 3×3 stages, GoogLeNet's 7×7
@@ -253,30 +194,6 @@ where
         let mut scratch = Scratch::default();
         for (i, block) in dst.chunks_mut(chunk).enumerate() {
             f(i * plan.group, block.len() / per_image, block, &mut scratch, true);
-        }
-    }
-}
-
-/// What runs on each output channel right after its product, while the block is in cache:
-/// `y = clamp(y·scale[c] + shift[c], low, high)` (an eval-mode BatchNorm and its ReLU / ReLU6).
-#[derive(Clone, Debug)]
-pub(crate) struct Epilogue {
-    pub scale: Vec<f32>,
-    pub shift: Vec<f32>,
-    pub low: f32,
-    pub high: f32,
-}
-
-impl Epilogue {
-    /// Applies to one image's `[C_out, P]` block, or to its channels from `first_channel` on.
-    fn apply(&self, block: &mut [f32], p: usize, first_channel: usize) {
-        let coefficients = self.scale[first_channel..]
-            .iter()
-            .zip(&self.shift[first_channel..]);
-        for (plane, (&a, &b)) in block.chunks_exact_mut(p).zip(coefficients) {
-            for v in plane {
-                *v = (*v * a + b).max(self.low).min(self.high);
-            }
         }
     }
 }

@@ -8,11 +8,14 @@
 //! the gemm microkernels held ~35 % of the samples). Here the NCHW output comes straight out of
 //! the gemm.
 //!
-//! [`conv2d`] runs the op for f32 tensors on Flex (plain or autodiff, groups 1, dilation 1, no
-//! bias) and burn's `conv2d` for everything else (other devices, depthwise convolutions), so
-//! models stay device-agnostic. With autodiff the op is one graph node whose backward step
-//! registers `∂L/∂x` and `∂L/∂W`.
+//! [`conv2d`] runs the op for f32 tensors on Flex (plain or autodiff, dilation 1, no bias) —
+//! groups 1 through [`kernel`], depthwise convolutions (groups `= C_in = C_out`, EfficientNet's)
+//! through [`depthwise`] — and burn's `conv2d` for everything else (other devices, other group
+//! counts), so models stay device-agnostic. With autodiff the op is one graph node whose backward
+//! step registers `∂L/∂x` and `∂L/∂W`.
 
+mod depthwise;
+mod geometry;
 mod kernel;
 
 use std::sync::Arc;
@@ -32,7 +35,7 @@ use burn::tensor::{DType, Tensor};
 
 use super::batch_norm;
 use crate::flex_buffers::{contiguous, f32s};
-use kernel::Geometry;
+use geometry::{Epilogue, Geometry, Kind, geometry};
 
 /// `x: [N, C_in, H, W]`, `weight: [C_out, C_in / groups, kh, kw]` → `[N, C_out, H_out, W_out]`,
 /// without bias; the Flex op where it applies, burn's `conv2d` elsewhere.
@@ -67,10 +70,10 @@ pub(crate) fn conv_bn_eval(
     let [batch, c_in, h, w] = x.dims();
     let x = x.clone().try_into_primitive::<Flex>().ok()?;
     let (mut weights, mut scale, mut shift) = (Vec::with_capacity(layers.len()), Vec::new(), Vec::new());
-    let mut kernel_size = None;
+    let mut kernel_shape = None;
     for (weight, bn) in layers {
         let [c_out, w_in, kh, kw] = weight.dims();
-        if weight.dtype() != DType::F32 || w_in != c_in || *kernel_size.get_or_insert((kh, kw)) != (kh, kw) {
+        if weight.dtype() != DType::F32 || *kernel_shape.get_or_insert((w_in, kh, kw)) != (w_in, kh, kw) {
             return None;
         }
         let (layer_scale, layer_shift) = batch_norm::eval_affine(bn)?;
@@ -81,20 +84,23 @@ pub(crate) fn conv_bn_eval(
         scale.extend(layer_scale);
         shift.extend(layer_shift);
     }
-    let (kh, kw) = kernel_size?;
-    let g = geometry([batch, c_in, h, w], [scale.len(), c_in, kh, kw], options)?;
-    let epilogue = kernel::Epilogue {
+    let (w_in, kh, kw) = kernel_shape?;
+    let (g, kind) = geometry([batch, c_in, h, w], [scale.len(), w_in, kh, kw], options)?;
+    let epilogue = Epilogue {
         scale,
         shift,
         low,
         high,
     };
-    let y = match weights.as_slice() {
-        [one] => kernel::forward_values(&x, f32s(one), &g, Some(&epilogue)),
-        stacked => {
+    let y = match (kind, weights.as_slice()) {
+        (Kind::Dense, [one]) => kernel::forward_values(&x, f32s(one), &g, Some(&epilogue)),
+        (Kind::Dense, stacked) => {
             let values: Vec<f32> = stacked.iter().flat_map(|w| f32s(w).iter().copied()).collect();
             kernel::forward_values(&x, &values, &g, Some(&epilogue))
         }
+        (Kind::Depthwise, [one]) => depthwise::forward(&x, f32s(one), &g, Some(&epilogue)),
+        // Depthwise layers reading one input cannot be stacked into one convolution.
+        (Kind::Depthwise, _) => return None,
     };
     Some(Tensor::from_primitive::<Flex>(y))
 }
@@ -104,56 +110,30 @@ fn flex_conv2d(x: &Tensor<4>, weight: &Tensor<4>, options: &ConvOptions<2>) -> O
     if x.dtype() != DType::F32 || weight.dtype() != DType::F32 {
         return None;
     }
-    let g = geometry(x.dims(), weight.dims(), options)?;
-    plain(x, weight, &g)
-        .or_else(|| tracked::<NoCheckpointing>(x, weight, &g))
-        .or_else(|| tracked::<BalancedCheckpointing>(x, weight, &g))
+    let (g, kind) = geometry(x.dims(), weight.dims(), options)?;
+    plain(x, weight, &g, kind)
+        .or_else(|| tracked::<NoCheckpointing>(x, weight, &g, kind))
+        .or_else(|| tracked::<BalancedCheckpointing>(x, weight, &g, kind))
 }
 
-/// The kernel's shapes, or `None` for what the kernel does not cover (groups, dilation), an empty
-/// tensor or a mismatch burn should report.
-fn geometry(x: [usize; 4], w: [usize; 4], options: &ConvOptions<2>) -> Option<Geometry> {
-    if options.groups != 1 || options.dilation != [1, 1] {
-        return None;
+/// The forward pass of the kernel `kind` names.
+fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry, kind: Kind) -> FlexTensor {
+    match kind {
+        Kind::Dense => kernel::forward(x, weight, g),
+        Kind::Depthwise => depthwise::forward(x, f32s(&contiguous(weight)), g, None),
     }
-    let [batch, in_channels, in_h, in_w] = x;
-    let [out_channels, w_in, kernel_h, kernel_w] = w;
-    let [(pad_top, pad_bottom), (pad_left, pad_right)] = options.padding;
-    let [stride_h, stride_w] = options.stride;
-    if w_in != in_channels || stride_h == 0 || stride_w == 0 {
-        return None;
-    }
-    let padded_h = (in_h + pad_top + pad_bottom).checked_sub(kernel_h)?;
-    let padded_w = (in_w + pad_left + pad_right).checked_sub(kernel_w)?;
-    let g = Geometry {
-        batch,
-        in_channels,
-        in_h,
-        in_w,
-        out_channels,
-        kernel_h,
-        kernel_w,
-        stride_h,
-        stride_w,
-        pad_top,
-        pad_left,
-        out_h: padded_h / stride_h + 1,
-        out_w: padded_w / stride_w + 1,
-    };
-    let sizes = [batch, in_channels, in_h, in_w, out_channels, kernel_h, kernel_w];
-    (sizes.iter().all(|&s| s > 0)).then_some(g)
 }
 
 /// Both tensors on plain Flex.
-fn plain(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>> {
+fn plain(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry, kind: Kind) -> Option<Tensor<4>> {
     let x = x.clone().try_into_primitive::<Flex>().ok()?;
     let weight = weight.clone().try_into_primitive::<Flex>().ok()?;
-    Some(Tensor::from_primitive::<Flex>(kernel::forward(&x, &weight, g)))
+    Some(Tensor::from_primitive::<Flex>(forward(&x, &weight, g, kind)))
 }
 
 /// The weight on Flex with autodiff (checkpointing strategy `C`), the input too or on plain Flex
 /// (a batch fed to a model on the autodiff device without converting it): one tracked op.
-fn tracked<C>(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>>
+fn tracked<C>(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry, kind: Kind) -> Option<Tensor<4>>
 where
     C: CheckpointStrategy,
     DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>> + DispatchKindConversion<Flex>,
@@ -163,7 +143,7 @@ where
         Err(_) => Autodiff::<Flex, C>::from_inner(x.clone().try_into_primitive::<Flex>().ok()?),
     };
     let weight = weight.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let output = kernel::forward(x.primitive(), weight.primitive(), g);
+    let output = forward(x.primitive(), weight.primitive(), g, kind);
     let output = match Conv2dBackward
         .prepare::<C>([x.node(), weight.node()])
         .compute_bound()
@@ -174,6 +154,7 @@ where
                 x: x.primitive().clone(),
                 weight: weight.primitive().clone(),
                 geometry: *g,
+                kind,
             };
             prep.finish(Arc::new(tape), output)
         }
@@ -188,6 +169,7 @@ struct Tape {
     x: FlexTensor,
     weight: FlexTensor,
     geometry: Geometry,
+    kind: Kind,
 }
 
 /// The backward step of the convolution: parents are `[x, weight]`.
@@ -201,17 +183,20 @@ impl Backward<Flex, 2> for Conv2dBackward {
         let [x_node, weight_node] = ops.parents;
         let grad_output = grads.consume::<Flex>(&ops.node);
         let tape = &ops.state;
+        let (g, kind) = (&tape.geometry, tape.kind);
         if let Some(node) = weight_node {
-            grads.register::<Flex>(
-                node.id,
-                kernel::weight_grad(&tape.x, &grad_output, &tape.geometry),
-            );
+            let grad = match kind {
+                Kind::Dense => kernel::weight_grad(&tape.x, &grad_output, g),
+                Kind::Depthwise => depthwise::weight_grad(&tape.x, &grad_output, g),
+            };
+            grads.register::<Flex>(node.id, grad);
         }
         if let Some(node) = x_node {
-            grads.register::<Flex>(
-                node.id,
-                kernel::input_grad(&tape.weight, &grad_output, &tape.geometry),
-            );
+            let grad = match kind {
+                Kind::Dense => kernel::input_grad(&tape.weight, &grad_output, g),
+                Kind::Depthwise => depthwise::input_grad(&tape.weight, &grad_output, g),
+            };
+            grads.register::<Flex>(node.id, grad);
         }
     }
 }
@@ -240,19 +225,40 @@ mod tests {
         ([1, 2, 3, 3], [2, 2, 3, 3], [1, 1], [(0, 0), (0, 0)]),
     ];
 
+    /// Depthwise cases (weight `[C, 1, kh, kw]`): EfficientNet's 3×3 and 5×5 kernels at strides 1
+    /// and 2 with TF "SAME" padding (asymmetric at stride 2), rows narrower and wider than one
+    /// 16-wide run, a non-square kernel with unequal strides, and a 1×1 stride-2 kernel (stride
+    /// phases no tap reads).
+    const DEPTHWISE_CASES: [Case; 8] = [
+        ([2, 3, 9, 8], [3, 1, 3, 3], [1, 1], [(1, 1), (1, 1)]),
+        ([1, 4, 7, 7], [4, 1, 5, 5], [1, 1], [(2, 2), (2, 2)]),
+        ([3, 2, 12, 11], [2, 1, 3, 3], [2, 2], [(0, 1), (1, 1)]),
+        ([1, 3, 14, 14], [3, 1, 5, 5], [2, 2], [(1, 2), (1, 2)]),
+        ([2, 2, 5, 37], [2, 1, 3, 3], [1, 1], [(1, 1), (1, 1)]),
+        ([1, 2, 4, 4], [2, 1, 3, 5], [2, 1], [(0, 0), (2, 2)]),
+        ([2, 3, 6, 7], [3, 1, 1, 1], [2, 2], [(0, 0), (0, 0)]),
+        ([1, 5, 3, 3], [5, 1, 3, 3], [1, 1], [(0, 0), (0, 0)]),
+    ];
+
+    /// Every case above, dense and depthwise.
+    fn all_cases() -> impl Iterator<Item = &'static Case> {
+        CASES.iter().chain(&DEPTHWISE_CASES)
+    }
+
     fn random<const D: usize>(shape: [usize; D], device: &Device) -> Tensor<D> {
         Tensor::random(shape, Distribution::Normal(0.0, 1.0), device)
     }
 
+    /// The case's options; groups `C_in / (weight's C_in)`: 1 dense, `C` depthwise.
     fn options(case: &Case) -> ConvOptions<2> {
-        ConvOptions::new_with_padding(case.2, case.3, [1, 1], 1)
+        ConvOptions::new_with_padding(case.2, case.3, [1, 1], case.0[1] / case.1[1])
     }
 
     #[test]
     fn forward_matches_burns_convolution() {
         let device = Device::flex();
         device.seed(3);
-        for case in &CASES {
+        for case in all_cases() {
             let (x, w) = (random(case.0, &device), random(case.1, &device));
             let ours = flex_conv2d(&x, &w, &options(case)).expect("the op applies");
             let reference = module::conv2d(x, w, None, options(case));
@@ -266,7 +272,7 @@ mod tests {
     fn gradients_match_burns_convolution() {
         let device = Device::flex().autodiff();
         device.seed(5);
-        for case in &CASES {
+        for case in all_cases() {
             let (x, w) = (random(case.0, &device), random(case.1, &device));
             let run = |ours: bool| {
                 let (x, w) = (
@@ -360,17 +366,45 @@ mod tests {
         assert!(conv_bn_eval(&x, &trained, &options(case), (0.0, 6.0)).is_none());
     }
 
+    /// A depthwise convolution with its eval-mode BatchNorm and ReLU6 in the output pass equals
+    /// burn's grouped convolution, BatchNorm and clamp; two depthwise layers cannot be stacked.
+    #[test]
+    fn folded_batch_norm_matches_after_a_depthwise_convolution() {
+        use burn::nn::BatchNormConfig;
+
+        let device = Device::flex();
+        device.seed(13);
+        for case in &DEPTHWISE_CASES {
+            let (x, w) = (random(case.0, &device), random(case.1, &device));
+            let channels = case.0[1];
+            let bn = BatchNormConfig::new(channels).with_epsilon(1e-3).init(&device);
+            bn.running_mean.update(random([channels], &device));
+            bn.running_var
+                .update(random([channels], &device).abs().add_scalar(0.2));
+            let ours = conv_bn_eval(&x, &[(w.clone(), &bn)], &options(case), (0.0, 6.0)).expect("plain Flex");
+            let y = module::conv2d(x.clone(), w.clone(), None, options(case));
+            let reference = bn.forward(y).clamp(0.0, 6.0);
+            ours.into_data()
+                .assert_approx_eq::<f32>(&reference.into_data(), Tolerance::absolute(1e-4));
+            let stacked = [(w.clone(), &bn), (w, &bn)];
+            assert!(conv_bn_eval(&x, &stacked, &options(case), (0.0, 6.0)).is_none());
+        }
+    }
+
     #[test]
     fn grouped_and_dilated_convolutions_fall_back() {
         let device = Device::flex();
         let x = Tensor::<4>::ones([1, 4, 5, 5], &device);
-        let depthwise = ConvOptions::new([1, 1], [1, 1], [1, 1], 4);
-        assert!(flex_conv2d(&x, &Tensor::ones([4, 1, 3, 3], &device), &depthwise).is_none());
+        let two_groups = ConvOptions::new([1, 1], [1, 1], [1, 1], 2);
+        assert!(flex_conv2d(&x, &Tensor::ones([4, 2, 3, 3], &device), &two_groups).is_none());
+        // A channel multiplier (two outputs per input channel) is not the depthwise kernel's case.
+        let multiplier = ConvOptions::new([1, 1], [1, 1], [1, 1], 4);
+        assert!(flex_conv2d(&x, &Tensor::ones([8, 1, 3, 3], &device), &multiplier).is_none());
         let dilated = ConvOptions::new([1, 1], [1, 1], [2, 2], 1);
         assert!(flex_conv2d(&x, &Tensor::ones([2, 4, 3, 3], &device), &dilated).is_none());
         // The public entry point still answers, through burn.
         assert_eq!(
-            conv2d(x, Tensor::ones([4, 1, 3, 3], &device), depthwise).dims(),
+            conv2d(x, Tensor::ones([4, 2, 3, 3], &device), two_groups).dims(),
             [1, 4, 5, 5]
         );
     }
