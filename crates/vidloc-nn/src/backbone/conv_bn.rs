@@ -112,16 +112,13 @@ impl ConvBn {
 
     /// The BatchNorm and activation half of [`forward`](Self::forward), for a caller that ran the
     /// convolution itself (fused with others sharing the same input). On Flex this is one fused
-    /// op ([`batch_norm`]), ReLU included; elsewhere burn's `BatchNorm` and activation.
+    /// op ([`batch_norm`]), the activation included as a clamp; elsewhere burn's `BatchNorm` and
+    /// activation.
     ///
     /// `conv_output: [batch, out_channels, h, w]` → same shape.
     pub fn normalize(&self, conv_output: Tensor<4>) -> Tensor<4> {
-        let fuse_relu = self.activation == Activation::Relu;
-        if let Some(y) = batch_norm::forward(&self.bn, &conv_output, fuse_relu) {
-            return match self.activation {
-                Activation::Relu6 => relu6(y),
-                Activation::Relu | Activation::Identity => y,
-            };
+        if let Some(y) = batch_norm::forward(&self.bn, &conv_output, self.activation.clamp()) {
+            return y;
         }
         self.activate(self.bn.forward(conv_output))
     }

@@ -1,4 +1,4 @@
-//! BatchNorm (+ optional ReLU) over contiguous NCHW `f32` buffers: batch statistics, the
+//! BatchNorm (+ an optional clamp: ReLU, ReLU6) over contiguous NCHW `f32` buffers: batch statistics, the
 //! per-channel affine map, and the closed-form backward pass.
 //!
 //! Why by hand: burn's generic `batch_norm_train` computes the statistics through transposes,
@@ -12,7 +12,8 @@
 //! plane `n·C + c` belongs to channel `c`. Statistics run over the `M = N·P` elements of a
 //! channel; sums accumulate in `f32` lanes within a plane (so they vectorise) and in `f64` across
 //! planes. With `y = x·scale + shift` (`scale = γ/σ`, `shift = β − μ·scale`,
-//! `σ = √(var + ε)`, biased `var`) and `g = dy` masked to where `y > 0` under ReLU:
+//! `σ = √(var + ε)`, biased `var`), the output `clamp(y, low, high)` and `g = dy` masked to where
+//! `low < y < high` (where the clamp is not flat):
 //!
 //! - `dβ = Σ g`, `dγ = Σ g·x̂` with `x̂ = (x − μ)/σ`;
 //! - `dx = (γ/σ)·(g − dβ/M − x̂·dγ/M)`.
@@ -95,8 +96,17 @@ pub(crate) fn affine_coefficients(
     (scale, shift)
 }
 
-/// `y = x·scale + shift` per channel, then `max(y, 0)` when `relu`.
-pub(crate) fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], relu: bool) -> Vec<f32> {
+/// The clamp after the affine map: `(low, high)`; ReLU is `(0, ∞)`, ReLU6 `(0, 6)`, none `(−∞, ∞)`.
+pub(crate) type Clamp = (f32, f32);
+
+/// Whether the gradient passes the clamp at output `y` (PyTorch's: not at or beyond a bound).
+#[inline(always)]
+fn passes((low, high): Clamp, y: f32) -> bool {
+    y > low && y < high
+}
+
+/// `y = clamp(x·scale + shift, low, high)` per channel.
+pub(crate) fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], (low, high): Clamp) -> Vec<f32> {
     assert_eq!(x.len(), dims.len());
     let mut out = vec![0.0f32; x.len()];
     out.par_chunks_mut(dims.plane)
@@ -106,13 +116,9 @@ pub(crate) fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], relu:
         .for_each(|(index, (out, x))| {
             let c = index % dims.channels;
             let (s, b) = (scale[c], shift[c]);
-            if relu {
-                out.iter_mut()
-                    .zip(x)
-                    .for_each(|(o, &v)| *o = (v * s + b).max(0.0));
-            } else {
-                out.iter_mut().zip(x).for_each(|(o, &v)| *o = v * s + b);
-            }
+            out.iter_mut()
+                .zip(x)
+                .for_each(|(o, &v)| *o = (v * s + b).max(low).min(high));
         });
     out
 }
@@ -126,10 +132,10 @@ pub(crate) struct Stats {
     pub gamma: Vec<f32>,
     pub scale: Vec<f32>,
     pub shift: Vec<f32>,
-    pub relu: bool,
+    pub clamp: Clamp,
 }
 
-/// Gradients of a train-mode BatchNorm(+ReLU) with respect to its input `[N, C, H, W]` (when
+/// Gradients of a train-mode BatchNorm (+ clamp) with respect to its input `[N, C, H, W]` (when
 /// `want_input`), `γ` and `β` (`[C]` each), given the input `x` and the output gradient `dy`.
 pub(crate) fn backward(
     x: &[f32],
@@ -150,7 +156,7 @@ pub(crate) fn backward(
                     dims.plane_of(dy, n, c),
                     stats.mean[c],
                     (stats.scale[c], stats.shift[c]),
-                    stats.relu,
+                    stats.clamp,
                 );
                 sum_g += g;
                 sum_gx += gx;
@@ -181,9 +187,9 @@ pub(crate) fn backward(
             let c = index % dims.channels;
             let [k, c1, c0, mean] = coefficients[c];
             let (s, b) = (stats.scale[c], stats.shift[c]);
-            let relu = stats.relu;
+            let clamp = stats.clamp;
             dx.iter_mut().zip(x).zip(dy).for_each(|((d, &v), &g)| {
-                let g = if !relu || v * s + b > 0.0 { g } else { 0.0 };
+                let g = if passes(clamp, v * s + b) { g } else { 0.0 };
                 *d = k * g + c1 * (v - mean) + c0;
             });
         });
@@ -221,9 +227,9 @@ fn lane_squares(x: &[f32], mean: f32) -> f64 {
     acc.iter().map(|&a| a as f64).sum::<f64>() + rest
 }
 
-/// `(Σ g, Σ g·(x − mean))` for one plane, `g = dy` masked to `x·scale + shift > 0` under ReLU.
-fn lane_grad_sums(x: &[f32], dy: &[f32], mean: f32, (scale, shift): (f32, f32), relu: bool) -> (f64, f64) {
-    let mask = |v: f32, g: f32| if !relu || v * scale + shift > 0.0 { g } else { 0.0 };
+/// `(Σ g, Σ g·(x − mean))` for one plane, `g = dy` masked to where the clamp passes it.
+fn lane_grad_sums(x: &[f32], dy: &[f32], mean: f32, (scale, shift): (f32, f32), clamp: Clamp) -> (f64, f64) {
+    let mask = |v: f32, g: f32| if passes(clamp, v * scale + shift) { g } else { 0.0 };
     let (mut acc_g, mut acc_gx) = ([0.0f32; LANES], [0.0f32; LANES]);
     let (xs, gs) = (x.chunks_exact(LANES), dy.chunks_exact(LANES));
     let (mut rest_g, mut rest_gx) = (0.0f64, 0.0f64);

@@ -1,10 +1,11 @@
-//! BatchNorm (with the ReLU that follows it, when there is one) as one hand-written operation on
+//! BatchNorm (with the ReLU or ReLU6 that follows it, when there is one) as one hand-written operation on
 //! the Flex (CPU) backend: [`kernel`]'s sweeps, wired into burn like [`crate::lstm`]'s recurrence.
 //!
 //! Why: burn's generic train-mode `batch_norm_train` (and its backward) run a dozen transposes,
 //! reshapes and reductions over every activation, and a separate ReLU adds a pass and a graph
 //! node of its own; on a CPU those sweeps, not the convolutions, dominated a GoogLeNet training
-//! step. Eval mode is one elementwise pass here instead of burn's five.
+//! step (EfficientNet's ReLU6, burn's clamp through `mask_fill`, held a third of its training
+//! step under single-thread `perf`). Eval mode is one elementwise pass here instead of burn's five.
 //!
 //! [`forward`] takes the same decisions as `burn::nn::BatchNorm::forward`: batch statistics when
 //! the input is on an autodiff device and the layer's `training` flag is set (then the running
@@ -31,20 +32,21 @@ use burn::nn::BatchNorm;
 use burn::tensor::{DType, Tensor, TensorData};
 
 use crate::flex_buffers::{contiguous, f32s, flex};
+pub(crate) use kernel::Clamp;
 use kernel::{Planes, Stats};
 
-/// `bn` (then `max(·, 0)` when `relu`) on Flex, or `None` where the fused op does not apply.
+/// `bn` then `clamp(·, low, high)` on Flex, or `None` where the fused op does not apply.
 ///
 /// - `x`: `[N, C, H, W]`, the convolution's output
 /// - returns `[N, C, H, W]`
-pub(crate) fn forward(bn: &BatchNorm, x: &Tensor<4>, relu: bool) -> Option<Tensor<4>> {
+pub(crate) fn forward(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>> {
     if x.dtype() != DType::F32 {
         return None;
     }
     if !x.device().is_autodiff() {
-        eval_plain(bn, x, relu)
+        eval_plain(bn, x, clamp)
     } else if bn.training.is_enabled() {
-        train::<NoCheckpointing>(bn, x, relu).or_else(|| train::<BalancedCheckpointing>(bn, x, relu))
+        train::<NoCheckpointing>(bn, x, clamp).or_else(|| train::<BalancedCheckpointing>(bn, x, clamp))
     } else {
         None
     }
@@ -72,7 +74,7 @@ pub(crate) fn eval_affine(bn: &BatchNorm) -> Option<(Vec<f32>, Vec<f32>)> {
 }
 
 /// Running statistics on plain Flex: one pass of `x·scale + shift`.
-fn eval_plain(bn: &BatchNorm, x: &Tensor<4>, relu: bool) -> Option<Tensor<4>> {
+fn eval_plain(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>> {
     let primitive = x.clone().try_into_primitive::<Flex>().ok()?;
     let (dims, shape) = planes_of(&primitive)?;
     let gamma = channel_values(bn.gamma.val(), dims)?;
@@ -81,13 +83,13 @@ fn eval_plain(bn: &BatchNorm, x: &Tensor<4>, relu: bool) -> Option<Tensor<4>> {
     let var = channel_values(bn.running_var.value(), dims)?;
     let (scale, shift) = kernel::affine_coefficients(&gamma, &beta, &mean, &var, bn.epsilon);
     let input = contiguous(&primitive);
-    let output = kernel::apply(f32s(&input), dims, &scale, &shift, relu);
+    let output = kernel::apply(f32s(&input), dims, &scale, &shift, clamp);
     Some(Tensor::from_primitive::<Flex>(flex(output, shape)))
 }
 
 /// Batch statistics on Flex with autodiff (checkpointing strategy `C`): one tracked op, then the
 /// running-statistics update.
-fn train<C>(bn: &BatchNorm, x: &Tensor<4>, relu: bool) -> Option<Tensor<4>>
+fn train<C>(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>>
 where
     C: CheckpointStrategy,
     DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>>,
@@ -103,7 +105,7 @@ where
     let input = contiguous(x_ad.primitive());
     let (mean, var) = kernel::channel_stats(f32s(&input), dims);
     let (scale, shift) = kernel::affine_coefficients(&gamma, &beta, &mean, &var, bn.epsilon);
-    let output = flex(kernel::apply(f32s(&input), dims, &scale, &shift, relu), shape);
+    let output = flex(kernel::apply(f32s(&input), dims, &scale, &shift, clamp), shape);
     let inv_std = var
         .iter()
         .map(|&v| 1.0 / (v + bn.epsilon as f32).sqrt())
@@ -122,7 +124,7 @@ where
                 gamma,
                 scale,
                 shift,
-                relu,
+                clamp,
             };
             prep.finish(Arc::new(Tape { input, dims, stats }), output)
         }
@@ -225,7 +227,7 @@ mod tests {
     use burn::module::Param;
     use burn::nn::BatchNormConfig;
     use burn::tensor::Device;
-    use burn::tensor::activation::relu;
+    use burn::tensor::activation::{relu, relu6};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -272,16 +274,26 @@ mod tests {
         t.flatten(0, 3)
     }
 
+    /// The clamps the fused op takes, with burn's equivalent: none, ReLU, ReLU6, and a narrow
+    /// band so both bounds are crossed often.
+    type BurnActivation = fn(Tensor<4>) -> Tensor<4>;
+    const ACTIVATIONS: [(&str, Clamp, BurnActivation); 4] = [
+        ("none", (f32::NEG_INFINITY, f32::INFINITY), |y| y),
+        ("relu", (0.0, f32::INFINITY), relu),
+        ("relu6", (0.0, 6.0), relu6),
+        ("clamp(-0.5, 0.8)", (-0.5, 0.8), |y| y.clamp(-0.5, 0.8)),
+    ];
+
     /// `[N, C, H, W]` cases: N = 1, odd spatial sizes, planes shorter and longer than a lane run.
     const SHAPES: [[usize; 4]; 4] = [[1, 3, 5, 7], [2, 4, 3, 3], [3, 5, 1, 1], [2, 6, 9, 11]];
 
     /// Train mode: output, gradients of input, gamma and beta, and the running statistics after
-    /// the step, all against burn's `BatchNorm` (+ `relu`).
+    /// the step, all against burn's `BatchNorm` (+ its activation).
     #[test]
     fn train_mode_matches_burn_batch_norm() {
         let device = Device::flex().autodiff();
         for (case, shape) in SHAPES.into_iter().enumerate() {
-            for fused_relu in [false, true] {
+            for (activation, clamp, burn_activation) in ACTIVATIONS {
                 let seed = 100 + case as u64;
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 let len = shape.iter().product();
@@ -292,10 +304,10 @@ mod tests {
                     let bn = batch_norm(seed, shape[1], &device);
                     let x = Tensor::<4>::from_data(x_data.clone(), &device).require_grad();
                     let y = if fused {
-                        forward(&bn, &x, fused_relu).expect("the fused op applies")
+                        forward(&bn, &x, clamp).expect("the fused op applies")
                     } else {
                         let y = bn.forward(x.clone());
-                        if fused_relu { relu(y) } else { y }
+                        burn_activation(y)
                     };
                     let grads = (y.clone() * weights.clone()).sum().backward();
                     let grad_x = x.grad(&grads).expect("input gradient");
@@ -308,7 +320,7 @@ mod tests {
                 let (burn, burn_mean, burn_var) = run(false);
                 let names = ["output", "grad input", "grad gamma", "grad beta"];
                 for ((name, got), want) in names.iter().zip(fused).zip(burn) {
-                    close(&format!("{shape:?} relu={fused_relu} {name}"), got, want);
+                    close(&format!("{shape:?} {activation} {name}"), got, want);
                 }
                 close(&format!("{shape:?} running mean"), fused_mean, burn_mean);
                 close(&format!("{shape:?} running var"), fused_var, burn_var);
@@ -326,11 +338,11 @@ mod tests {
             let len = shape.iter().product();
             let x = Tensor::<4>::from_data(TensorData::new(values(&mut rng, len, 1.0, 2.0), shape), &device);
             let bn = batch_norm(seed, shape[1], &device);
-            for fused_relu in [false, true] {
-                let fused = forward(&bn, &x, fused_relu).expect("the fused op applies");
+            for (activation, clamp, burn_activation) in ACTIVATIONS {
+                let fused = forward(&bn, &x, clamp).expect("the fused op applies");
                 let burn = bn.forward(x.clone());
-                let burn = if fused_relu { relu(burn) } else { burn };
-                close(&format!("{shape:?} relu={fused_relu}"), flat(fused), flat(burn));
+                let burn = burn_activation(burn);
+                close(&format!("{shape:?} {activation}"), flat(fused), flat(burn));
             }
         }
     }
@@ -342,6 +354,6 @@ mod tests {
         let mut bn = batch_norm(1, 3, &device);
         bn.training = bn.training.with_value(false);
         let x = Tensor::<4>::ones([1, 3, 2, 2], &device);
-        assert!(forward(&bn, &x, true).is_none());
+        assert!(forward(&bn, &x, (0.0, f32::INFINITY)).is_none());
     }
 }
