@@ -28,6 +28,7 @@ pub mod lstm;
 pub mod model;
 pub mod pipeline;
 pub mod predict;
+mod simd;
 pub mod train;
 pub mod weights;
 

@@ -6,7 +6,8 @@
 //! again; on a CPU those passes dominated a GoogLeNet training step. Here the forward pass reads
 //! the input twice per channel (mean, then centred variance, while the channel is still in
 //! cache) and writes the output once; the backward pass reads input and output gradient twice
-//! and writes the input gradient once.
+//! and writes the input gradient once. The sweeps run compiled for AVX2 where the CPU has it
+//! ([`crate::simd`]).
 //!
 //! Layout. The input is `[N, C, H, W]`, seen as `N·C` planes of `P = H·W` contiguous elements;
 //! plane `n·C + c` belongs to channel `c`. Statistics run over the `M = N·P` elements of a
@@ -19,6 +20,8 @@
 //! - `dx = (γ/σ)·(g − dβ/M − x̂·dγ/M)`.
 
 use rayon::prelude::*;
+
+use crate::simd;
 
 /// Accumulator lanes of the plane sums (a multiple of the widest f32 vector).
 const LANES: usize = 16;
@@ -64,12 +67,14 @@ pub(crate) fn channel_stats(x: &[f32], dims: Planes) -> (Vec<f32>, Vec<f32>) {
     (0..dims.channels)
         .into_par_iter()
         .map(|c| {
-            let sum: f64 = (0..dims.batch).map(|n| lane_sum(dims.plane_of(x, n, c))).sum();
-            let mean = (sum / m) as f32;
-            let squares: f64 = (0..dims.batch)
-                .map(|n| lane_squares(dims.plane_of(x, n, c), mean))
-                .sum();
-            (mean, (squares / m) as f32)
+            simd::dispatch(|| {
+                let sum: f64 = (0..dims.batch).map(|n| lane_sum(dims.plane_of(x, n, c))).sum();
+                let mean = (sum / m) as f32;
+                let squares: f64 = (0..dims.batch)
+                    .map(|n| lane_squares(dims.plane_of(x, n, c), mean))
+                    .sum();
+                (mean, (squares / m) as f32)
+            })
         })
         .unzip()
 }
@@ -116,9 +121,11 @@ pub(crate) fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], (low,
         .for_each(|(index, (out, x))| {
             let c = index % dims.channels;
             let (s, b) = (scale[c], shift[c]);
-            out.iter_mut()
-                .zip(x)
-                .for_each(|(o, &v)| *o = (v * s + b).max(low).min(high));
+            simd::dispatch(|| {
+                out.iter_mut()
+                    .zip(x)
+                    .for_each(|(o, &v)| *o = (v * s + b).max(low).min(high))
+            });
         });
     out
 }
@@ -150,17 +157,19 @@ pub(crate) fn backward(
         .into_par_iter()
         .map(|c| {
             let (mut sum_g, mut sum_gx) = (0.0f64, 0.0f64);
-            for n in 0..dims.batch {
-                let (g, gx) = lane_grad_sums(
-                    dims.plane_of(x, n, c),
-                    dims.plane_of(dy, n, c),
-                    stats.mean[c],
-                    (stats.scale[c], stats.shift[c]),
-                    stats.clamp,
-                );
-                sum_g += g;
-                sum_gx += gx;
-            }
+            simd::dispatch(|| {
+                for n in 0..dims.batch {
+                    let (g, gx) = lane_grad_sums(
+                        dims.plane_of(x, n, c),
+                        dims.plane_of(dy, n, c),
+                        stats.mean[c],
+                        (stats.scale[c], stats.shift[c]),
+                        stats.clamp,
+                    );
+                    sum_g += g;
+                    sum_gx += gx;
+                }
+            });
             ((sum_gx * stats.inv_std[c] as f64) as f32, sum_g as f32)
         })
         .unzip();
@@ -188,15 +197,18 @@ pub(crate) fn backward(
             let [k, c1, c0, mean] = coefficients[c];
             let (s, b) = (stats.scale[c], stats.shift[c]);
             let clamp = stats.clamp;
-            dx.iter_mut().zip(x).zip(dy).for_each(|((d, &v), &g)| {
-                let g = if passes(clamp, v * s + b) { g } else { 0.0 };
-                *d = k * g + c1 * (v - mean) + c0;
+            simd::dispatch(|| {
+                dx.iter_mut().zip(x).zip(dy).for_each(|((d, &v), &g)| {
+                    let g = if passes(clamp, v * s + b) { g } else { 0.0 };
+                    *d = k * g + c1 * (v - mean) + c0;
+                })
             });
         });
     (Some(dx), grad_gamma, grad_beta)
 }
 
 /// `Σ x` in `f32` lanes, returned as `f64`.
+#[inline(always)]
 fn lane_sum(x: &[f32]) -> f64 {
     let mut acc = [0.0f32; LANES];
     let chunks = x.chunks_exact(LANES);
@@ -210,6 +222,7 @@ fn lane_sum(x: &[f32]) -> f64 {
 }
 
 /// `Σ (x − mean)²` in `f32` lanes, returned as `f64`.
+#[inline(always)]
 fn lane_squares(x: &[f32], mean: f32) -> f64 {
     let mut acc = [0.0f32; LANES];
     let chunks = x.chunks_exact(LANES);
@@ -228,6 +241,7 @@ fn lane_squares(x: &[f32], mean: f32) -> f64 {
 }
 
 /// `(Σ g, Σ g·(x − mean))` for one plane, `g = dy` masked to where the clamp passes it.
+#[inline(always)]
 fn lane_grad_sums(x: &[f32], dy: &[f32], mean: f32, (scale, shift): (f32, f32), clamp: Clamp) -> (f64, f64) {
     let mask = |v: f32, g: f32| if passes(clamp, v * scale + shift) { g } else { 0.0 };
     let (mut acc_g, mut acc_gx) = ([0.0f32; LANES], [0.0f32; LANES]);

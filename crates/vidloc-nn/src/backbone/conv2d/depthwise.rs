@@ -20,6 +20,8 @@
 //! - `∂L/∂x`: each phase block of the padded input's gradient is again a weighted sum of shifted
 //!   runs of `G` (the adjoint of the forward sum), then added back onto the unpadded plane.
 //!
+//! Each plane's loops run compiled for AVX2 where the CPU has it ([`crate::simd`]).
+//!
 //! Threads: the `N·C` planes are independent tasks (batch 1 has `C` of them, so a single image
 //! uses every core), each with its own scratch buffers.
 
@@ -29,6 +31,7 @@ use rayon::prelude::*;
 use super::geometry::{Epilogue, Geometry};
 use crate::backbone::window::{gather, scatter_add, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
+use crate::simd;
 
 /// Outputs accumulated together in registers (four SSE or two AVX registers).
 const LANES: usize = 16;
@@ -92,6 +95,7 @@ impl Phases {
 
     /// For each stored `(block, row)`: the input row it holds (or `None`: padding), the block
     /// columns holding input pixels and the input column of the first of them.
+    #[inline(always)]
     fn for_each_row(
         &self,
         g: &Geometry,
@@ -113,6 +117,7 @@ impl Phases {
 
     /// Copies an input plane `[H, W]` into `buffer` in this layout, zeros included (the buffer
     /// needs no clearing first).
+    #[inline(always)]
     fn split(&self, g: &Geometry, plane: &[f32], buffer: &mut Vec<f32>) {
         buffer.resize(self.size(), 0.0);
         let stored = self.col_phases * self.row_phases * self.block();
@@ -134,6 +139,7 @@ impl Phases {
 
     /// The adjoint of [`split`](Self::split): adds the input pixels' entries of `buffer` onto
     /// `plane` (`[H, W]`); padding entries are dropped.
+    #[inline(always)]
     fn merge_add(&self, g: &Geometry, buffer: &[f32], plane: &mut [f32]) {
         self.for_each_row(g, |row, iy, cols, ix0| {
             if let Some(iy) = iy {
@@ -204,37 +210,40 @@ pub(crate) fn forward(
         .enumerate()
         .with_min_len(min_planes(g))
         .for_each_init(Scratch::default, |scratch, (plane, dst)| {
-            let c = plane % channels;
-            layout.split(g, &xs[plane * in_plane..][..in_plane], &mut scratch.phases);
-            scratch.taps.clear();
-            let w = &weight[c * kk..(c + 1) * kk];
-            for ky in 0..g.kernel_h {
-                for kx in 0..g.kernel_w {
-                    scratch
-                        .taps
-                        .push((layout.tap_start(g, ky, kx), w[ky * g.kernel_w + kx]));
+            simd::dispatch(|| {
+                let c = plane % channels;
+                layout.split(g, &xs[plane * in_plane..][..in_plane], &mut scratch.phases);
+                scratch.taps.clear();
+                let w = &weight[c * kk..(c + 1) * kk];
+                for ky in 0..g.kernel_h {
+                    for kx in 0..g.kernel_w {
+                        scratch
+                            .taps
+                            .push((layout.tap_start(g, ky, kx), w[ky * g.kernel_w + kx]));
+                    }
                 }
-            }
-            scratch.extended.resize(layout.extended_plane(g), 0.0);
-            weighted_sum(&mut scratch.extended, &scratch.phases, &scratch.taps);
-            let (scale, shift, low, high) = match epilogue {
-                Some(e) => (e.scale[c], e.shift[c], e.low, e.high),
-                None => (1.0, 0.0, f32::NEG_INFINITY, f32::INFINITY),
-            };
-            for (row, src) in dst
-                .chunks_exact_mut(g.out_w)
-                .zip(scratch.extended.chunks(layout.len))
-            {
-                for (d, &v) in row.iter_mut().zip(src) {
-                    *d = (v * scale + shift).max(low).min(high);
+                scratch.extended.resize(layout.extended_plane(g), 0.0);
+                weighted_sum(&mut scratch.extended, &scratch.phases, &scratch.taps);
+                let (scale, shift, low, high) = match epilogue {
+                    Some(e) => (e.scale[c], e.shift[c], e.low, e.high),
+                    None => (1.0, 0.0, f32::NEG_INFINITY, f32::INFINITY),
+                };
+                for (row, src) in dst
+                    .chunks_exact_mut(g.out_w)
+                    .zip(scratch.extended.chunks(layout.len))
+                {
+                    for (d, &v) in row.iter_mut().zip(src) {
+                        *d = (v * scale + shift).max(low).min(high);
+                    }
                 }
-            }
+            })
         });
     flex(out, [g.batch, channels, g.out_h, g.out_w])
 }
 
 /// One plane of `G = ∂L/∂output` (`[H_out, W_out]`) into `len`-wide rows starting at `lead`
 /// zeros, zeros in the extra columns and after, `total` values in all.
+#[inline(always)]
 fn extend_gradient(
     grad: &[f32],
     g: &Geometry,
@@ -267,37 +276,39 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
         .enumerate()
         .with_min_len(min_planes(g))
         .for_each_init(Scratch::default, |scratch, (plane, dst)| {
-            let c = plane % channels;
-            let w = &weight[c * kk..(c + 1) * kk];
-            extend_gradient(
-                &grads[plane * p..][..p],
-                g,
-                &layout,
-                lead,
-                total,
-                &mut scratch.extended,
-            );
-            scratch.phases.resize(
-                layout
-                    .size()
-                    .max(layout.col_phases * layout.row_phases * block_run),
-                0.0,
-            );
-            for q in 0..layout.col_phases {
-                for r in 0..layout.row_phases {
-                    scratch.taps.clear();
-                    for ky in (r..g.kernel_h).step_by(g.stride_h) {
-                        for kx in (q..g.kernel_w).step_by(g.stride_w) {
-                            let offset = lead - layout.tap_offset(g, ky, kx);
-                            scratch.taps.push((offset, w[ky * g.kernel_w + kx]));
+            simd::dispatch(|| {
+                let c = plane % channels;
+                let w = &weight[c * kk..(c + 1) * kk];
+                extend_gradient(
+                    &grads[plane * p..][..p],
+                    g,
+                    &layout,
+                    lead,
+                    total,
+                    &mut scratch.extended,
+                );
+                scratch.phases.resize(
+                    layout
+                        .size()
+                        .max(layout.col_phases * layout.row_phases * block_run),
+                    0.0,
+                );
+                for q in 0..layout.col_phases {
+                    for r in 0..layout.row_phases {
+                        scratch.taps.clear();
+                        for ky in (r..g.kernel_h).step_by(g.stride_h) {
+                            for kx in (q..g.kernel_w).step_by(g.stride_w) {
+                                let offset = lead - layout.tap_offset(g, ky, kx);
+                                scratch.taps.push((offset, w[ky * g.kernel_w + kx]));
+                            }
                         }
+                        let block = q * layout.row_phases + r;
+                        let dst_block = &mut scratch.phases[block * layout.block()..][..block_run];
+                        weighted_sum(dst_block, &scratch.extended, &scratch.taps);
                     }
-                    let block = q * layout.row_phases + r;
-                    let dst_block = &mut scratch.phases[block * layout.block()..][..block_run];
-                    weighted_sum(dst_block, &scratch.extended, &scratch.taps);
                 }
-            }
-            layout.merge_add(g, &scratch.phases, dst);
+                layout.merge_add(g, &scratch.phases, dst);
+            })
         });
     flex(grad_x, [g.batch, channels, g.in_h, g.in_w])
 }
@@ -316,21 +327,24 @@ pub(crate) fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry
         .enumerate()
         .with_min_len(min_planes(g))
         .for_each_init(Scratch::default, |scratch, (plane, dst)| {
-            layout.split(g, &xs[plane * in_plane..][..in_plane], &mut scratch.phases);
-            extend_gradient(
-                &grads[plane * p..][..p],
-                g,
-                &layout,
-                0,
-                run,
-                &mut scratch.extended,
-            );
-            for ky in 0..g.kernel_h {
-                for kx in 0..g.kernel_w {
-                    let start = layout.tap_start(g, ky, kx);
-                    dst[ky * g.kernel_w + kx] = dot(&scratch.extended, &scratch.phases[start..start + run]);
+            simd::dispatch(|| {
+                layout.split(g, &xs[plane * in_plane..][..in_plane], &mut scratch.phases);
+                extend_gradient(
+                    &grads[plane * p..][..p],
+                    g,
+                    &layout,
+                    0,
+                    run,
+                    &mut scratch.extended,
+                );
+                for ky in 0..g.kernel_h {
+                    for kx in 0..g.kernel_w {
+                        let start = layout.tap_start(g, ky, kx);
+                        dst[ky * g.kernel_w + kx] =
+                            dot(&scratch.extended, &scratch.phases[start..start + run]);
+                    }
                 }
-            }
+            })
         });
     let per_image = channels * kk;
     let mut sum = partial[..per_image].to_vec();

@@ -5,6 +5,7 @@
 use burn::tensor::ops::ConvOptions;
 
 use crate::backbone::window::valid_range;
+use crate::simd;
 
 /// Shapes of one 2-D convolution (dilation 1). A depthwise one ([`Kind::Depthwise`]) has
 /// `in_channels == out_channels`, one `kh × kw` kernel per channel.
@@ -83,11 +84,14 @@ impl Epilogue {
         let coefficients = self.scale[first_channel..]
             .iter()
             .zip(&self.shift[first_channel..]);
-        for (plane, (&a, &b)) in block.chunks_exact_mut(p).zip(coefficients) {
-            for v in plane {
-                *v = (*v * a + b).max(self.low).min(self.high);
+        let (low, high) = (self.low, self.high);
+        simd::dispatch(|| {
+            for (plane, (&a, &b)) in block.chunks_exact_mut(p).zip(coefficients) {
+                for v in plane {
+                    *v = (*v * a + b).max(low).min(high);
+                }
             }
-        }
+        });
     }
 }
 
