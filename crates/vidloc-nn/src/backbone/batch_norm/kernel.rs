@@ -67,14 +67,12 @@ pub(crate) fn channel_stats(x: &[f32], dims: Planes) -> (Vec<f32>, Vec<f32>) {
     (0..dims.channels)
         .into_par_iter()
         .map(|c| {
-            simd::dispatch(|| {
-                let sum: f64 = (0..dims.batch).map(|n| lane_sum(dims.plane_of(x, n, c))).sum();
-                let mean = (sum / m) as f32;
-                let squares: f64 = (0..dims.batch)
-                    .map(|n| lane_squares(dims.plane_of(x, n, c), mean))
-                    .sum();
-                (mean, (squares / m) as f32)
-            })
+            let sum: f64 = (0..dims.batch).map(|n| lane_sum(dims.plane_of(x, n, c))).sum();
+            let mean = (sum / m) as f32;
+            let squares: f64 = (0..dims.batch)
+                .map(|n| lane_squares(dims.plane_of(x, n, c), mean))
+                .sum();
+            (mean, (squares / m) as f32)
         })
         .unzip()
 }
@@ -120,14 +118,37 @@ pub(crate) fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], (low,
         .with_min_len(dims.planes_per_task())
         .for_each(|(index, (out, x))| {
             let c = index % dims.channels;
-            let (s, b) = (scale[c], shift[c]);
-            simd::dispatch(|| {
-                out.iter_mut()
-                    .zip(x)
-                    .for_each(|(o, &v)| *o = (v * s + b).max(low).min(high))
-            });
+            affine_clamp(out, x, (scale[c], shift[c]), (low, high));
         });
     out
+}
+
+simd::multiversion! {
+    /// `out = clamp(x·scale + shift, low, high)` over one plane.
+    fn affine_clamp(out: &mut [f32], x: &[f32], affine: (f32, f32), clamp: Clamp) {
+        let ((scale, shift), (low, high)) = (affine, clamp);
+        out.iter_mut()
+            .zip(x)
+            .for_each(|(o, &v)| *o = (v * scale + shift).max(low).min(high));
+    }
+}
+
+simd::multiversion! {
+    /// One plane of `dx = k·g + c1·(x − μ) + c0` ([`backward`]), `g = dy` masked by the clamp.
+    fn input_grad_plane(
+        dx: &mut [f32],
+        x: &[f32],
+        dy: &[f32],
+        coefficients: [f32; 4],
+        affine: (f32, f32),
+        clamp: Clamp,
+    ) {
+        let ([k, c1, c0, mean], (scale, shift)) = (coefficients, affine);
+        dx.iter_mut().zip(x).zip(dy).for_each(|((d, &v), &g)| {
+            let g = if passes(clamp, v * scale + shift) { g } else { 0.0 };
+            *d = k * g + c1 * (v - mean) + c0;
+        });
+    }
 }
 
 /// What the forward pass leaves for [`backward`]: the statistics and the affine map it used.
@@ -157,19 +178,17 @@ pub(crate) fn backward(
         .into_par_iter()
         .map(|c| {
             let (mut sum_g, mut sum_gx) = (0.0f64, 0.0f64);
-            simd::dispatch(|| {
-                for n in 0..dims.batch {
-                    let (g, gx) = lane_grad_sums(
-                        dims.plane_of(x, n, c),
-                        dims.plane_of(dy, n, c),
-                        stats.mean[c],
-                        (stats.scale[c], stats.shift[c]),
-                        stats.clamp,
-                    );
-                    sum_g += g;
-                    sum_gx += gx;
-                }
-            });
+            for n in 0..dims.batch {
+                let (g, gx) = lane_grad_sums(
+                    dims.plane_of(x, n, c),
+                    dims.plane_of(dy, n, c),
+                    stats.mean[c],
+                    (stats.scale[c], stats.shift[c]),
+                    stats.clamp,
+                );
+                sum_g += g;
+                sum_gx += gx;
+            }
             ((sum_gx * stats.inv_std[c] as f64) as f32, sum_g as f32)
         })
         .unzip();
@@ -194,73 +213,70 @@ pub(crate) fn backward(
         .with_min_len(dims.planes_per_task())
         .for_each(|(index, (dx, (x, dy)))| {
             let c = index % dims.channels;
-            let [k, c1, c0, mean] = coefficients[c];
-            let (s, b) = (stats.scale[c], stats.shift[c]);
-            let clamp = stats.clamp;
-            simd::dispatch(|| {
-                dx.iter_mut().zip(x).zip(dy).for_each(|((d, &v), &g)| {
-                    let g = if passes(clamp, v * s + b) { g } else { 0.0 };
-                    *d = k * g + c1 * (v - mean) + c0;
-                })
-            });
+            let affine = (stats.scale[c], stats.shift[c]);
+            input_grad_plane(dx, x, dy, coefficients[c], affine, stats.clamp);
         });
     (Some(dx), grad_gamma, grad_beta)
 }
 
-/// `Σ x` in `f32` lanes, returned as `f64`.
-#[inline(always)]
-fn lane_sum(x: &[f32]) -> f64 {
-    let mut acc = [0.0f32; LANES];
-    let chunks = x.chunks_exact(LANES);
-    let rest: f64 = chunks.remainder().iter().map(|&v| v as f64).sum();
-    for chunk in chunks {
-        for (a, &v) in acc.iter_mut().zip(chunk) {
-            *a += v;
+simd::multiversion! {
+    /// `Σ x` in `f32` lanes, returned as `f64`.
+    fn lane_sum(x: &[f32]) -> f64 {
+        let mut acc = [0.0f32; LANES];
+        let chunks = x.chunks_exact(LANES);
+        let rest: f64 = chunks.remainder().iter().map(|&v| v as f64).sum();
+        for chunk in chunks {
+            for (a, &v) in acc.iter_mut().zip(chunk) {
+                *a += v;
+            }
         }
+        acc.iter().map(|&a| a as f64).sum::<f64>() + rest
     }
-    acc.iter().map(|&a| a as f64).sum::<f64>() + rest
 }
 
-/// `Σ (x − mean)²` in `f32` lanes, returned as `f64`.
-#[inline(always)]
-fn lane_squares(x: &[f32], mean: f32) -> f64 {
-    let mut acc = [0.0f32; LANES];
-    let chunks = x.chunks_exact(LANES);
-    let rest: f64 = chunks
-        .remainder()
-        .iter()
-        .map(|&v| ((v - mean) * (v - mean)) as f64)
-        .sum();
-    for chunk in chunks {
-        for (a, &v) in acc.iter_mut().zip(chunk) {
-            let d = v - mean;
-            *a += d * d;
+simd::multiversion! {
+    /// `Σ (x − mean)²` in `f32` lanes, returned as `f64`.
+    fn lane_squares(x: &[f32], mean: f32) -> f64 {
+        let mut acc = [0.0f32; LANES];
+        let chunks = x.chunks_exact(LANES);
+        let rest: f64 = chunks
+            .remainder()
+            .iter()
+            .map(|&v| ((v - mean) * (v - mean)) as f64)
+            .sum();
+        for chunk in chunks {
+            for (a, &v) in acc.iter_mut().zip(chunk) {
+                let d = v - mean;
+                *a += d * d;
+            }
         }
+        acc.iter().map(|&a| a as f64).sum::<f64>() + rest
     }
-    acc.iter().map(|&a| a as f64).sum::<f64>() + rest
 }
 
-/// `(Σ g, Σ g·(x − mean))` for one plane, `g = dy` masked to where the clamp passes it.
-#[inline(always)]
-fn lane_grad_sums(x: &[f32], dy: &[f32], mean: f32, (scale, shift): (f32, f32), clamp: Clamp) -> (f64, f64) {
-    let mask = |v: f32, g: f32| if passes(clamp, v * scale + shift) { g } else { 0.0 };
-    let (mut acc_g, mut acc_gx) = ([0.0f32; LANES], [0.0f32; LANES]);
-    let (xs, gs) = (x.chunks_exact(LANES), dy.chunks_exact(LANES));
-    let (mut rest_g, mut rest_gx) = (0.0f64, 0.0f64);
-    for (&v, &g) in xs.remainder().iter().zip(gs.remainder()) {
-        let g = mask(v, g);
-        rest_g += g as f64;
-        rest_gx += (g * (v - mean)) as f64;
-    }
-    for (xc, gc) in xs.zip(gs) {
-        for i in 0..LANES {
-            let g = mask(xc[i], gc[i]);
-            acc_g[i] += g;
-            acc_gx[i] += g * (xc[i] - mean);
+simd::multiversion! {
+    /// `(Σ g, Σ g·(x − mean))` for one plane, `g = dy` masked to where the clamp passes it.
+    fn lane_grad_sums(x: &[f32], dy: &[f32], mean: f32, affine: (f32, f32), clamp: Clamp) -> (f64, f64) {
+        let (scale, shift) = affine;
+        let mask = |v: f32, g: f32| if passes(clamp, v * scale + shift) { g } else { 0.0 };
+        let (mut acc_g, mut acc_gx) = ([0.0f32; LANES], [0.0f32; LANES]);
+        let (xs, gs) = (x.chunks_exact(LANES), dy.chunks_exact(LANES));
+        let (mut rest_g, mut rest_gx) = (0.0f64, 0.0f64);
+        for (&v, &g) in xs.remainder().iter().zip(gs.remainder()) {
+            let g = mask(v, g);
+            rest_g += g as f64;
+            rest_gx += (g * (v - mean)) as f64;
         }
+        for (xc, gc) in xs.zip(gs) {
+            for i in 0..LANES {
+                let g = mask(xc[i], gc[i]);
+                acc_g[i] += g;
+                acc_gx[i] += g * (xc[i] - mean);
+            }
+        }
+        let total = |acc: [f32; LANES]| acc.iter().map(|&a| a as f64).sum::<f64>();
+        (total(acc_g) + rest_g, total(acc_gx) + rest_gx)
     }
-    let total = |acc: [f32; LANES]| acc.iter().map(|&a| a as f64).sum::<f64>();
-    (total(acc_g) + rest_g, total(acc_gx) + rest_gx)
 }
 
 #[cfg(test)]

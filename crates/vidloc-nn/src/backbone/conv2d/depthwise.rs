@@ -20,7 +20,7 @@
 //! - `∂L/∂x`: each phase block of the padded input's gradient is again a weighted sum of shifted
 //!   runs of `G` (the adjoint of the forward sum), then added back onto the unpadded plane.
 //!
-//! Each plane's loops run compiled for AVX2 where the CPU has it ([`crate::simd`]).
+//! The per-plane loops run compiled for AVX2 where the CPU has it ([`crate::simd`]).
 //!
 //! Threads: the `N·C` planes are independent tasks (batch 1 has `C` of them, so a single image
 //! uses every core), each with its own scratch buffers.
@@ -151,33 +151,62 @@ impl Phases {
     }
 }
 
-/// `dst[t] = Σ_(o, w) ∈ taps w·data[o + t]`, [`LANES`] outputs at a time in registers.
-/// `dst.len()` is a multiple of [`LANES`] and every run `data[o..o + dst.len()]` exists.
-#[inline(always)]
-fn weighted_sum(dst: &mut [f32], data: &[f32], taps: &[(usize, f32)]) {
-    for (t0, out) in (0..dst.len()).step_by(LANES).zip(dst.chunks_exact_mut(LANES)) {
-        let mut acc = [0.0f32; LANES];
-        for &(offset, w) in taps {
-            let src = &data[offset + t0..][..LANES];
-            for i in 0..LANES {
-                acc[i] += w * src[i];
+simd::multiversion! {
+    /// `dst[t] = Σ_(o, w) ∈ taps w·data[o + t]`, [`LANES`] outputs at a time in registers.
+    /// `dst.len()` is a multiple of [`LANES`] and every run `data[o..o + dst.len()]` exists.
+    fn weighted_sum(dst: &mut [f32], data: &[f32], taps: &[(usize, f32)]) {
+        for (t0, out) in (0..dst.len()).step_by(LANES).zip(dst.chunks_exact_mut(LANES)) {
+            let mut acc = [0.0f32; LANES];
+            for &(offset, w) in taps {
+                let src = &data[offset + t0..][..LANES];
+                for i in 0..LANES {
+                    acc[i] += w * src[i];
+                }
             }
+            out.copy_from_slice(&acc);
         }
-        out.copy_from_slice(&acc);
     }
 }
 
-/// `Σ_u a[u]·b[u]` over equal-length slices whose length is a multiple of [`LANES`], in
-/// [`LANES`] partial sums.
-#[inline(always)]
-fn dot(a: &[f32], b: &[f32]) -> f32 {
-    let mut acc = [0.0f32; LANES];
-    for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
-        for i in 0..LANES {
-            acc[i] += x[i] * y[i];
+simd::multiversion! {
+    /// `Σ_u a[u]·b[u]` over equal-length slices whose length is a multiple of [`LANES`], in
+    /// [`LANES`] partial sums.
+    fn dot(a: &[f32], b: &[f32]) -> f32 {
+        let mut acc = [0.0f32; LANES];
+        for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
+            for i in 0..LANES {
+                acc[i] += x[i] * y[i];
+            }
+        }
+        acc.iter().sum()
+    }
+}
+
+simd::multiversion! {
+    /// [`Phases::split`], compiled for AVX2 where the CPU has it.
+    fn split(layout: &Phases, g: &Geometry, plane: &[f32], buffer: &mut Vec<f32>) {
+        layout.split(g, plane, buffer);
+    }
+}
+
+simd::multiversion! {
+    /// [`Phases::merge_add`], compiled for AVX2 where the CPU has it.
+    fn merge_add(layout: &Phases, g: &Geometry, buffer: &[f32], plane: &mut [f32]) {
+        layout.merge_add(g, buffer, plane);
+    }
+}
+
+simd::multiversion! {
+    /// The first `W_out` of every `len`-wide row of `extended` into the output plane `dst`,
+    /// each value `v` as `clamp(v·scale + shift, low, high)`.
+    fn store_plane(dst: &mut [f32], extended: &[f32], g: &Geometry, len: usize, epilogue: (f32, f32, f32, f32)) {
+        let (scale, shift, low, high) = epilogue;
+        for (row, src) in dst.chunks_exact_mut(g.out_w).zip(extended.chunks(len)) {
+            for (d, &v) in row.iter_mut().zip(src) {
+                *d = (v * scale + shift).max(low).min(high);
+            }
         }
     }
-    acc.iter().sum()
 }
 
 /// A task's reusable buffers: the phase-split plane and the `len`-wide output or gradient.
@@ -210,33 +239,29 @@ pub(crate) fn forward(
         .enumerate()
         .with_min_len(min_planes(g))
         .for_each_init(Scratch::default, |scratch, (plane, dst)| {
-            simd::dispatch(|| {
-                let c = plane % channels;
-                layout.split(g, &xs[plane * in_plane..][..in_plane], &mut scratch.phases);
-                scratch.taps.clear();
-                let w = &weight[c * kk..(c + 1) * kk];
-                for ky in 0..g.kernel_h {
-                    for kx in 0..g.kernel_w {
-                        scratch
-                            .taps
-                            .push((layout.tap_start(g, ky, kx), w[ky * g.kernel_w + kx]));
-                    }
+            let c = plane % channels;
+            split(
+                &layout,
+                g,
+                &xs[plane * in_plane..][..in_plane],
+                &mut scratch.phases,
+            );
+            scratch.taps.clear();
+            let w = &weight[c * kk..(c + 1) * kk];
+            for ky in 0..g.kernel_h {
+                for kx in 0..g.kernel_w {
+                    scratch
+                        .taps
+                        .push((layout.tap_start(g, ky, kx), w[ky * g.kernel_w + kx]));
                 }
-                scratch.extended.resize(layout.extended_plane(g), 0.0);
-                weighted_sum(&mut scratch.extended, &scratch.phases, &scratch.taps);
-                let (scale, shift, low, high) = match epilogue {
-                    Some(e) => (e.scale[c], e.shift[c], e.low, e.high),
-                    None => (1.0, 0.0, f32::NEG_INFINITY, f32::INFINITY),
-                };
-                for (row, src) in dst
-                    .chunks_exact_mut(g.out_w)
-                    .zip(scratch.extended.chunks(layout.len))
-                {
-                    for (d, &v) in row.iter_mut().zip(src) {
-                        *d = (v * scale + shift).max(low).min(high);
-                    }
-                }
-            })
+            }
+            scratch.extended.resize(layout.extended_plane(g), 0.0);
+            weighted_sum(&mut scratch.extended, &scratch.phases, &scratch.taps);
+            let coefficients = match epilogue {
+                Some(e) => (e.scale[c], e.shift[c], e.low, e.high),
+                None => (1.0, 0.0, f32::NEG_INFINITY, f32::INFINITY),
+            };
+            store_plane(dst, &scratch.extended, g, layout.len, coefficients);
         });
     flex(out, [g.batch, channels, g.out_h, g.out_w])
 }
@@ -276,39 +301,37 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
         .enumerate()
         .with_min_len(min_planes(g))
         .for_each_init(Scratch::default, |scratch, (plane, dst)| {
-            simd::dispatch(|| {
-                let c = plane % channels;
-                let w = &weight[c * kk..(c + 1) * kk];
-                extend_gradient(
-                    &grads[plane * p..][..p],
-                    g,
-                    &layout,
-                    lead,
-                    total,
-                    &mut scratch.extended,
-                );
-                scratch.phases.resize(
-                    layout
-                        .size()
-                        .max(layout.col_phases * layout.row_phases * block_run),
-                    0.0,
-                );
-                for q in 0..layout.col_phases {
-                    for r in 0..layout.row_phases {
-                        scratch.taps.clear();
-                        for ky in (r..g.kernel_h).step_by(g.stride_h) {
-                            for kx in (q..g.kernel_w).step_by(g.stride_w) {
-                                let offset = lead - layout.tap_offset(g, ky, kx);
-                                scratch.taps.push((offset, w[ky * g.kernel_w + kx]));
-                            }
+            let c = plane % channels;
+            let w = &weight[c * kk..(c + 1) * kk];
+            extend_gradient(
+                &grads[plane * p..][..p],
+                g,
+                &layout,
+                lead,
+                total,
+                &mut scratch.extended,
+            );
+            scratch.phases.resize(
+                layout
+                    .size()
+                    .max(layout.col_phases * layout.row_phases * block_run),
+                0.0,
+            );
+            for q in 0..layout.col_phases {
+                for r in 0..layout.row_phases {
+                    scratch.taps.clear();
+                    for ky in (r..g.kernel_h).step_by(g.stride_h) {
+                        for kx in (q..g.kernel_w).step_by(g.stride_w) {
+                            let offset = lead - layout.tap_offset(g, ky, kx);
+                            scratch.taps.push((offset, w[ky * g.kernel_w + kx]));
                         }
-                        let block = q * layout.row_phases + r;
-                        let dst_block = &mut scratch.phases[block * layout.block()..][..block_run];
-                        weighted_sum(dst_block, &scratch.extended, &scratch.taps);
                     }
+                    let block = q * layout.row_phases + r;
+                    let dst_block = &mut scratch.phases[block * layout.block()..][..block_run];
+                    weighted_sum(dst_block, &scratch.extended, &scratch.taps);
                 }
-                layout.merge_add(g, &scratch.phases, dst);
-            })
+            }
+            merge_add(&layout, g, &scratch.phases, dst);
         });
     flex(grad_x, [g.batch, channels, g.in_h, g.in_w])
 }
@@ -327,24 +350,26 @@ pub(crate) fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry
         .enumerate()
         .with_min_len(min_planes(g))
         .for_each_init(Scratch::default, |scratch, (plane, dst)| {
-            simd::dispatch(|| {
-                layout.split(g, &xs[plane * in_plane..][..in_plane], &mut scratch.phases);
-                extend_gradient(
-                    &grads[plane * p..][..p],
-                    g,
-                    &layout,
-                    0,
-                    run,
-                    &mut scratch.extended,
-                );
-                for ky in 0..g.kernel_h {
-                    for kx in 0..g.kernel_w {
-                        let start = layout.tap_start(g, ky, kx);
-                        dst[ky * g.kernel_w + kx] =
-                            dot(&scratch.extended, &scratch.phases[start..start + run]);
-                    }
+            split(
+                &layout,
+                g,
+                &xs[plane * in_plane..][..in_plane],
+                &mut scratch.phases,
+            );
+            extend_gradient(
+                &grads[plane * p..][..p],
+                g,
+                &layout,
+                0,
+                run,
+                &mut scratch.extended,
+            );
+            for ky in 0..g.kernel_h {
+                for kx in 0..g.kernel_w {
+                    let start = layout.tap_start(g, ky, kx);
+                    dst[ky * g.kernel_w + kx] = dot(&scratch.extended, &scratch.phases[start..start + run]);
                 }
-            })
+            }
         });
     let per_image = channels * kk;
     let mut sum = partial[..per_image].to_vec();

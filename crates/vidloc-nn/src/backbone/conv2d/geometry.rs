@@ -84,14 +84,17 @@ impl Epilogue {
         let coefficients = self.scale[first_channel..]
             .iter()
             .zip(&self.shift[first_channel..]);
-        let (low, high) = (self.low, self.high);
-        simd::dispatch(|| {
-            for (plane, (&a, &b)) in block.chunks_exact_mut(p).zip(coefficients) {
-                for v in plane {
-                    *v = (*v * a + b).max(low).min(high);
-                }
-            }
-        });
+        for (plane, (&a, &b)) in block.chunks_exact_mut(p).zip(coefficients) {
+            affine_clamp_in_place(plane, a, b, self.low, self.high);
+        }
+    }
+}
+simd::multiversion! {
+    /// `v = clamp(v·scale + shift, low, high)` for every `v` of `plane`.
+    fn affine_clamp_in_place(plane: &mut [f32], scale: f32, shift: f32, low: f32, high: f32) {
+        for v in plane {
+            *v = (*v * scale + shift).max(low).min(high);
+        }
     }
 }
 
