@@ -11,7 +11,7 @@
 //! `i`, column `j`, each block row `len = W_out + (kw − 1) / s_w` long. Then, for output rows
 //! `len` wide (the `len − W_out` extra columns are computed and dropped), the whole output plane
 //! is one weighted sum of `kh·kw` contiguous runs of that buffer, one per tap, whatever the stride
-//! and padding: [`weighted_sum`] accumulates 16 outputs at a time in registers over the taps.
+//! and padding: [`weighted_sum`] accumulates [`LANES`] outputs at a time in registers over the taps.
 //!
 //! Backward, from `G = ∂L/∂output` copied into the same `len`-wide rows with zeros in the extra
 //! columns (so nothing dropped leaks back):
@@ -33,8 +33,10 @@ use crate::backbone::window::{gather, scatter_add, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::simd;
 
-/// Outputs accumulated together in registers (four SSE or two AVX registers).
-const LANES: usize = 16;
+/// Outputs accumulated together in registers: four independent AVX (eight SSE) accumulators,
+/// so the adds of successive taps do not wait on each other (with 16 the AVX2 copy was no
+/// faster than SSE: two dependency chains).
+const LANES: usize = 32;
 
 /// Output values a parallel task should cover at least, so that rayon's per-task cost stays
 /// small next to the work on late layers' 7×7 planes.
@@ -67,7 +69,7 @@ impl Phases {
         self.rows * self.len
     }
 
-    /// Stored values, plus zeros a final 16-wide run may read past the last block.
+    /// Stored values, plus zeros a final [`LANES`]-wide run may read past the last block.
     fn size(&self) -> usize {
         self.col_phases * self.row_phases * self.block() + LANES + self.len
     }

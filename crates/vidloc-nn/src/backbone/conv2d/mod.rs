@@ -227,8 +227,8 @@ mod tests {
 
     /// Depthwise cases (weight `[C, 1, kh, kw]`): EfficientNet's 3×3 and 5×5 kernels at strides 1
     /// and 2 with TF "SAME" padding (asymmetric at stride 2), rows narrower and wider than one
-    /// 16-wide run, a non-square kernel with unequal strides, and a 1×1 stride-2 kernel (stride
-    /// phases no tap reads).
+    /// 32-wide run of register lanes, a non-square kernel with unequal strides, and a 1×1
+    /// stride-2 kernel (stride phases no tap reads).
     const DEPTHWISE_CASES: [Case; 8] = [
         ([2, 3, 9, 8], [3, 1, 3, 3], [1, 1], [(1, 1), (1, 1)]),
         ([1, 4, 7, 7], [4, 1, 5, 5], [1, 1], [(2, 2), (2, 2)]),
