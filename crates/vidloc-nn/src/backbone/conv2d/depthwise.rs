@@ -34,8 +34,8 @@ use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::simd;
 
 /// Outputs accumulated together in registers: four independent AVX (eight SSE) accumulators,
-/// so the adds of successive taps do not wait on each other (with 16 the AVX2 copy was no
-/// faster than SSE: two dependency chains).
+/// so the adds of successive taps need not wait on each other (16 gave the AVX2 copy only two
+/// chains; on the loaded machine the difference was within the noise of CPU-time A/B runs).
 const LANES: usize = 32;
 
 /// Output values a parallel task should cover at least, so that rayon's per-task cost stays
