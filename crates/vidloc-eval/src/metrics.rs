@@ -6,7 +6,7 @@
 //! median and the means over the answered frames only are kept under `answered_*` names. The
 //! statistics are [`vidloc_geometry::ErrorSummary`]'s.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use vidloc_geometry::ErrorSummary;
@@ -66,11 +66,46 @@ impl MethodMetrics {
     }
 }
 
+/// A method's metrics on the ambiguous test frames of a scene (e.g. those that show only one
+/// of two identical rooms) and on the others, each over all of its frames: where a method fails
+/// or refuses, and whether only where a single frame cannot tell.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AmbiguitySplit {
+    /// Over the ambiguous frames.
+    pub ambiguous: MethodMetrics,
+    /// Over the other frames.
+    pub elsewhere: MethodMetrics,
+}
+
+impl AmbiguitySplit {
+    /// Split `result`'s frames by whether `(sequence, frame index)` is in `ambiguous`.
+    pub fn of(result: &MethodResult, ambiguous: &BTreeSet<(String, usize)>) -> AmbiguitySplit {
+        let part = |inside: bool| {
+            let errors: Vec<_> = result
+                .sequences
+                .iter()
+                .flat_map(|s| s.frames.iter().map(move |f| (s, f)))
+                .filter(|(s, f)| ambiguous.contains(&(s.sequence.clone(), f.index)) == inside)
+                .map(|(_, f)| f.error())
+                .collect();
+            MethodMetrics::from_summary(&ErrorSummary::of_frames(&errors))
+        };
+        AmbiguitySplit {
+            ambiguous: part(true),
+            elsewhere: part(false),
+        }
+    }
+}
+
 /// Contents of `metrics.json`: scene → method → metrics (sorted, so the file diffs cleanly).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MetricsFile {
     /// Scene name → method name → metrics.
     pub scenes: BTreeMap<String, BTreeMap<String, MethodMetrics>>,
+    /// For scenes with perceptually aliased frames: scene name → method name → the metrics on
+    /// those frames and on the others (absent when no scene has any).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub ambiguity: BTreeMap<String, BTreeMap<String, AmbiguitySplit>>,
 }
 
 impl MetricsFile {
@@ -79,6 +114,20 @@ impl MetricsFile {
         let entry = self.scenes.entry(scene.to_string()).or_default();
         for m in methods {
             entry.insert(m.method.clone(), MethodMetrics::of(m));
+        }
+    }
+
+    /// Add (or replace) each method's [`AmbiguitySplit`] on `scene`, whose ambiguous test frames
+    /// are `ambiguous` (sequence, frame index).
+    pub fn add_ambiguity(
+        &mut self,
+        scene: &str,
+        methods: &[MethodResult],
+        ambiguous: &BTreeSet<(String, usize)>,
+    ) {
+        let entry = self.ambiguity.entry(scene.to_string()).or_default();
+        for m in methods {
+            entry.insert(m.method.clone(), AmbiguitySplit::of(m, ambiguous));
         }
     }
 

@@ -95,9 +95,21 @@ pub fn write_summary(
     for (info, results) in scenes {
         metrics.add_scene(&info.name, results);
     }
-    metrics.write(&dir.join("metrics.json"))?;
     let infos: Vec<SceneInfo> = scenes.iter().map(|(i, _)| i.clone()).collect();
-    let table = markdown_table(&infos, methods, &metrics);
-    write_string_atomic(&dir.join("table.md"), &table)?;
+    let table = write_metrics_and_table(dir, &metrics, &infos, methods)?;
     Ok((metrics, table))
+}
+
+/// Write `metrics` as `metrics.json` and its Table-1 layout over `scenes` (methods as columns in
+/// the order given) as `table.md` into `dir`; returns the table.
+pub fn write_metrics_and_table(
+    dir: &Path,
+    metrics: &MetricsFile,
+    scenes: &[SceneInfo],
+    methods: &[String],
+) -> Result<String, EvalError> {
+    metrics.write(&dir.join("metrics.json"))?;
+    let table = markdown_table(scenes, methods, metrics);
+    write_string_atomic(&dir.join("table.md"), &table)?;
+    Ok(table)
 }

@@ -2,7 +2,7 @@
 
 mod common;
 use common::*;
-use vidloc_eval::{MethodMetrics, MetricsFile};
+use vidloc_eval::{AmbiguitySplit, MethodMetrics, MetricsFile};
 use vidloc_geometry::Quat;
 
 #[test]
@@ -70,4 +70,46 @@ fn metrics_json_round_trips_and_is_grouped_by_scene_then_method() {
         1,
         "no temporary file left behind"
     );
+}
+
+#[test]
+fn the_ambiguity_split_counts_each_part_over_its_own_frames() {
+    let t = pose(Quat::IDENTITY, [0.0; 3]);
+    let far = pose(Quat::IDENTITY, [0.0, 0.0, 1.0]);
+    // Frames 0–3 of `s`; 1 and 2 are ambiguous. Ambiguous: errors 1 m and none → median ∞,
+    // one without estimate. Elsewhere: 0 and 0 → median 0, all answered, all within 2 cm/2°.
+    let frames = [(t, Some(t)), (t, Some(far)), (t, None), (t, Some(t))];
+    let m = method("SCoRe Forest", vec![sequence("s", &frames)]);
+    let ambiguous = [("s".to_string(), 1), ("s".to_string(), 2)].into();
+    let split = AmbiguitySplit::of(&m, &ambiguous);
+    assert_eq!(
+        (split.ambiguous.frames, split.ambiguous.frames_without_estimate),
+        (2, 1)
+    );
+    assert_eq!(split.ambiguous.median_translation_m, None);
+    assert_eq!(split.ambiguous.answered_median_translation_m, Some(1.0));
+    assert_eq!(
+        (split.elsewhere.frames, split.elsewhere.frames_without_estimate),
+        (2, 0)
+    );
+    assert_eq!(split.elsewhere.median_translation_m, Some(0.0));
+    assert_eq!(split.elsewhere.pct_2cm_2deg, 100.0);
+    // In metrics.json under "ambiguity", and read back; a file without ambiguous frames has no
+    // such key.
+    let mut file = MetricsFile::default();
+    file.add_scene("aliased", std::slice::from_ref(&m));
+    file.add_ambiguity("aliased", std::slice::from_ref(&m), &ambiguous);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("metrics.json");
+    file.write(&path).unwrap();
+    assert_eq!(MetricsFile::read(&path).unwrap(), file);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(
+        json["ambiguity"]["aliased"]["SCoRe Forest"]["ambiguous"]["frames_without_estimate"],
+        1
+    );
+    let mut plain = MetricsFile::default();
+    plain.add_scene("aliased", &[m]);
+    plain.write(&path).unwrap();
+    assert!(!std::fs::read_to_string(&path).unwrap().contains("ambiguity"));
 }

@@ -1,6 +1,6 @@
 //! Why does a frame get no estimate? For every test frame of a dataset: how many sampled pixels
 //! the ground-truth pose explains (the forest's share of right predictions), what RANSAC found,
-//! and its error. `cargo run --release -p vidloc-forest --example coverage -- DATA MODEL [PIXELS [SPLIT [STRIDE [MIN_FRACTION [THRESHOLD_PX]]]]]`
+//! and its error. `cargo run --release -p vidloc-forest --example coverage -- DATA MODEL [PIXELS [SPLIT [STRIDE [MIN_FRACTION [THRESHOLD_PX [MIN_INLIERS]]]]]]`
 //! (MODEL from `vidloc forest train`).
 
 use vidloc_data::{Dataset, Split};
@@ -23,6 +23,9 @@ fn main() {
     }
     if let Some(px) = args.get(7) {
         config.ransac.inlier_threshold_px = px.parse().expect("inlier threshold px");
+    }
+    if let Some(n) = args.get(8) {
+        config.ransac.min_inliers = n.parse().expect("min inliers");
     }
     let k = depth_intrinsics(&dataset).unwrap();
     let camera = depth_camera(&k);

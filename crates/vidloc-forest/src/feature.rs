@@ -88,8 +88,8 @@ impl SplitFeature {
         let sy = focal[1] / depth;
         let probe = |o: [f32; 2]| {
             (
-                (u as f32 + o[0] * sx).round() as i32,
-                (v as f32 + o[1] * sy).round() as i32,
+                round_to_pixel(u as f32 + o[0] * sx),
+                round_to_pixel(v as f32 + o[1] * sy),
             )
         };
         let (x1, y1) = probe(self.offset1);
@@ -99,6 +99,17 @@ impl SplitFeature {
             FeatureKind::Rgb { c1, c2 } => image.probe_rgb(x1, y1, c1) - image.probe_rgb(x2, y2, c2),
         }
     }
+}
+
+/// `x.round() as i32` (halves away from zero) without the libm call that `f32::round` is on
+/// x86-64 without SSE4.1 (5 % of training time in `perf`, where a response costs a few ns):
+/// truncate, then step by one when the dropped fraction is a half or more. Exact for
+/// `|x| < 2²³` (the fraction is then exact); beyond, as `as i32`, it saturates.
+#[inline]
+fn round_to_pixel(x: f32) -> i32 {
+    let t = x as i32;
+    let frac = x - t as f32;
+    t + (frac >= 0.5) as i32 - (frac <= -0.5) as i32
 }
 
 #[cfg(test)]
@@ -161,4 +172,28 @@ mod tests {
     }
 
     const NO_READING: f32 = crate::image::NO_READING_DEPTH_M;
+
+    #[test]
+    fn round_to_pixel_is_round() {
+        let mut x = -40.0f32;
+        while x < 40.0 {
+            for y in [x, x.next_up(), x.next_down()] {
+                assert_eq!(round_to_pixel(y), y.round() as i32, "{y}");
+            }
+            x += 0.125;
+        }
+        for y in [
+            0.49999997f32,
+            -0.49999997,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            8388607.0,
+            1e10,
+            -1e10,
+        ] {
+            assert_eq!(round_to_pixel(y), y.round() as i32, "{y}");
+        }
+    }
 }

@@ -6,6 +6,7 @@
 //! pixel, `pose ∘ backproject(u, v, depth)`. Trees are trained one after another, each in
 //! parallel inside, so at most one tree's frames are in memory.
 
+use std::borrow::Cow;
 use std::time::Instant;
 
 use indicatif::ProgressBar;
@@ -36,6 +37,12 @@ pub struct ForestConfig {
     /// find its leaf modes (Shotton et al.'s leaf refill, [`crate::refill`]); all when there are
     /// fewer. 0: the leaves keep the modes of the pixels the splits were grown on.
     pub refill_pixels_per_frame: usize,
+    /// Frames (drawn without replacement from all training frames, all when there are fewer)
+    /// whose pixels refill each tree's leaves; 0: the tree's own `frames_per_tree` frames. Frames
+    /// outside the tree's own are decoded in chunks while refilling, so memory stays one tree's
+    /// frames.
+    #[serde(default)]
+    pub refill_frames: usize,
     /// How each tree grows.
     pub tree: TreeConfig,
     /// Seed of every random choice.
@@ -51,6 +58,7 @@ impl Default for ForestConfig {
             frames_per_tree: 500,
             pixels_per_frame: 5000,
             refill_pixels_per_frame: 20_000,
+            refill_frames: 0,
             tree: TreeConfig::default(),
             seed: 0,
         }
@@ -187,6 +195,7 @@ const TREE: u64 = 10;
 const FRAME: u64 = 11;
 const LOCALIZE: u64 = 12;
 const REFILL: u64 = 13;
+const REFILL_FRAMES: u64 = 14;
 
 impl Forest {
     /// Train on `frames` seen by `camera` (see the module docs). Progress bars are drawn on
@@ -332,25 +341,49 @@ fn train_one_tree<S: FrameSource + ?Sized>(
     if !refill {
         return Ok(tree);
     }
-    let label = |local: usize| {
-        let mut rng = derived_rng(config.seed, &[REFILL, t as u64, chosen[local] as u64]);
-        label_pixels(
-            &images[local],
-            &poses[local],
+    let refill_set: Vec<usize> = if config.refill_frames == 0 {
+        chosen.clone()
+    } else {
+        let mut rng = derived_rng(config.seed, &[REFILL_FRAMES, t as u64]);
+        let mut set = sample(&mut rng, frames.len(), config.refill_frames.min(frames.len())).into_vec();
+        set.sort_unstable();
+        set
+    };
+    let refilling = bar(
+        refill_set.len() as u64,
+        &format!("tree {}/{}: refilling leaves", t + 1, config.trees),
+    );
+    let label = |k: usize| -> Result<(Cow<'_, RgbdImage>, Vec<Sample>), ForestError> {
+        let i = refill_set[k];
+        let (image, pose) = match chosen.binary_search(&i) {
+            Ok(local) => (Cow::Borrowed(&images[local]), poses[local]),
+            Err(_) => {
+                let f = frames.load(i)?;
+                (Cow::Owned(f.image), f.pose)
+            }
+        };
+        let mut rng = derived_rng(config.seed, &[REFILL, t as u64, i as u64]);
+        let samples = label_pixels(
+            &image,
+            &pose,
             &camera,
-            local as u32,
+            0,
             config.refill_pixels_per_frame,
             &mut rng,
-        )
+        );
+        refilling.inc(1);
+        Ok((image, samples))
     };
-    Ok(refill_leaves(
+    let tree = refill_leaves(
         tree,
-        &images,
+        refill_set.len(),
         camera.focal(),
         label,
         &config.tree.mean_shift,
         derived_seed(config.seed, &[TREE, t as u64, 2]),
-    ))
+    )?;
+    refilling.finish_and_clear();
+    Ok(tree)
 }
 
 /// Up to `count` random pixels with depth of an image (stored as image `image_index`) seen from

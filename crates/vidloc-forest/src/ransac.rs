@@ -232,8 +232,9 @@ pub fn preemptive_ransac(
     while hyps.len() > 1 {
         let batch: Vec<usize> = (0..batch_size).map(|_| rng.random_range(0..obs.len())).collect();
         hyps.par_iter_mut().for_each(|h| {
+            let pose = Rigid::of(&h.pose);
             for &i in &batch {
-                match obs.best_match(i, h.pose.transform_point(obs.cam[i]), threshold_sq[i]) {
+                match obs.best_match(i, pose.apply(obs.cam[i]), threshold_sq[i]) {
                     Some(c) => h.inliers.push((i as u32, c as u32)),
                     None => h.outliers += 1,
                 }
@@ -347,12 +348,41 @@ fn fit_pairs(obs: &Observations, pairs: impl Iterator<Item = (usize, usize)>) ->
 }
 
 fn all_inliers(obs: &Observations, pose: &Pose, threshold_sq: &[f64]) -> Vec<(usize, usize)> {
+    let pose = Rigid::of(pose);
     (0..obs.len())
         .filter_map(|i| {
-            obs.best_match(i, pose.transform_point(obs.cam[i]), threshold_sq[i])
+            obs.best_match(i, pose.apply(obs.cam[i]), threshold_sq[i])
                 .map(|c| (i, c))
         })
         .collect()
+}
+
+/// A pose as its rotation matrix and translation, for transforming many points:
+/// [`Pose::transform_point`] rebuilds the matrix from the quaternion for every point (13 % of
+/// localization time in `perf`). The arithmetic is the same, so are the results.
+struct Rigid {
+    r: [[f64; 3]; 3],
+    t: Vec3,
+}
+
+impl Rigid {
+    fn of(pose: &Pose) -> Rigid {
+        Rigid {
+            r: pose.rotation.to_matrix(),
+            t: pose.translation,
+        }
+    }
+
+    /// `R·p + t`, as [`Pose::transform_point`] computes it.
+    #[inline]
+    fn apply(&self, p: Vec3) -> Vec3 {
+        let m = &self.r;
+        [
+            (m[0][0] * p[0] + m[0][1] * p[1] + m[0][2] * p[2]) + self.t[0],
+            (m[1][0] * p[0] + m[1][1] * p[1] + m[1][2] * p[2]) + self.t[1],
+            (m[2][0] * p[0] + m[2][1] * p[1] + m[2][2] * p[2]) + self.t[2],
+        ]
+    }
 }
 
 fn dist(a: Vec3, b: Vec3) -> f64 {
@@ -465,6 +495,17 @@ mod tests {
         let err = frame_error(&out.pose, &CamToWorld(truth()));
         assert!(err.translation_m < 0.05 && err.rotation_deg < 2.0, "{err:?}");
         assert_eq!(obs.count_inliers(&t, &scaled), obs.len());
+    }
+
+    #[test]
+    fn rigid_transforms_points_exactly_as_the_pose_does() {
+        let t = truth();
+        let rigid = Rigid::of(&t);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..100 {
+            let p = cam_point(&mut rng);
+            assert_eq!(rigid.apply(p), t.transform_point(p));
+        }
     }
 
     #[test]

@@ -13,6 +13,8 @@
 //! labelled and pushed down in parallel, in chunks, and fed to the reservoirs in frame order, so
 //! the result depends only on the seed.
 
+use std::borrow::Cow;
+
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -49,34 +51,33 @@ impl Reservoir {
     }
 }
 
-/// `tree` with every leaf's modes recomputed from the pixels `label(i)` gives for each image
-/// `i` of `images` (whose camera has focal lengths `focal`). A leaf that no pixel reaches keeps
-/// its modes.
-pub fn refill_leaves(
+/// `tree` with every leaf's modes recomputed from the labelled pixels of `frames` frames:
+/// `label(k)` gives the `k`-th frame's image (borrowed when already in memory, decoded
+/// otherwise) and its labelled pixels (whose `image` field is ignored), and `focal` is the
+/// camera's focal lengths. A leaf that no pixel reaches keeps its modes.
+pub fn refill_leaves<'a, E: Send>(
     tree: Tree,
-    images: &[RgbdImage],
+    frames: usize,
     focal: [f32; 2],
-    label: impl Fn(usize) -> Vec<Sample> + Sync,
+    label: impl Fn(usize) -> Result<(Cow<'a, RgbdImage>, Vec<Sample>), E> + Sync,
     mean_shift: &MeanShiftConfig,
     seed: u64,
-) -> Tree {
+) -> Result<Tree, E> {
     let cap = mean_shift.max_points.max(1);
     let mut reservoirs: Vec<Reservoir> = (0..tree.leaves().len()).map(|_| Reservoir::default()).collect();
     let mut rng = derived_rng(seed, &[RESERVOIR]);
-    let indices: Vec<usize> = (0..images.len()).collect();
+    let indices: Vec<usize> = (0..frames).collect();
     for chunk in indices.chunks(CHUNK) {
         let routed: Vec<Vec<(u32, [f32; 3])>> = chunk
             .par_iter()
-            .map(|&i| {
-                label(i)
+            .map(|&k| {
+                let (image, samples) = label(k)?;
+                Ok(samples
                     .into_iter()
-                    .map(|s| {
-                        let img = &images[s.image as usize];
-                        (tree.leaf_index(img, focal, s.u, s.v, s.depth), s.world)
-                    })
-                    .collect()
+                    .map(|s| (tree.leaf_index(&image, focal, s.u, s.v, s.depth), s.world))
+                    .collect())
             })
-            .collect();
+            .collect::<Result<_, E>>()?;
         for (leaf, world) in routed.into_iter().flatten() {
             reservoirs[leaf as usize].offer(world, cap, &mut rng);
         }
@@ -94,7 +95,7 @@ pub fn refill_leaves(
             }
         })
         .collect();
-    tree.with_leaves(leaves)
+    Ok(tree.with_leaves(leaves))
 }
 
 #[cfg(test)]
@@ -126,16 +127,17 @@ mod tests {
             weight: 1.0,
         }];
         let tree = Tree::from_parts(vec![Node::Leaf(0)], vec![grown]).unwrap();
+        let img = image();
         let label = |_: usize| {
             let mut s: Vec<Sample> = (0..30).map(|k| sample(k % 4, [1.0, 0.0, 0.0])).collect();
             s.extend((0..10).map(|k| sample(k % 4, [-1.0, 0.0, 0.0])));
-            s
+            Ok::<_, ()>((Cow::Borrowed(&img), s))
         };
         let config = MeanShiftConfig {
             max_seeds: 40,
             ..MeanShiftConfig::default()
         };
-        let tree = refill_leaves(tree, &[image()], [1.0, 1.0], label, &config, 7);
+        let tree = refill_leaves(tree, 1, [1.0, 1.0], label, &config, 7).unwrap();
         let modes = &tree.leaves()[0];
         assert_eq!(modes.len(), 2, "{modes:?}");
         assert!((modes[0].position[0] - 1.0).abs() < 1e-4 && (modes[0].weight - 0.75).abs() < 1e-6);
@@ -149,14 +151,16 @@ mod tests {
             weight: 1.0,
         }];
         let tree = Tree::from_parts(vec![Node::Leaf(0)], vec![kept.clone()]).unwrap();
+        let img = image();
         let tree = refill_leaves(
             tree,
-            &[image()],
+            1,
             [1.0, 1.0],
-            |_| Vec::new(),
+            |_| Ok::<_, ()>((Cow::Borrowed(&img), Vec::new())),
             &MeanShiftConfig::default(),
             1,
-        );
+        )
+        .unwrap();
         assert_eq!(tree.leaves()[0], kept);
         let mut r = Reservoir::default();
         let mut rng = derived_rng(3, &[]);

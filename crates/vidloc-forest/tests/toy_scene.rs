@@ -5,7 +5,7 @@ mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vidloc_forest::{Forest, ForestConfig, LocalizeConfig, MeanShiftConfig, TreeConfig};
+use vidloc_forest::{Forest, ForestConfig, LocalizeConfig, MeanShiftConfig, TrainingFrame, Tree, TreeConfig};
 use vidloc_geometry::{ErrorSummary, frame_error, median};
 
 fn small_config(trees: usize) -> ForestConfig {
@@ -40,8 +40,32 @@ fn a_tree_predicts_scene_coordinates_of_unseen_views() {
     let forest = Forest::train(frames.as_slice(), common::camera(), &config).unwrap();
     let tree = &forest.trees[0];
     assert!(tree.depth() >= 8, "a useful tree is deep: {}", tree.depth());
-    // Unseen views near training views (as test trajectories of a scene pass near training ones).
-    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let (errors, constant) = leaf_mode_errors(tree, &frames, 99);
+    let within = errors.iter().filter(|e| **e < 0.1).count() as f64 / errors.len() as f64;
+    // Predicting the room centre is off by metres; a 10 cm ball around a random wall point covers
+    // well under 1 % of the walls.
+    eprintln!(
+        "leaf-mode error: median {:.3} m, {:.0} % within 10 cm",
+        median(&errors),
+        100.0 * within
+    );
+    assert!(
+        median(&errors) < 0.3 && median(&constant) > 1.5,
+        "median {:.3} m",
+        median(&errors)
+    );
+    assert!(
+        within > 0.2,
+        "only {:.0} % of pixels within 10 cm",
+        100.0 * within
+    );
+}
+
+/// For pixels of 10 unseen views near training views (as test trajectories of a scene pass near
+/// training ones): the distance from the true scene coordinate to the tree's nearest leaf mode,
+/// and to the room centre.
+fn leaf_mode_errors(tree: &Tree, frames: &[TrainingFrame], seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut errors, mut constant) = (Vec::new(), Vec::new());
     for _ in 0..10 {
         let near = &frames[rng.random_range(0..frames.len())].pose;
@@ -68,24 +92,34 @@ fn a_tree_predicts_scene_coordinates_of_unseen_views() {
             }
         }
     }
-    let within = errors.iter().filter(|e| **e < 0.1).count() as f64 / errors.len() as f64;
-    // Predicting the room centre is off by metres; a 10 cm ball around a random wall point covers
-    // well under 1 % of the walls.
+    (errors, constant)
+}
+
+#[test]
+fn leaves_refilled_from_every_training_frame_cover_views_the_tree_was_not_grown_on() {
+    // A tree grown on 8 of 60 frames; its leaves refilled from those 8, or from all 60.
+    let frames = common::training_frames(60, 4);
+    let own = ForestConfig {
+        frames_per_tree: 8,
+        pixels_per_frame: 1500,
+        ..small_config(1)
+    };
+    let all = ForestConfig {
+        refill_frames: 60,
+        ..own.clone()
+    };
+    let within = |config: &ForestConfig| {
+        let forest = Forest::train(frames.as_slice(), common::camera(), config).unwrap();
+        let (errors, _) = leaf_mode_errors(&forest.trees[0], &frames, 5);
+        errors.iter().filter(|e| **e < 0.05).count() as f64 / errors.len() as f64
+    };
+    let (own, all) = (within(&own), within(&all));
     eprintln!(
-        "leaf-mode error: median {:.3} m, {:.0} % within 10 cm",
-        median(&errors),
-        100.0 * within
+        "pixels within 5 cm: {:.1} % refilled from the tree's frames, {:.1} % from all",
+        100.0 * own,
+        100.0 * all
     );
-    assert!(
-        median(&errors) < 0.3 && median(&constant) > 1.5,
-        "median {:.3} m",
-        median(&errors)
-    );
-    assert!(
-        within > 0.2,
-        "only {:.0} % of pixels within 10 cm",
-        100.0 * within
-    );
+    assert!(all > own + 0.05, "own frames {own:.3}, all frames {all:.3}");
 }
 
 #[test]

@@ -95,7 +95,7 @@ pub fn run_demo(request: &DemoRequest, device: &Device) -> Result<DemoSummary, A
     for (evaluation, extra) in evaluations.iter().zip(&extras) {
         if extra.preset == Preset::Aliased {
             claim_lines = claims(evaluation, extra.study.as_ref().map(|s| s.rows.as_slice()));
-            if let Some(views) = &extra.twin_views {
+            if let Some(views) = &evaluation.ambiguous_frames {
                 claim_lines.extend(split_by_aliasing(evaluation, views));
             }
         }

@@ -75,6 +75,10 @@ pub struct ForestPlan {
     pub trees: usize,
     pub frames_per_tree: usize,
     pub pixels_per_frame: usize,
+    /// Training frames whose pixels refill each tree's leaves (all when there are fewer; 0:
+    /// the tree's own frames) and pixels drawn from each ([`ForestConfig`]).
+    pub refill_frames: usize,
+    pub refill_pixels_per_frame: usize,
     pub max_depth: usize,
     pub localize_pixels: usize,
     /// A pose needs at least this many inliers …
@@ -215,6 +219,8 @@ impl Plan {
             trees: self.forest.trees,
             frames_per_tree: self.forest.frames_per_tree,
             pixels_per_frame: self.forest.pixels_per_frame,
+            refill_frames: self.forest.refill_frames,
+            refill_pixels_per_frame: self.forest.refill_pixels_per_frame,
             tree: TreeConfig {
                 max_depth: self.forest.max_depth,
                 ..TreeConfig::default()

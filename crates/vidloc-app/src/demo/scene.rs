@@ -32,8 +32,6 @@ pub(crate) struct SceneExtras {
     pub(crate) window_note: Option<String>,
     /// The window-length study (when the plan asks for one and a VidLoc run was trained).
     pub(crate) study: Option<WindowStudy>,
-    /// Test frames that show only a twin room (the aliased scene).
-    pub(crate) twin_views: Option<BTreeSet<(String, usize)>>,
 }
 
 /// The demo validates on its last training walk, held out whole (`data.validation =
@@ -104,13 +102,12 @@ pub(crate) fn run_scene(
         window_note = Some(format!("{name}: {}", choice.note()));
         options.window = Some(choice.window);
     }
-    let evaluation = timings.time(format!("evaluate {name}"), || {
+    let mut evaluation = timings.time(format!("evaluate {name}"), || {
         Ok(evaluate_scene(&dataset, &runs, vec![forest], &options)?)
     })?;
-    let twin_views = match preset {
-        Preset::Aliased => Some(twin_room_frames(preset, plan, &dataset)?),
-        _ => None,
-    };
+    if preset == Preset::Aliased {
+        evaluation.ambiguous_frames = Some(twin_room_frames(preset, plan, &dataset)?);
+    }
     let mut study = None;
     if let Some(vidloc) = vidloc.filter(|_| !plan.eval.study_windows.is_empty()) {
         let dir = out.join(slug(name));
@@ -129,7 +126,6 @@ pub(crate) fn run_scene(
         size_note,
         window_note,
         study,
-        twin_views,
     };
     Ok((evaluation, extras))
 }

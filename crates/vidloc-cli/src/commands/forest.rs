@@ -62,6 +62,10 @@ struct TrainArgs {
     /// (Shotton et al.'s leaf refill); 0 keeps the modes of the growing pixels.
     #[arg(long, default_value_t = ForestConfig::default().refill_pixels_per_frame)]
     refill_pixels_per_frame: usize,
+    /// Training frames (drawn at random from all of them) whose pixels refill each tree's
+    /// leaves; 0 refills from the tree's own frames.
+    #[arg(long, default_value_t = ForestConfig::default().refill_frames)]
+    refill_frames: usize,
     /// Candidate split features tried at each node.
     #[arg(long, default_value_t = TreeConfig::default().features_per_node)]
     features_per_node: usize,
@@ -172,6 +176,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
         frames_per_tree: a.frames_per_tree,
         pixels_per_frame: a.pixels_per_frame,
         refill_pixels_per_frame: a.refill_pixels_per_frame,
+        refill_frames: a.refill_frames,
         tree: TreeConfig {
             max_depth: a.depth,
             features_per_node: a.features_per_node,

@@ -2,9 +2,9 @@
 
 use std::collections::BTreeSet;
 
-use super::names::{POSENET, SMOOTHING, VIDLOC, is_method};
+use super::names::{POSENET, SCORE_FOREST, SMOOTHING, VIDLOC, is_method};
 use super::scene::SceneEvaluation;
-use crate::{MethodMetrics, WindowRow};
+use crate::{AmbiguitySplit, MethodMetrics, WindowRow};
 
 /// The claims of the paper on `scene` (VidLoc at most half PoseNet's median error, VidLoc below
 /// the smoothing baseline) and, given the window-length study's rows, that the error falls as
@@ -55,35 +55,46 @@ pub fn claims(scene: &SceneEvaluation, window: Option<&[WindowRow]>) -> Vec<Stri
     out
 }
 
-/// Median translation error of each method on the ambiguous test frames `views` (sequence,
-/// frame index) and on the others: where the methods differ, and why.
+/// Each method's frames without an estimate and its all-frames median translation error on the
+/// ambiguous test frames `views` (sequence, frame index) and on the others: where the methods
+/// differ, and why. For the SCoRe Forest, which can refuse a frame, also whether it refused only
+/// ambiguous frames.
 pub fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usize)>) -> Vec<String> {
     let total = scene.methods.first().map(|m| m.frames().count()).unwrap_or(0);
     let mut out = vec![format!(
         "{} of {total} aliased-scene test frames show only a twin room (the same image exists in the other twin).",
         views.len()
     )];
+    let median = |m: &MethodMetrics| {
+        m.median_translation_m
+            .map_or("∞".to_string(), |t| format!("{t:.3} m"))
+    };
     for m in &scene.methods {
-        let part = |ambiguous: bool| {
-            let e: Vec<f64> = m
-                .sequences
-                .iter()
-                .flat_map(|s| s.frames.iter().map(move |f| (s, f)))
-                .filter(|(s, f)| views.contains(&(s.sequence.clone(), f.index)) == ambiguous)
-                .filter_map(|(_, f)| f.error().map(|e| e.translation_m))
-                .collect();
-            if e.is_empty() {
-                "–".to_string()
-            } else {
-                format!("{:.3} m", vidloc_geometry::median(&e))
-            }
-        };
+        let split = AmbiguitySplit::of(m, views);
+        let (a, e) = (&split.ambiguous, &split.elsewhere);
         out.push(format!(
-            "{}: median {} on twin-room frames, {} on the others.",
+            "{}: median {} on twin-room frames ({} of {} without estimate), {} on the others ({} of {} without estimate).",
             m.method,
-            part(true),
-            part(false)
+            median(a),
+            a.frames_without_estimate,
+            a.frames,
+            median(e),
+            e.frames_without_estimate,
+            e.frames,
         ));
+        if is_method(&m.method, SCORE_FOREST) {
+            out.push(format!(
+                "{}: only twin-room frames go without an estimate ({} of {} others without): check {}.",
+                m.method,
+                e.frames_without_estimate,
+                e.frames,
+                if e.frames_without_estimate == 0 {
+                    "holds"
+                } else {
+                    "does NOT hold"
+                }
+            ));
+        }
     }
     out
 }

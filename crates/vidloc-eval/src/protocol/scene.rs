@@ -1,5 +1,6 @@
 //! Evaluating the runs of one scene: the methods each run yields, in table order.
 
+use std::collections::BTreeSet;
 use std::path::Path;
 
 use vidloc_data::progress::bar;
@@ -51,6 +52,10 @@ pub struct SceneEvaluation {
     pub sigma_scale: Option<(f64, Vec<String>)>,
     /// Bayesian PoseNet's per-frame translation variance.
     pub bayesian_spread: Vec<(String, Vec<McEstimate>)>,
+    /// Test frames (sequence, frame index) that a single image cannot place, e.g. views of only
+    /// one of two identical rooms, when the caller knows them; `metrics.json` then splits every
+    /// method's metrics by them ([`crate::AmbiguitySplit`]).
+    pub ambiguous_frames: Option<BTreeSet<(String, usize)>>,
 }
 
 /// Evaluate `runs` (plus already computed `extra` methods, e.g. from [`read_pose_logs`]) on the
@@ -68,6 +73,7 @@ pub fn evaluate_scene<R: TrainedRun>(
         mixtures: None,
         sigma_scale: None,
         bayesian_spread: Vec::new(),
+        ambiguous_frames: None,
     };
     let pb = bar(runs.len() as u64, "evaluating runs");
     for run in runs {

@@ -23,7 +23,9 @@ use crate::uncertainty::{
     Calibration, FrameMixture, calibration, calibration_markdown, scale_sigmas, write_mixtures_csv,
     write_mixtures_json,
 };
-use crate::{EvalError, Report, slug, write_scene_outputs, write_string_atomic, write_summary};
+use crate::{
+    EvalError, MetricsFile, Report, slug, write_metrics_and_table, write_scene_outputs, write_string_atomic,
+};
 
 /// `calibration_scaled.json`.
 #[derive(Serialize)]
@@ -58,11 +60,15 @@ pub fn write_all(
         }
     }
     sort_columns(&mut columns);
-    let pairs: Vec<_> = scenes
-        .iter()
-        .map(|s| (s.info.clone(), s.methods.clone()))
-        .collect();
-    let (_, table) = write_summary(out, &pairs, &columns)?;
+    let mut metrics = MetricsFile::default();
+    for s in scenes {
+        metrics.add_scene(&s.info.name, &s.methods);
+        if let Some(ambiguous) = &s.ambiguous_frames {
+            metrics.add_ambiguity(&s.info.name, &s.methods, ambiguous);
+        }
+    }
+    let infos: Vec<_> = scenes.iter().map(|s| s.info.clone()).collect();
+    let table = write_metrics_and_table(out, &metrics, &infos, &columns)?;
     report.heading("Results (median translation and rotation error on the test split)");
     report.paragraph(&table);
     let mut cals = Vec::new();
