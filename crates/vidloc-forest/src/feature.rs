@@ -109,7 +109,8 @@ impl SplitFeature {
 fn round_to_pixel(x: f32) -> i32 {
     let t = x as i32;
     let frac = x - t as f32;
-    t + (frac >= 0.5) as i32 - (frac <= -0.5) as i32
+    t.saturating_add((frac >= 0.5) as i32)
+        .saturating_sub((frac <= -0.5) as i32)
 }
 
 #[cfg(test)]

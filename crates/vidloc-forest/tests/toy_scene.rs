@@ -120,7 +120,10 @@ fn leaves_refilled_from_every_training_frame_cover_views_the_tree_was_not_grown_
         100.0 * all
     );
     // Measured: 0.8 % and 3.9 %.
-    assert!(all > 3.0 * own && all > 0.02, "own frames {own:.3}, all frames {all:.3}");
+    assert!(
+        all > 3.0 * own && all > 0.02,
+        "own frames {own:.3}, all frames {all:.3}"
+    );
 }
 
 #[test]
