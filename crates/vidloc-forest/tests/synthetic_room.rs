@@ -31,6 +31,7 @@ fn relocalizes_nearly_every_frame_of_the_test_walk() {
         frames_per_tree: 150,
         pixels_per_frame: 500,
         refill_pixels_per_frame: 4000,
+        refill_frames: 0,
         tree: TreeConfig {
             max_depth: 14,
             features_per_node: 48,

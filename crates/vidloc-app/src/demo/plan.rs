@@ -226,7 +226,6 @@ impl Plan {
                 ..TreeConfig::default()
             },
             seed,
-            ..ForestConfig::default()
         }
     }
 
