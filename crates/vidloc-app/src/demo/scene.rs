@@ -35,8 +35,6 @@ pub(crate) struct SceneExtras {
     pub(crate) window_note: Option<String>,
     /// The window-length study (when the plan asks for one and a VidLoc run was trained).
     pub(crate) study: Option<WindowStudy>,
-    /// Test frames that show only a twin room (the aliased scene).
-    pub(crate) twin_views: Option<BTreeSet<(String, usize)>>,
     /// The trajectory figures (when the plan asks for them and a VidLoc run was trained) and
     /// the outdoor claims checked on them.
     pub(crate) trajectories: Option<(TrajectoryStudy, Vec<String>)>,
@@ -129,13 +127,12 @@ pub(crate) fn run_scene(
         window_note = Some(format!("{name}: {}", choice.note()));
         options.window = Some(choice.window);
     }
-    let evaluation = timings.time(format!("evaluate {name}"), || {
+    let mut evaluation = timings.time(format!("evaluate {name}"), || {
         Ok(evaluate_scene(&dataset, &runs, forest, &options)?)
     })?;
-    let twin_views = match scene {
-        SceneChoice::Indoor(Preset::Aliased) => Some(twin_room_frames(Preset::Aliased, plan, &dataset)?),
-        _ => None,
-    };
+    if scene == SceneChoice::Indoor(Preset::Aliased) {
+        evaluation.ambiguous_frames = Some(twin_room_frames(Preset::Aliased, plan, &dataset)?);
+    }
     let mut study = None;
     if let Some(vidloc) = vidloc.filter(|_| !plan.eval.study_windows.is_empty()) {
         let dir = out.join(slug(name));
@@ -175,7 +172,6 @@ pub(crate) fn run_scene(
         size_note,
         window_note,
         study,
-        twin_views,
         trajectories,
     };
     Ok((evaluation, extras))
