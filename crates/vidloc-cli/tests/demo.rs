@@ -66,13 +66,7 @@ fn quick_demo_writes_the_table_the_figures_and_the_report() {
         assert!(report.contains(section), "{section} missing from report.md");
     }
     // Every figure the report links exists and is a PNG.
-    let mut figures = 0;
-    for line in report.lines().filter(|l| l.starts_with("![")) {
-        let path = &line[line.find("](").unwrap() + 2..line.len() - 1];
-        let bytes = std::fs::read(out.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
-        assert!(bytes.starts_with(b"\x89PNG"), "{path} is not a PNG");
-        figures += 1;
-    }
+    let figures = linked_pngs(&report, &out);
     assert!(figures >= 8, "only {figures} figures in report.md");
     assert!(out.join("aliased/window_length.csv").is_file());
     assert!(out.join("aliased/uncertainty/calibration.json").is_file());
@@ -150,13 +144,7 @@ fn quick_demo_runs_the_street_through_the_robotcar_reader() {
         report.contains("## Outdoor trajectories (street scene"),
         "{report}"
     );
-    let mut figures = 0;
-    for line in report.lines().filter(|l| l.starts_with("![")) {
-        let path = &line[line.find("](").unwrap() + 2..line.len() - 1];
-        let bytes = std::fs::read(out.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
-        assert!(bytes.starts_with(b"\x89PNG"), "{path} is not a PNG");
-        figures += 1;
-    }
+    let figures = linked_pngs(&report, &out);
     assert!(figures >= tests.len() + 2, "only {figures} figures in report.md");
     // The outdoor claims are checked and printed, with their numbers.
     assert!(stdout.contains("Trajectories (street scene"), "{stdout}");
@@ -165,4 +153,16 @@ fn quick_demo_runs_the_street_through_the_robotcar_reader() {
             && stdout.contains("claim (VidLoc below PoseNet at every T)"),
         "{stdout}"
     );
+}
+
+/// Every figure `report` (report.md of `out`) links exists and is a PNG; returns how many.
+fn linked_pngs(report: &str, out: &std::path::Path) -> usize {
+    let mut figures = 0;
+    for line in report.lines().filter(|l| l.starts_with("![")) {
+        let path = &line[line.find("](").unwrap() + 2..line.len() - 1];
+        let bytes = std::fs::read(out.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert!(bytes.starts_with(b"\x89PNG"), "{path} is not a PNG");
+        figures += 1;
+    }
+    figures
 }

@@ -60,6 +60,17 @@ pub(crate) fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
     }
 }
 
+/// One padded row: `dst[cols]` gathered from `src` ([`gather`] with `stride`), every entry
+/// outside `cols` (padding) zero.
+#[inline(always)]
+pub(crate) fn gather_padded(dst: &mut [f32], cols: std::ops::Range<usize>, src: &[f32], stride: usize) {
+    let (left, rest) = dst.split_at_mut(cols.start);
+    let (middle, right) = rest.split_at_mut(cols.len());
+    left.fill(0.0);
+    right.fill(0.0);
+    gather(middle, src, stride);
+}
+
 /// `dst[j·stride] += src[j]` for every `j`: the adjoint of [`gather`].
 #[inline(always)]
 pub(crate) fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {

@@ -29,7 +29,7 @@ use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
 use super::geometry::{Epilogue, Geometry};
-use crate::backbone::window::{gather, scatter_add, valid_range};
+use crate::backbone::window::{gather_padded, scatter_add, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::simd;
 
@@ -131,11 +131,7 @@ impl Phases {
                 return;
             };
             let src = &plane[iy * g.in_w..(iy + 1) * g.in_w];
-            let (left, rest) = dst.split_at_mut(cols.start);
-            let (middle, right) = rest.split_at_mut(cols.len());
-            left.fill(0.0);
-            right.fill(0.0);
-            gather(middle, &src[ix0..], g.stride_w);
+            gather_padded(dst, cols, &src[ix0..], g.stride_w);
         });
     }
 

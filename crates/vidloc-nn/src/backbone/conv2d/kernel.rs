@@ -24,7 +24,7 @@ use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
 use super::geometry::{Epilogue, Geometry};
-use crate::backbone::window::{gather, scatter_add};
+use crate::backbone::window::{gather_padded, scatter_add};
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::gemm::{View, matmul_into};
 
@@ -94,11 +94,7 @@ fn im2col_image(x: &[f32], g: &Geometry, col: &mut [f32], width: usize, offset: 
                     }
                     let iy = iy0 + (oy - rows.start) * g.stride_h;
                     let src_row = &src[iy * g.in_w..(iy + 1) * g.in_w];
-                    let (left, rest) = dst.split_at_mut(cols.start);
-                    let (middle, right) = rest.split_at_mut(cols.len());
-                    left.fill(0.0);
-                    right.fill(0.0);
-                    gather(middle, &src_row[ix0..], g.stride_w);
+                    gather_padded(dst, cols.clone(), &src_row[ix0..], g.stride_w);
                 }
             }
         }
