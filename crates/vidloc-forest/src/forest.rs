@@ -235,23 +235,34 @@ impl Forest {
         pixels: &[(u16, u16)],
     ) -> Observations {
         let focal = camera.focal();
-        let per_pixel: Vec<_> = pixels
-            .par_iter()
-            .map(|&(u, v)| {
-                let d = image.depth(u as usize, v as usize);
-                let cam = camera.backproject(u as f64, v as f64, d as f64);
-                let footprint = d as f64 / camera.fx.min(camera.fy);
-                let modes: Vec<([f64; 3], f32)> = self
-                    .trees
-                    .iter()
-                    .flat_map(|t| t.predict(image, focal, u, v, d))
-                    .map(|m| (m.position.map(|x| x as f64), m.weight))
-                    .collect();
-                (cam, footprint, modes)
+        // Each tree's leaf for every pixel, one tree at a time (its nodes stay in cache), pixels
+        // in parallel chunks; then the observations in pixel order without a list per pixel
+        // (the per-pixel lists were a fifth of localization under `perf`).
+        let leaves: Vec<Vec<u32>> = self
+            .trees
+            .iter()
+            .map(|tree| {
+                pixels
+                    .par_chunks(256)
+                    .flat_map_iter(|chunk| {
+                        chunk.iter().map(|&(u, v)| {
+                            let d = image.depth(u as usize, v as usize);
+                            tree.leaf_index(image, focal, u, v, d)
+                        })
+                    })
+                    .collect()
             })
             .collect();
         let mut obs = Observations::new();
-        for (cam, footprint, modes) in per_pixel {
+        for (i, &(u, v)) in pixels.iter().enumerate() {
+            let d = image.depth(u as usize, v as usize);
+            let cam = camera.backproject(u as f64, v as f64, d as f64);
+            let footprint = d as f64 / camera.fx.min(camera.fy);
+            let modes = self.trees.iter().zip(&leaves).flat_map(|(tree, leaves)| {
+                tree.leaves()[leaves[i] as usize]
+                    .iter()
+                    .map(|m| (m.position.map(|x| x as f64), m.weight))
+            });
             obs.push_pixel(cam, footprint, modes);
         }
         obs
