@@ -1,15 +1,16 @@
 //! `vidloc bench`: times the reference workloads (the shapes of peer-bench/bench.py) on burn's
 //! Flex CPU backend (or the `--device` chosen) and, where PyTorch is available, runs bench.py in
-//! the same go and prints PyTorch-median / ours per workload (> 1 means vidloc is faster). Our
-//! JSON lines carry the device they ran on (`"device"`).
+//! the same go, group by group right after ours, and prints PyTorch-median / ours per workload
+//! (> 1 means vidloc is faster; with `--rounds N`, the median ratio over N rounds). Our JSON
+//! lines carry the device they ran on (`"device"`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::{Args, ValueEnum};
-use vidloc_nn::bench::peer::{python_has_torch, run_peer_bench, speed_ratio};
-use vidloc_nn::bench::{BenchResult, BenchSettings, WorkloadGroup, run_group};
+use vidloc_nn::bench::peer::python_has_torch;
+use vidloc_nn::bench::{BenchResult, BenchSettings, Event, WorkloadGroup, compare};
 use vidloc_nn::device::SelectedDevice;
 
 use super::device::DeviceArgs;
@@ -58,6 +59,10 @@ pub struct BenchArgs {
     /// Do not run the PyTorch peer benchmark.
     #[arg(long)]
     no_peer: bool,
+    /// Repeat the whole comparison this many times and report each workload's median ratio
+    /// over the rounds (ours and PyTorch's alternate per workload group in every round).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    rounds: u64,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -126,57 +131,73 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     };
     let python = peer_python(&args)?;
     let selected = args.device.select()?;
-
-    let mut ours: Vec<BenchResult> = Vec::new();
-    for &group in &groups {
-        let mut failure = None;
-        run_group(group, &settings, &selected.device, &mut |r| {
-            let mut r = r.clone();
-            if selected.is_gpu() {
-                r.fw = FRAMEWORK_WGPU.to_string();
+    let rounds = args.rounds as usize;
+    let peer = python.as_deref().map(|p| (p, args.peer_bench.as_path()));
+    let comparisons = compare::<anyhow::Error>(
+        &groups,
+        &settings,
+        rounds,
+        &selected.device,
+        peer,
+        &mut |event| match event {
+            Event::Ours(r) => {
+                let mut r = r.clone();
+                if selected.is_gpu() {
+                    r.fw = FRAMEWORK_WGPU.to_string();
+                }
+                print_ours(&r, &selected)
             }
-            if let Err(e) = print_ours(&r, &selected) {
-                failure.get_or_insert(e);
+            Event::PeerStarting { group, round } => {
+                eprintln!(
+                    "running the PyTorch peer benchmark ({}, round {} of {rounds}) with {} …",
+                    group.as_str(),
+                    round + 1,
+                    python
+                        .as_deref()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default()
+                );
+                Ok(())
             }
-            ours.push(r);
-        });
-        if let Some(e) = failure {
-            return Err(e);
-        }
-    }
-
-    let Some(python) = python else {
+            Event::Peer(p) => print_json(p),
+        },
+    )?;
+    if python.is_none() {
         return Ok(ExitCode::SUCCESS);
-    };
-    eprintln!("running the PyTorch peer benchmark with {} …", python.display());
-    let peer = run_peer_bench(&python, &args.peer_bench, &groups, &settings)
-        .with_context(|| "peer benchmark (our results are above)")?;
-    for p in &peer {
-        print_json(p)?;
     }
     eprintln!(
-        "{:<28} {:>12} {:>12} {:>9} {:>12} {:>12} {:>9}",
-        "workload", "pytorch med", "vidloc med", "ratio med", "pytorch min", "vidloc min", "ratio min"
+        "{:<28} {:>12} {:>12} {:>9} {:>12} {:>12} {:>9}{}",
+        "workload",
+        "pytorch med",
+        "vidloc med",
+        "ratio med",
+        "pytorch min",
+        "vidloc min",
+        "ratio min",
+        if rounds > 1 { "  (medians over rounds)" } else { "" }
     );
-    for r in &ours {
-        let Some(p) = peer.iter().find(|p| p.wl == r.wl) else {
-            continue;
-        };
-        let Some((ratio_med, ratio_min)) = speed_ratio(r, &peer) else {
-            continue;
-        };
+    let round3 = |x: f64| (x * 1000.0).round() / 1000.0;
+    for c in &comparisons {
         eprintln!(
             "{:<28} {:>12.2} {:>12.2} {:>9.2} {:>12.2} {:>12.2} {:>9.2}",
-            r.wl, p.med_ms, r.med_ms, ratio_med, p.min_ms, r.min_ms, ratio_min
+            c.workload,
+            c.pytorch_med_ms,
+            c.ours_med_ms,
+            c.ratio_med,
+            c.pytorch_min_ms,
+            c.ours_min_ms,
+            c.ratio_min
         );
         print_json(&serde_json::json!({
-            "wl": r.wl,
-            "pytorch_med_ms": p.med_ms,
-            "ours_med_ms": r.med_ms,
-            "ratio_pytorch_over_ours": (ratio_med * 1000.0).round() / 1000.0,
-            "pytorch_min_ms": p.min_ms,
-            "ours_min_ms": r.min_ms,
-            "ratio_min_pytorch_over_ours": (ratio_min * 1000.0).round() / 1000.0,
+            "wl": c.workload,
+            "rounds": rounds,
+            "pytorch_med_ms": c.pytorch_med_ms,
+            "ours_med_ms": c.ours_med_ms,
+            "ratio_pytorch_over_ours": round3(c.ratio_med),
+            "ratios_per_round": c.ratios_per_round.iter().map(|&x| round3(x)).collect::<Vec<_>>(),
+            "pytorch_min_ms": c.pytorch_min_ms,
+            "ours_min_ms": c.ours_min_ms,
+            "ratio_min_pytorch_over_ours": round3(c.ratio_min),
             "device": selected.description,
         }))?;
     }

@@ -2,7 +2,9 @@
 //! batch and at batch 1 (no autodiff), then a train step (train-mode BatchNorm, loss = mean of
 //! squared features, Adam lr 1e-4) at the full batch.
 
-use burn::optim::{AdamConfig, GradientsParams};
+use burn::optim::{GradientsParams, ModuleOptimizer};
+
+use crate::train::FusedAdam;
 use burn::tensor::{Device, Distribution, Tensor};
 
 use super::{BenchResult, BenchSettings, time_workload};
@@ -49,7 +51,8 @@ fn conv_workloads(
     let train = plain.clone().autodiff();
     let mut model = Some(Backbone::new(&cfg, &train));
     let xt = x.to_device(&train);
-    let mut optimizer = AdamConfig::new().init();
+    // The training loop's Adam (burn's arithmetic, one fused pass), at burn's default epsilon.
+    let mut optimizer = ModuleOptimizer::from(FusedAdam::new(1e-5));
     let mut step = || {
         let m = model.take().expect("model present between steps");
         let loss = m.forward(xt.clone()).square().mean();

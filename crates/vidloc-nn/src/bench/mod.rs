@@ -3,6 +3,7 @@
 //! counts, min and median wall time per call, throughput = batch / median. The CLI's
 //! `vidloc bench` prints one JSON line per workload and, where PyTorch is available, the ratio.
 
+mod compare;
 mod conv;
 mod lstm;
 pub mod peer;
@@ -11,6 +12,7 @@ mod timing;
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
+pub use compare::{Comparison, Event, compare};
 pub use timing::{BenchResult, time_workload};
 
 /// Which group of workloads to run (bench.py's command-line words).

@@ -19,7 +19,8 @@ pub struct BenchResult {
 /// This crate's `fw` value.
 pub const FRAMEWORK: &str = "vidloc-burn-flex";
 
-fn median(sorted: &[f64]) -> f64 {
+/// The median of an ascending `sorted` slice (mean of the middle two for an even count).
+pub(super) fn median(sorted: &[f64]) -> f64 {
     let n = sorted.len();
     if n % 2 == 1 {
         sorted[n / 2]
