@@ -1,11 +1,13 @@
 //! Training PoseNet and VidLoc from a [`TrainConfig`](crate::config::TrainConfig) into a run
 //! directory (layout in [`checkpoint`]): `vidloc train` is a thin wrapper around [`train`].
 
+mod adam;
 pub mod features;
 pub mod metrics;
 mod run;
 pub mod samples;
 
+pub use adam::FusedAdam;
 pub use run::{TrainError, TrainOptions, TrainOutcome, train};
 
 // The run-directory format and the frame → tensor chain are shared with prediction, which

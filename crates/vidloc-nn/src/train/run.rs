@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use indicatif::ProgressBar;
 use rand::SeedableRng;
@@ -28,6 +28,7 @@ use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceOutput};
 use crate::pipeline;
 use crate::predict::{FrameSource, PredictError, TrainedModel};
+use crate::train::adam::FusedAdam;
 use crate::train::features;
 use crate::train::metrics::{self, EpochMetrics, RunLog};
 use crate::train::samples::{self, EpochData, ValidationSet};
@@ -174,7 +175,7 @@ pub fn train(
     {
         log.line(&format!("backbone initialised from {}", source.display()));
     }
-    let mut optimizer: ModuleOptimizer = AdamConfig::new().with_epsilon(1e-8).init();
+    let mut optimizer = ModuleOptimizer::from(FusedAdam::new(1e-8));
     let mut state = CheckpointState {
         epochs_done: 0,
         best: None,
