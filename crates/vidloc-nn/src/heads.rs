@@ -17,7 +17,9 @@
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
-use burn::tensor::Distribution;
+use burn::tensor::{Distribution, TensorData};
+use rand::RngCore;
+use vidloc_data::seed::{derived_rng, derived_seed};
 
 use crate::lstm::{FusedBiLstm, FusedBiLstmConfig};
 
@@ -27,21 +29,67 @@ pub const POSE_DIM: usize = 7;
 /// Whether dropout layers drop (training, Monte-Carlo dropout) or pass through (inference).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stochastic {
-    /// Dropout active: units are zeroed with probability `p` and the rest scaled by `1/(1-p)`.
+    /// Dropout active: units are zeroed with probability `p` and the rest scaled by `1/(1-p)`;
+    /// masks from the device's generator (`Device::seed`). Training.
     On,
+    /// Dropout active as [`Stochastic::On`], masks drawn from a generator of our own seeded by
+    /// this value (`vidloc_data::seed`), independent of the device's: Monte-Carlo dropout's
+    /// passes. Why: burn draws a Bernoulli mask one element at a time through its generic
+    /// sampler, which held 27 % of a Bayesian PoseNet evaluation (20 passes over 4800 frames of
+    /// 1024 features) under `perf`; a ChaCha8 stream compared against a 32-bit threshold is a few
+    /// instructions per element.
+    Seeded(u64),
     /// Dropout is the identity.
     Off,
 }
 
-/// Inverted dropout with probability `p` when `mode` is [`Stochastic::On`]. Shape-preserving.
-/// Random numbers come from the device's generator (`Device::seed`).
+impl Stochastic {
+    /// The mode of call `part` of several that together make one pass (e.g. the batches of a
+    /// sequence): a [`Stochastic::Seeded`] pass gives each call its own mask stream.
+    pub fn part(self, part: u64) -> Stochastic {
+        match self {
+            Stochastic::Seeded(seed) => Stochastic::Seeded(derived_seed(seed, &[part])),
+            mode => mode,
+        }
+    }
+}
+
+/// Inverted dropout with probability `p` unless `mode` is [`Stochastic::Off`]. Shape-preserving.
 pub fn dropout<const D: usize>(x: Tensor<D>, p: f64, mode: Stochastic) -> Tensor<D> {
-    if mode == Stochastic::Off || p <= 0.0 {
+    if p <= 0.0 {
         return x;
     }
     let keep = 1.0 - p;
-    let mask = x.random_like(Distribution::Bernoulli(keep));
-    (x * mask).div_scalar(keep)
+    match mode {
+        Stochastic::Off => x,
+        Stochastic::On => {
+            let mask = x.random_like(Distribution::Bernoulli(keep));
+            (x * mask).div_scalar(keep)
+        }
+        Stochastic::Seeded(seed) => {
+            let dims = x.dims();
+            let mask = seeded_mask(dims.iter().product(), keep, seed);
+            let mask = Tensor::<D>::from_data(TensorData::new(mask, dims), &x.device());
+            x * mask
+        }
+    }
+}
+
+/// `count` inverted-dropout factors: `1/keep` with probability `keep`, else 0.
+fn seeded_mask(count: usize, keep: f64, seed: u64) -> Vec<f32> {
+    let mut rng = derived_rng(seed, &[]);
+    // A unit is kept when a uniform 32-bit draw falls below keep · 2³².
+    let threshold = (keep * 4_294_967_296.0).round() as u64;
+    let scale = (1.0 / keep) as f32;
+    (0..count)
+        .map(|_| {
+            if u64::from(rng.next_u32()) < threshold {
+                scale
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 /// Normalises the quaternion part of poses.
@@ -215,5 +263,39 @@ impl MixtureParams {
             .clone()
             .gather(2, index)
             .reshape([batch, time, POSE_DIM])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seeded masks keep about `keep` of the units, scaled by `1/keep`; a seed always gives the
+    /// same mask, other seeds and other parts of a pass other masks.
+    #[test]
+    fn seeded_dropout_masks_are_reproducible_and_keep_the_right_share() {
+        let keep = 0.8;
+        let mask = seeded_mask(100_000, keep, 7);
+        assert!(
+            mask.iter().all(|&m| m == 0.0 || m == 1.25),
+            "factors are 0 or 1/keep"
+        );
+        let kept = mask.iter().filter(|&&m| m > 0.0).count() as f64 / mask.len() as f64;
+        assert!((kept - keep).abs() < 0.005, "kept {kept}");
+        assert_eq!(mask, seeded_mask(100_000, keep, 7));
+        assert_ne!(mask, seeded_mask(100_000, keep, 8));
+        let (a, b) = (Stochastic::Seeded(7).part(0), Stochastic::Seeded(7).part(1));
+        assert_ne!(a, b);
+        assert_eq!(Stochastic::On.part(3), Stochastic::On);
+
+        let device = Device::flex();
+        let x = Tensor::<2>::ones([4, 50], &device);
+        let dropped = dropout(x.clone(), 0.2, Stochastic::Seeded(7))
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        assert_eq!(dropped, seeded_mask(200, keep, 7));
+        let identity = dropout(x.clone(), 0.2, Stochastic::Off);
+        identity.into_data().assert_eq(&x.into_data(), true);
     }
 }

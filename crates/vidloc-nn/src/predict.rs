@@ -29,7 +29,8 @@
 //! * Inputs are prepared as in training ([`crate::pipeline`], centre crop); translations
 //!   are de-normalised with the run's `pose_stats.json`.
 //! * **MC dropout** (Bayesian PoseNet): `n` forward passes with dropout on (batch-norm still in
-//!   inference mode), device generator seeded with `seed + pass`; per frame the mean pose of the
+//!   inference mode), masks drawn from a generator seeded with `seed + pass`
+//!   ([`Stochastic::Seeded`]); per frame the mean pose of the
 //!   passes (translation mean, quaternion eigen-mean) and the per-axis translation variance (m²).
 
 use std::collections::HashMap;
@@ -227,13 +228,13 @@ impl TrainedModel {
             return Err(PredictError::Usage("MC dropout needs at least one sample".into()));
         }
         // Dropout sits after the backbone, which is deterministic: it runs once per frame and
-        // only the head runs per pass (the passes drew their masks the same way before).
+        // only the head runs per pass.
         let features = self.sequence_features(seq)?;
         let n = seq.frames.len();
         let mut samples: Vec<Vec<CamToWorld>> = vec![Vec::with_capacity(n_samples); n];
         for pass in 0..n_samples {
-            self.device.seed(seed.wrapping_add(pass as u64));
-            let outputs = self.head_outputs(&features, n, self.default_window(), Stochastic::On)?;
+            let mode = Stochastic::Seeded(seed.wrapping_add(pass as u64));
+            let outputs = self.head_outputs(&features, n, self.default_window(), mode)?;
             for (frame, pose) in self.average_poses(&outputs).into_iter().enumerate() {
                 samples[frame].push(pose);
             }
@@ -358,17 +359,17 @@ impl TrainedModel {
         let dim = net.backbone.out_dim();
         let window = POSENET_CHUNK.min(n);
         let windows = clips::covering_windows(n, window)?;
-        for group in windows.chunks((FRAMES_PER_PASS / window).max(1)) {
+        for (g, group) in windows.chunks((FRAMES_PER_PASS / window).max(1)).enumerate() {
             let mut values = Vec::with_capacity(group.len() * window * dim);
             for &i in group.iter().flatten() {
                 values.extend_from_slice(&frame_features[i * dim..(i + 1) * dim]);
             }
             let features =
                 Tensor::<2>::from_data(TensorData::new(values, [group.len() * window, dim]), &self.device);
-            let poses = net
-                .head
-                .forward(features, mode)
-                .reshape([group.len(), window, POSE_DIM]);
+            let poses =
+                net.head
+                    .forward(features, mode.part(g as u64))
+                    .reshape([group.len(), window, POSE_DIM]);
             scatter_outputs(
                 &SequenceOutput::Pose(poses),
                 group,
@@ -398,6 +399,8 @@ impl TrainedModel {
         }
         let dim = net.backbone.out_dim();
         let skip = self.config.clip.skip.max(1).min(n);
+        // Head calls of this pass so far: a seeded pass gives each its own masks.
+        let mut calls = 0u64;
         for offset in 0..skip {
             // Frames `offset, offset + skip, …`: the spacing the head was trained on.
             let frames: Vec<usize> = (offset..n).step_by(skip).collect();
@@ -416,7 +419,8 @@ impl TrainedModel {
                 }
                 let input =
                     Tensor::<3>::from_data(TensorData::new(values, [group.len(), length, dim]), &self.device);
-                let output = head_forward(net, input, mode);
+                let output = head_forward(net, input, mode.part(calls));
+                calls += 1;
                 // Each frame takes the estimate of the one window it is most central in.
                 let owned = |w: usize, k: usize| {
                     let w = g * per_pass + w;

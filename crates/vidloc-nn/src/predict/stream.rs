@@ -446,7 +446,7 @@ impl Relocalizer {
             // does, so that the emitted step gets the same mask; without dropout only the
             // emitted step goes through the output layer.
             let (values, rows, at) = match mode {
-                Stochastic::On => {
+                Stochastic::On | Stochastic::Seeded(_) => {
                     let mut values = vec![0.0; steps * width];
                     values[position * width..(position + 1) * width].copy_from_slice(&row);
                     (values, steps, position)
