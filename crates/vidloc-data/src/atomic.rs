@@ -4,6 +4,14 @@
 //! A kill or a full disk never leaves a half-written file under the final name; a failed write
 //! removes its temporary file.
 //!
+//! Inside a staging directory that is published as a whole (written under a temporary name and
+//! renamed into place once complete, as `vidloc synth` does), the per-file temporary, `fsync` and
+//! rename are redundant: [`Commit::Staged`] writes the file plainly and [`sync_staged`] makes all
+//! of them durable with one call before the directory is published. Measured on the demo's
+//! aliased scene (14 400 frames, three files each): the renderer's threads spent most of their
+//! time blocked in the two `fsync`s per file (`strace -c`: 7 204 `fsync` calls for 1 200 frames,
+//! 28 % of the system time; 17 s of CPU against 55 s wall for the whole scene).
+//!
 //! The functions return [`std::io::Error`] so that every crate wraps it in its own error type
 //! with the path it concerns.
 
@@ -40,6 +48,56 @@ fn sync_dir(dir: &Path) -> std::io::Result<()> {
     #[cfg(not(unix))]
     let _ = dir;
     Ok(())
+}
+
+/// How a file is committed to disk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Commit {
+    /// Temporary file, `fsync`, rename over the destination, `fsync` of the directory.
+    Atomic,
+    /// A plain write, for a file inside a staging directory that [`sync_staged`] syncs and the
+    /// caller then publishes (renames into place) as a whole.
+    Staged,
+}
+
+/// Writes `path` with whatever `fill` writes, committed as `commit` says; parent directories are
+/// created.
+pub fn write_committed(
+    path: &Path,
+    commit: Commit,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    match commit {
+        Commit::Atomic => write_with(path, fill),
+        Commit::Staged => {
+            std::fs::create_dir_all(parent(path))?;
+            let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+            fill(&mut w)?;
+            w.flush()
+        }
+    }
+}
+
+/// Makes every file written under the staging directory `dir` durable, before it is published:
+/// one `syncfs` of its file system on Linux, elsewhere an `fsync` of each file under `dir`.
+pub fn sync_staged(dir: &Path) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        let handle = std::fs::File::open(dir)?;
+        rustix::fs::syncfs(&handle).map_err(std::io::Error::from)
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        for entry in std::fs::read_dir(dir)? {
+            let entry = entry?;
+            if entry.file_type()?.is_dir() {
+                sync_staged(&entry.path())?;
+            } else {
+                std::fs::File::open(entry.path())?.sync_all()?;
+            }
+        }
+        sync_dir(dir)
+    }
 }
 
 /// Writes `path` atomically with whatever `fill` writes; parent directories are created.
@@ -97,6 +155,15 @@ pub fn write_atomic(
     write_with(path, fill).map_err(|e| DataError::io(path, e))
 }
 
+/// [`write_committed`] with the error as a [`DataError`] naming `path`.
+pub fn write_committed_data(
+    path: &Path,
+    commit: Commit,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), DataError> {
+    write_committed(path, commit, fill).map_err(|e| DataError::io(path, e))
+}
+
 /// [`write_bytes`] with the error as a [`DataError`] naming `path`.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
     write_bytes(path, bytes).map_err(|e| DataError::io(path, e))
@@ -105,6 +172,18 @@ pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), DataError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_staged_write_is_a_plain_file_and_the_sync_succeeds() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("seq").join("a.txt");
+        write_committed(&path, Commit::Staged, |w| w.write_all(b"staged")).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"staged");
+        let names: Vec<_> = std::fs::read_dir(path.parent().unwrap()).unwrap().collect();
+        assert_eq!(names.len(), 1, "no temporary file beside it");
+        sync_staged(dir.path()).unwrap();
+        assert!(sync_staged(&dir.path().join("missing")).is_err());
+    }
 
     #[test]
     fn replaces_the_file_and_leaves_no_temporary_behind() {

@@ -10,9 +10,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
+use vidloc_data::atomic::{Commit, sync_staged};
 use vidloc_data::sevenscenes::{
     SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, color_file_name, depth_file_name, pose_file_name, sequence_dir_name,
-    write_color_png, write_depth_png_mm, write_pose_txt, write_split_file,
+    write_color_png_committed, write_depth_png_mm_committed, write_pose_txt_committed, write_split_file,
 };
 use vidloc_data::{Intrinsics, Split};
 
@@ -70,9 +71,11 @@ pub fn render_scene(
             let noise_seed = derive(opts.seed, Stream::Noise, s as u64, f as u64);
             renderer.render(&plan.poses[f], &plan.appearance, noise_seed, rgb, depth);
             let dir = root.join(sequence_dir_name(plan.number));
-            write_color_png(&dir.join(color_file_name(f)), camera.width, camera.height, rgb)?;
-            write_depth_png_mm(&dir.join(depth_file_name(f)), camera.width, camera.height, depth)?;
-            write_pose_txt(&dir.join(pose_file_name(f)), &plan.poses[f])?;
+            // Plain writes: the staging directory is synced once and published whole.
+            let (w, h, staged) = (camera.width, camera.height, Commit::Staged);
+            write_color_png_committed(&dir.join(color_file_name(f)), w, h, rgb, staged)?;
+            write_depth_png_mm_committed(&dir.join(depth_file_name(f)), w, h, depth, staged)?;
+            write_pose_txt_committed(&dir.join(pose_file_name(f)), &plan.poses[f], staged)?;
             Ok(())
         })?;
 
@@ -105,6 +108,7 @@ pub fn render_scene(
     let json_path = root.join(SCENE_JSON);
     std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
 
+    sync_staged(root).map_err(|e| SynthError::io(root, e))?;
     publish(tmp, out, opts.force)?;
     Ok(SynthReport {
         out: out.to_path_buf(),

@@ -59,6 +59,6 @@ pub use tables::{
     INS_COLUMNS, ImageStamp, StampedPose, VO_COLUMNS, read_image_timestamps, read_ins, read_vo,
 };
 pub use writer::{
-    INS_HEADER, InsRow, VO_HEADER, VoRow, image_file_name, write_bayer_png, write_image_timestamps,
-    write_ins_csv, write_vo_csv,
+    INS_HEADER, InsRow, VO_HEADER, VoRow, image_file_name, write_bayer_png, write_bayer_png_committed,
+    write_image_timestamps, write_ins_csv, write_vo_csv,
 };

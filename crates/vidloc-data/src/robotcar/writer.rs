@@ -6,7 +6,7 @@ use std::path::Path;
 use super::euler::xyzrpy_from_se3;
 use super::tables::{INS_COLUMNS, VO_COLUMNS};
 use crate::DataError;
-use crate::atomic::write_atomic;
+use crate::atomic::{Commit, write_atomic};
 use crate::sevenscenes::write_png;
 use vidloc_geometry::Pose;
 
@@ -23,6 +23,17 @@ pub fn image_file_name(t_us: i64) -> String {
 
 /// Writes a raw 8-bit single-channel image (a Bayer mosaic) as a PNG.
 pub fn write_bayer_png(path: &Path, width: u32, height: u32, raw: &[u8]) -> Result<(), DataError> {
+    write_bayer_png_committed(path, width, height, raw, Commit::Atomic)
+}
+
+/// [`write_bayer_png`], committed as `commit` says (see [`crate::atomic`]).
+pub fn write_bayer_png_committed(
+    path: &Path,
+    width: u32,
+    height: u32,
+    raw: &[u8],
+    commit: Commit,
+) -> Result<(), DataError> {
     if raw.len() != width as usize * height as usize {
         return Err(DataError::image(
             path,
@@ -32,7 +43,7 @@ pub fn write_bayer_png(path: &Path, width: u32, height: u32, raw: &[u8]) -> Resu
             ),
         ));
     }
-    write_png(path, raw, width, height, ::image::ExtendedColorType::L8)
+    write_png(path, raw, width, height, ::image::ExtendedColorType::L8, commit)
 }
 
 /// Writes a camera's `.timestamps` file: `timestamp chunk` per line.

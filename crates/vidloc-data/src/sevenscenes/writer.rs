@@ -1,4 +1,6 @@
-//! Writers of the 7-Scenes formats, used by the synthetic generator. Every write is atomic.
+//! Writers of the 7-Scenes formats, used by the synthetic generator. Every write is atomic,
+//! except the `*_committed` forms with [`Commit::Staged`], for files inside a staging directory
+//! that is synced and published as a whole (see [`crate::atomic`]).
 
 use std::path::Path;
 
@@ -7,7 +9,7 @@ use ::image::codecs::png::PngEncoder;
 use vidloc_geometry::CamToWorld;
 
 use crate::DataError;
-use crate::atomic::{write_atomic, write_bytes_atomic};
+use crate::atomic::{Commit, write_atomic, write_committed_data};
 
 /// Depth value meaning "no reading".
 pub(crate) const NO_DEPTH_MM: u16 = 65535;
@@ -15,6 +17,11 @@ pub(crate) const NO_DEPTH_MM: u16 = 65535;
 /// Writes a camera-to-world pose as 7-Scenes does: four rows of four values, `{:.7e}`,
 /// tab separated.
 pub fn write_pose_txt(path: &Path, pose: &CamToWorld) -> Result<(), DataError> {
+    write_pose_txt_committed(path, pose, Commit::Atomic)
+}
+
+/// [`write_pose_txt`], committed as `commit` says.
+pub fn write_pose_txt_committed(path: &Path, pose: &CamToWorld, commit: Commit) -> Result<(), DataError> {
     let m = pose.0.to_matrix4();
     let mut text = String::with_capacity(300);
     for row in m {
@@ -22,13 +29,32 @@ pub fn write_pose_txt(path: &Path, pose: &CamToWorld) -> Result<(), DataError> {
         text.push_str(&cells.join("\t"));
         text.push('\n');
     }
-    write_bytes_atomic(path, text.as_bytes())
+    write_committed_data(path, commit, |w| w.write_all(text.as_bytes()))
 }
 
 /// Writes a depth map (metres, row-major `width × height`) as a 16-bit PNG in millimetres.
 /// Zero, negative, non-finite and out-of-range (≥ 65.535 m) depths become 65535 (no reading).
 pub fn write_depth_png_mm(path: &Path, width: u32, height: u32, depth_m: &[f32]) -> Result<(), DataError> {
-    write_depth_png(path, width, height, depth_m, 1000.0, NO_DEPTH_MM).map(|_| ())
+    write_depth_png_mm_committed(path, width, height, depth_m, Commit::Atomic)
+}
+
+/// [`write_depth_png_mm`], committed as `commit` says.
+pub fn write_depth_png_mm_committed(
+    path: &Path,
+    width: u32,
+    height: u32,
+    depth_m: &[f32],
+    commit: Commit,
+) -> Result<(), DataError> {
+    let bytes = depth_units(path, width, height, depth_m, 1000.0, NO_DEPTH_MM)?.0;
+    write_png(
+        path,
+        &bytes,
+        width,
+        height,
+        ::image::ExtendedColorType::L16,
+        commit,
+    )
 }
 
 /// Writes a depth map (metres, row-major `width × height`) as a 16-bit PNG with
@@ -43,6 +69,27 @@ pub fn write_depth_png(
     units_per_metre: f64,
     no_reading: u16,
 ) -> Result<usize, DataError> {
+    let (bytes, out_of_range) = depth_units(path, width, height, depth_m, units_per_metre, no_reading)?;
+    write_png(
+        path,
+        &bytes,
+        width,
+        height,
+        ::image::ExtendedColorType::L16,
+        Commit::Atomic,
+    )?;
+    Ok(out_of_range)
+}
+
+/// The 16-bit samples of [`write_depth_png`] (native-endian bytes) and the out-of-range count.
+fn depth_units(
+    path: &Path,
+    width: u32,
+    height: u32,
+    depth_m: &[f32],
+    units_per_metre: f64,
+    no_reading: u16,
+) -> Result<(Vec<u8>, usize), DataError> {
     check_len(path, width, height, 1, depth_m.len())?;
     let mut bytes = Vec::with_capacity(depth_m.len() * 2);
     let mut out_of_range = 0;
@@ -59,14 +106,24 @@ pub fn write_depth_png(
         // PNG stores 16-bit samples big-endian; the encoder takes native-endian bytes.
         bytes.extend_from_slice(&v.to_ne_bytes());
     }
-    write_png(path, &bytes, width, height, ::image::ExtendedColorType::L16)?;
-    Ok(out_of_range)
+    Ok((bytes, out_of_range))
 }
 
 /// Writes an 8-bit RGB image (row-major, interleaved `r g b`) as a PNG.
 pub fn write_color_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), DataError> {
+    write_color_png_committed(path, width, height, rgb, Commit::Atomic)
+}
+
+/// [`write_color_png`], committed as `commit` says.
+pub fn write_color_png_committed(
+    path: &Path,
+    width: u32,
+    height: u32,
+    rgb: &[u8],
+    commit: Commit,
+) -> Result<(), DataError> {
     check_len(path, width, height, 3, rgb.len())?;
-    write_png(path, rgb, width, height, ::image::ExtendedColorType::Rgb8)
+    write_png(path, rgb, width, height, ::image::ExtendedColorType::Rgb8, commit)
 }
 
 /// Writes a split file: one line `sequenceN` per number.
@@ -97,8 +154,9 @@ pub(crate) fn write_png(
     width: u32,
     height: u32,
     color: ::image::ExtendedColorType,
+    commit: Commit,
 ) -> Result<(), DataError> {
-    write_atomic(path, |w| {
+    write_committed_data(path, commit, |w| {
         PngEncoder::new(w)
             .write_image(bytes, width, height, color)
             .map_err(std::io::Error::other)

@@ -32,10 +32,11 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+use vidloc_data::atomic::{Commit, sync_staged};
 use vidloc_data::image::bayer::BayerPattern;
 use vidloc_data::robotcar::{
-    InsRow, RobotCarCamera, VoRow, camera_axes, image_file_name, write_bayer_png, write_image_timestamps,
-    write_ins_csv, write_vo_csv,
+    InsRow, RobotCarCamera, VoRow, camera_axes, image_file_name, write_bayer_png_committed,
+    write_image_timestamps, write_ins_csv, write_vo_csv,
 };
 use vidloc_data::sevenscenes::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT};
 use vidloc_data::{Intrinsics, Split};
@@ -315,7 +316,8 @@ pub fn render_street(
             renderer.render(&plan.camera_at(t), &plan.appearance, noise_seed, rgb, depth);
             let raw = mosaic(rgb, camera.width, camera.height, BayerPattern::Gbrg);
             let path = root.join(&plan.name).join(image_dir).join(image_file_name(t));
-            write_bayer_png(&path, camera.width, camera.height, &raw)?;
+            // A plain write: the staging directory is synced once and published whole.
+            write_bayer_png_committed(&path, camera.width, camera.height, &raw, Commit::Staged)?;
             Ok(())
         })?;
 
@@ -349,6 +351,7 @@ pub fn render_street(
         .map_err(|e| SynthError::output(&json_path, format!("cannot encode: {e}")))?;
     std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
 
+    sync_staged(root).map_err(|e| SynthError::io(root, e))?;
     publish(tmp, out, opts.force)?;
     let numbers = |split: Split| -> Vec<u32> {
         (0..plans.len())
