@@ -23,9 +23,9 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::atomic::write_bytes_atomic;
+use crate::atomic::{Commit, sync_staged, write_bytes_atomic, write_committed_data};
 use crate::image::load_depth_scaled;
-use crate::sevenscenes::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, write_depth_png};
+use crate::sevenscenes::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, write_depth_png_committed};
 use crate::{DataError, Dataset, Frame, Split};
 
 /// Depth units per metre of the exported depth images (TUM's convention).
@@ -99,6 +99,8 @@ pub fn export_tum(dataset: &Dataset, out: &Path) -> Result<TumExport, DataError>
     let scene = serde_json::json!({ "intrinsics": intrinsics });
     let text = serde_json::to_string_pretty(&scene).expect("intrinsics serialize") + "\n";
     write_bytes_atomic(&partial.join(SCENE_JSON), text.as_bytes())?;
+    // The frames were written plainly into the partial directory (see `export_frame`).
+    sync_staged(&partial).map_err(|e| DataError::io(&partial, e))?;
     std::fs::rename(&partial, out).map_err(|e| DataError::io(out, e))?;
     Ok(TumExport {
         splits,
@@ -165,7 +167,9 @@ struct ExportedFrame {
     depth_out_of_range: usize,
 }
 
-/// Copy the colour file and convert the depth image of frame `k` (names relative to `dir`).
+/// Copy the colour file and convert the depth image of frame `k` (names relative to `dir`),
+/// written plainly: `dir` is inside the partial directory, synced once and renamed into place
+/// when complete ([`crate::atomic::Commit::Staged`]).
 fn export_frame(f: &Frame, k: usize, dir: &Path, units: f64) -> Result<ExportedFrame, DataError> {
     let ext = f
         .color
@@ -174,20 +178,21 @@ fn export_frame(f: &Frame, k: usize, dir: &Path, units: f64) -> Result<ExportedF
         .unwrap_or_else(|| "png".into());
     let rgb_name = format!("rgb/{k:06}.{ext}");
     let bytes = std::fs::read(&f.color).map_err(|e| DataError::io(&f.color, e))?;
-    write_bytes_atomic(&dir.join(&rgb_name), &bytes)?;
+    write_committed_data(&dir.join(&rgb_name), Commit::Staged, |w| w.write_all(&bytes))?;
     let depth_path = f
         .depth
         .as_ref()
         .ok_or_else(|| DataError::file(&f.color, "frame has no depth image"))?;
     let d = load_depth_scaled(depth_path, units)?;
     let depth_name = format!("depth/{k:06}.png");
-    let depth_out_of_range = write_depth_png(
+    let depth_out_of_range = write_depth_png_committed(
         &dir.join(&depth_name),
         d.width,
         d.height,
         &d.data,
         TUM_DEPTH_UNITS_PER_METRE,
         0,
+        Commit::Staged,
     )?;
     Ok(ExportedFrame {
         rgb: rgb_name,

@@ -46,15 +46,7 @@ pub fn write_depth_png_mm_committed(
     depth_m: &[f32],
     commit: Commit,
 ) -> Result<(), DataError> {
-    let bytes = depth_units(path, width, height, depth_m, 1000.0, NO_DEPTH_MM)?.0;
-    write_png(
-        path,
-        &bytes,
-        width,
-        height,
-        ::image::ExtendedColorType::L16,
-        commit,
-    )
+    write_depth_png_committed(path, width, height, depth_m, 1000.0, NO_DEPTH_MM, commit).map(|_| ())
 }
 
 /// Writes a depth map (metres, row-major `width × height`) as a 16-bit PNG with
@@ -69,6 +61,27 @@ pub fn write_depth_png(
     units_per_metre: f64,
     no_reading: u16,
 ) -> Result<usize, DataError> {
+    write_depth_png_committed(
+        path,
+        width,
+        height,
+        depth_m,
+        units_per_metre,
+        no_reading,
+        Commit::Atomic,
+    )
+}
+
+/// [`write_depth_png`], committed as `commit` says.
+pub fn write_depth_png_committed(
+    path: &Path,
+    width: u32,
+    height: u32,
+    depth_m: &[f32],
+    units_per_metre: f64,
+    no_reading: u16,
+    commit: Commit,
+) -> Result<usize, DataError> {
     let (bytes, out_of_range) = depth_units(path, width, height, depth_m, units_per_metre, no_reading)?;
     write_png(
         path,
@@ -76,7 +89,7 @@ pub fn write_depth_png(
         width,
         height,
         ::image::ExtendedColorType::L16,
-        Commit::Atomic,
+        commit,
     )?;
     Ok(out_of_range)
 }
