@@ -66,6 +66,9 @@ pub enum AppError {
         source: Box<toml::de::Error>,
     },
     /// A file system operation failed.
+    /// The demo's background thread pool could not be started.
+    #[error("starting the background thread pool")]
+    ThreadPool(#[source] rayon::ThreadPoolBuildError),
     #[error("{}", path.display())]
     Io {
         /// The file or directory.

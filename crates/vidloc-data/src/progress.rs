@@ -12,6 +12,11 @@ use indicatif::{ProgressDrawTarget, ProgressStyle};
 
 static QUIET: AtomicBool = AtomicBool::new(false);
 
+thread_local! {
+    /// Bars created on this thread are hidden ([`hide_on_this_thread`]).
+    static HIDDEN_HERE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 /// Hide every bar created from now on (`--quiet`).
 pub fn set_quiet(quiet: bool) {
     QUIET.store(quiet, Ordering::Relaxed);
@@ -22,9 +27,22 @@ pub fn is_quiet() -> bool {
     QUIET.load(Ordering::Relaxed)
 }
 
+/// Hide every bar created on the calling thread from now on: work that runs in the background
+/// beside a step that draws its own bar (two bars redrawing one terminal line would overwrite
+/// each other).
+pub fn hide_on_this_thread() {
+    HIDDEN_HERE.with(|h| h.set(true));
+}
+
+/// Whether bars created now on this thread are hidden by this policy ([`set_quiet`] or
+/// [`hide_on_this_thread`]); indicatif also hides them when stderr is not a terminal.
+fn hidden_by_policy() -> bool {
+    is_quiet() || HIDDEN_HERE.with(|h| h.get())
+}
+
 /// A bar over `len` steps labelled `message` (hidden when quiet or stderr is not a terminal).
 pub fn bar(len: u64, message: &str) -> ProgressBar {
-    let target = if is_quiet() {
+    let target = if hidden_by_policy() {
         ProgressDrawTarget::hidden()
     } else {
         ProgressDrawTarget::stderr()
@@ -48,6 +66,21 @@ pub fn hidden() -> ProgressBar {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_thread_can_hide_its_own_bars_only() {
+        let hidden = std::thread::spawn(|| {
+            let before = HIDDEN_HERE.with(|h| h.get());
+            hide_on_this_thread();
+            (before, hidden_by_policy(), bar(3, "x").is_hidden())
+        });
+        assert_eq!(hidden.join().unwrap(), (false, true, true));
+        let other = std::thread::spawn(|| HIDDEN_HERE.with(|h| h.get()));
+        assert!(
+            !other.join().unwrap(),
+            "another thread's bars are not hidden by it"
+        );
+    }
 
     #[test]
     fn quiet_hides_new_bars() {

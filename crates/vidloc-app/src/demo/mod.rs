@@ -14,6 +14,7 @@
 //! `vidloc experiment trajectories`), `metrics.json`, `table.md`,
 //! `report.md`. A second demo in the same directory replaces what the first wrote there.
 
+mod background;
 pub mod plan;
 mod scene;
 mod summary;
@@ -62,8 +63,13 @@ impl Timings {
     ) -> Result<T, AppError> {
         let t = Instant::now();
         let r = f()?;
-        self.0.push((what, t.elapsed().as_secs_f64()));
+        self.record(what, t.elapsed().as_secs_f64());
         Ok(r)
+    }
+
+    /// A step timed elsewhere (e.g. on another thread).
+    pub(crate) fn record(&mut self, what: String, seconds: f64) {
+        self.0.push((what, seconds));
     }
 }
 

@@ -1,8 +1,10 @@
-//! One scene of the demo: render, train, run the forest (scenes with depth), choose the window,
-//! evaluate, study (window lengths; the outdoor trajectory figures).
+//! One scene of the demo: render, train (with the forest running beside the training on scenes
+//! with depth), choose the window, evaluate, study (window lengths; the outdoor trajectory
+//! figures).
 
 use std::collections::BTreeSet;
 use std::path::Path;
+use std::time::Instant;
 
 use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
@@ -21,6 +23,7 @@ use vidloc_synth::aliasing::twin_view;
 use vidloc_synth::{Camera, Preset, Renderer, SceneChoice};
 
 use super::Timings;
+use super::background::background_pool;
 use super::plan::Plan;
 use crate::eval::open_dataset;
 use crate::forest::forest_method_result;
@@ -98,23 +101,51 @@ pub(crate) fn run_scene(
     let dataset = open_dataset(&data_dir)?;
     let runs_dir = out.join("runs").join(name);
     let mut runs = Vec::new();
-    for (kind, epochs) in plan.models() {
-        let run_dir = runs_dir.join(kind_dir(kind));
-        let posenet_run = runs_dir.join(kind_dir(ModelKind::PoseNet));
-        let mut config = plan.train_config(kind, epochs, &data_dir, &posenet_run, seed);
-        config.data.validation = held_out_walk(&dataset)?;
-        timings.time(format!("train {} on {name}", kind_dir(kind)), || {
-            train_run(config, &run_dir, device)
-        })?;
-        runs.push(LoadedRun::load(&run_dir, device)?);
-    }
     // The SCoRe Forest regresses scene coordinates from depth: only scenes with depth have it.
-    let mut forest = Vec::new();
-    if scene.has_depth() {
-        forest.push(timings.time(format!("SCoRe Forest on {name}"), || {
-            score_forest(&dataset, plan, seed)
-        })?);
-    }
+    // It needs none of the networks, so it runs beside their training, on a pool at the lowest
+    // priority that takes the cores' idle time (see `background`).
+    let pool = match scene.has_depth() {
+        true => Some(background_pool().map_err(AppError::ThreadPool)?),
+        false => None,
+    };
+    let forest = std::thread::scope(|s| -> Result<Vec<MethodResult>, AppError> {
+        let forest_job = pool.as_ref().map(|pool| {
+            let dataset = &dataset;
+            s.spawn(move || {
+                let started = Instant::now();
+                let result = pool.install(|| score_forest(dataset, plan, seed));
+                (result, started.elapsed().as_secs_f64())
+            })
+        });
+        let trained = (|| {
+            for (kind, epochs) in plan.models() {
+                let run_dir = runs_dir.join(kind_dir(kind));
+                let posenet_run = runs_dir.join(kind_dir(ModelKind::PoseNet));
+                let mut config = plan.train_config(kind, epochs, &data_dir, &posenet_run, seed);
+                config.data.validation = held_out_walk(&dataset)?;
+                timings.time(format!("train {} on {name}", kind_dir(kind)), || {
+                    train_run(config, &run_dir, device)
+                })?;
+                runs.push(LoadedRun::load(&run_dir, device)?);
+            }
+            Ok::<(), AppError>(())
+        })();
+        let mut forest = Vec::new();
+        if let Some(job) = forest_job {
+            let (result, seconds) = job
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            timings.record(
+                format!("SCoRe Forest on {name} (beside the training, at the lowest priority)"),
+                seconds,
+            );
+            trained?;
+            forest.push(result?);
+        } else {
+            trained?;
+        }
+        Ok(forest)
+    })?;
     let vidloc = runs.iter().find(|r| r.model_kind() == ModelKind::VidLoc);
     let mut options = EvalOptions {
         mc_samples: plan.eval.mc_samples,
