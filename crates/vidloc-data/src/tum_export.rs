@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 use crate::atomic::{Commit, sync_staged, write_bytes_atomic, write_committed_data};
 use crate::image::load_depth_scaled;
-use crate::sevenscenes::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, write_depth_png_committed};
+use crate::sevenscenes::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, write_depth_png};
 use crate::{DataError, Dataset, Frame, Split};
 
 /// Depth units per metre of the exported depth images (TUM's convention).
@@ -185,7 +185,7 @@ fn export_frame(f: &Frame, k: usize, dir: &Path, units: f64) -> Result<ExportedF
         .ok_or_else(|| DataError::file(&f.color, "frame has no depth image"))?;
     let d = load_depth_scaled(depth_path, units)?;
     let depth_name = format!("depth/{k:06}.png");
-    let depth_out_of_range = write_depth_png_committed(
+    let depth_out_of_range = write_depth_png(
         &dir.join(&depth_name),
         d.width,
         d.height,

@@ -23,7 +23,6 @@ pub(crate) use reader::scan;
 pub use reader::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, read_intrinsics_json, read_split_file};
 pub(crate) use writer::write_png;
 pub use writer::{
-    write_color_png, write_color_png_committed, write_depth_png, write_depth_png_committed,
-    write_depth_png_mm, write_depth_png_mm_committed, write_pose_txt, write_pose_txt_committed,
-    write_split_file,
+    write_color_png, write_color_png_committed, write_depth_png, write_depth_png_mm,
+    write_depth_png_mm_committed, write_pose_txt, write_pose_txt_committed, write_split_file,
 };

@@ -46,34 +46,15 @@ pub fn write_depth_png_mm_committed(
     depth_m: &[f32],
     commit: Commit,
 ) -> Result<(), DataError> {
-    write_depth_png_committed(path, width, height, depth_m, 1000.0, NO_DEPTH_MM, commit).map(|_| ())
+    write_depth_png(path, width, height, depth_m, 1000.0, NO_DEPTH_MM, commit).map(|_| ())
 }
 
 /// Writes a depth map (metres, row-major `width × height`) as a 16-bit PNG with
-/// `units_per_metre` units per metre. Zero, negative and non-finite depths, and depths whose
-/// value would reach 65535 units (which readers take for "no reading"), become `no_reading`; returns how many valid depths were out of
-/// that range (and so written as `no_reading`).
+/// `units_per_metre` units per metre, committed as `commit` says. Zero, negative and non-finite
+/// depths, and depths whose value would reach 65535 units (which readers take for "no reading"),
+/// become `no_reading`; returns how many valid depths were out of that range (and so written as
+/// `no_reading`).
 pub fn write_depth_png(
-    path: &Path,
-    width: u32,
-    height: u32,
-    depth_m: &[f32],
-    units_per_metre: f64,
-    no_reading: u16,
-) -> Result<usize, DataError> {
-    write_depth_png_committed(
-        path,
-        width,
-        height,
-        depth_m,
-        units_per_metre,
-        no_reading,
-        Commit::Atomic,
-    )
-}
-
-/// [`write_depth_png`], committed as `commit` says.
-pub fn write_depth_png_committed(
     path: &Path,
     width: u32,
     height: u32,
@@ -82,27 +63,6 @@ pub fn write_depth_png_committed(
     no_reading: u16,
     commit: Commit,
 ) -> Result<usize, DataError> {
-    let (bytes, out_of_range) = depth_units(path, width, height, depth_m, units_per_metre, no_reading)?;
-    write_png(
-        path,
-        &bytes,
-        width,
-        height,
-        ::image::ExtendedColorType::L16,
-        commit,
-    )?;
-    Ok(out_of_range)
-}
-
-/// The 16-bit samples of [`write_depth_png`] (native-endian bytes) and the out-of-range count.
-fn depth_units(
-    path: &Path,
-    width: u32,
-    height: u32,
-    depth_m: &[f32],
-    units_per_metre: f64,
-    no_reading: u16,
-) -> Result<(Vec<u8>, usize), DataError> {
     check_len(path, width, height, 1, depth_m.len())?;
     let mut bytes = Vec::with_capacity(depth_m.len() * 2);
     let mut out_of_range = 0;
@@ -119,7 +79,15 @@ fn depth_units(
         // PNG stores 16-bit samples big-endian; the encoder takes native-endian bytes.
         bytes.extend_from_slice(&v.to_ne_bytes());
     }
-    Ok((bytes, out_of_range))
+    write_png(
+        path,
+        &bytes,
+        width,
+        height,
+        ::image::ExtendedColorType::L16,
+        commit,
+    )?;
+    Ok(out_of_range)
 }
 
 /// Writes an 8-bit RGB image (row-major, interleaved `r g b`) as a PNG.
