@@ -65,10 +65,10 @@ pub enum AppError {
         #[source]
         source: Box<toml::de::Error>,
     },
-    /// A file system operation failed.
     /// The demo's background thread pool could not be started.
     #[error("starting the background thread pool")]
     ThreadPool(#[source] rayon::ThreadPoolBuildError),
+    /// A file system operation failed.
     #[error("{}", path.display())]
     Io {
         /// The file or directory.

@@ -104,10 +104,11 @@ pub(crate) fn run_scene(
     // The SCoRe Forest regresses scene coordinates from depth: only scenes with depth have it.
     // It needs none of the networks, so it runs beside their training, on a pool at the lowest
     // priority that takes the cores' idle time (see `background`).
-    let pool = match scene.has_depth() {
-        true => Some(background_pool().map_err(AppError::ThreadPool)?),
-        false => None,
-    };
+    let pool = scene
+        .has_depth()
+        .then(background_pool)
+        .transpose()
+        .map_err(AppError::ThreadPool)?;
     let forest = std::thread::scope(|s| -> Result<Vec<MethodResult>, AppError> {
         let forest_job = pool.as_ref().map(|pool| {
             let dataset = &dataset;
@@ -130,8 +131,7 @@ pub(crate) fn run_scene(
             }
             Ok::<(), AppError>(())
         })();
-        let mut forest = Vec::new();
-        if let Some(job) = forest_job {
+        let forest = forest_job.map(|job| {
             let (result, seconds) = job
                 .join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
@@ -139,12 +139,11 @@ pub(crate) fn run_scene(
                 format!("SCoRe Forest on {name} (beside the training, at the lowest priority)"),
                 seconds,
             );
-            trained?;
-            forest.push(result?);
-        } else {
-            trained?;
-        }
-        Ok(forest)
+            result
+        });
+        // A training failure is reported first: the forest's result is then not needed.
+        trained?;
+        Ok(forest.transpose()?.into_iter().collect())
     })?;
     let vidloc = runs.iter().find(|r| r.model_kind() == ModelKind::VidLoc);
     let mut options = EvalOptions {

@@ -3,12 +3,11 @@
 //! squared features, Adam lr 1e-4) at the full batch.
 
 use burn::optim::{GradientsParams, ModuleOptimizer};
-
-use crate::train::FusedAdam;
 use burn::tensor::{Device, Distribution, Tensor};
 
 use super::{BenchResult, BenchSettings, time_workload};
 use crate::backbone::{Backbone, BackboneConfig, BackboneKind};
+use crate::train::FusedAdam;
 
 const SEED: u64 = 0;
 const LEARNING_RATE: f64 = 1e-4;
