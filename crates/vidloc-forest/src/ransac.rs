@@ -16,6 +16,9 @@ use vidloc_geometry::{CamToWorld, Pose, Vec3};
 
 use crate::kabsch::kabsch;
 
+mod batch;
+use batch::Batch;
+
 /// Parameters of preemptive RANSAC.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RansacConfig {
@@ -224,13 +227,7 @@ pub fn preemptive_ransac(
         let pixels: Vec<usize> = (0..batch_size).map(|_| rng.random_range(0..obs.len())).collect();
         let batch = Batch::gather(obs, &pixels, &threshold_sq);
         hyps.par_iter_mut().for_each(|h| {
-            let pose = Rigid::of(&h.pose);
-            for (j, &i) in pixels.iter().enumerate() {
-                match batch.best_match(j, pose.apply(batch.cam[j])) {
-                    Some(c) => h.inliers.push((i as u32, c)),
-                    None => h.outliers += 1,
-                }
-            }
+            h.outliers += batch.score(&Rigid::of(&h.pose), &mut h.inliers);
         });
         // Stable sort: ties keep sampling order, so the outcome depends only on the seed.
         hyps.sort_by_key(|h| h.outliers);
@@ -270,56 +267,6 @@ pub fn preemptive_ransac(
         inliers: inliers.len(),
         observations: obs.len(),
     })
-}
-
-/// One round's pixels copied out of [`Observations`] in batch order: every hypothesis of the
-/// round scans the same batch front to back.
-///
-/// Why: scoring scanned each drawn pixel's candidates where they lie among all pixels'
-/// (5000 pixels × 15 candidates, 1.8 MB), one cache miss after another (`perf`: the first load
-/// of the distance loop held a third of its samples, the loop 40 % of localization); the batch
-/// is 500 × 15 points, 180 KB, read in order. Matches are found by the same [`nearest_within`]
-/// as [`Observations::best_match`], so they are the same.
-struct Batch {
-    cam: Vec<Vec3>,
-    threshold_sq: Vec<f64>,
-    /// `offsets[j]..offsets[j + 1]` indexes batch pixel `j`'s candidates below.
-    offsets: Vec<u32>,
-    world: Vec<Vec3>,
-    /// Index of each candidate in [`Observations`].
-    candidate: Vec<u32>,
-}
-
-impl Batch {
-    fn gather(obs: &Observations, pixels: &[usize], threshold_sq: &[f64]) -> Batch {
-        let total: usize = pixels.iter().map(|&i| obs.candidates(i).len()).sum();
-        let mut batch = Batch {
-            cam: Vec::with_capacity(pixels.len()),
-            threshold_sq: Vec::with_capacity(pixels.len()),
-            offsets: Vec::with_capacity(pixels.len() + 1),
-            world: Vec::with_capacity(total),
-            candidate: Vec::with_capacity(total),
-        };
-        batch.offsets.push(0);
-        for &i in pixels {
-            batch.cam.push(obs.cam[i]);
-            batch.threshold_sq.push(threshold_sq[i]);
-            let range = obs.candidates(i);
-            batch.world.extend_from_slice(&obs.world[range.clone()]);
-            batch.candidate.extend(range.map(|c| c as u32));
-            batch.offsets.push(batch.world.len() as u32);
-        }
-        batch
-    }
-
-    /// [`Observations::best_match`] for batch pixel `j`: the index (in [`Observations`]) of its
-    /// candidate closest to `p`, when within its threshold.
-    #[inline]
-    fn best_match(&self, j: usize, p: Vec3) -> Option<u32> {
-        let range = self.offsets[j] as usize..self.offsets[j + 1] as usize;
-        nearest_within(&self.world[range.clone()], p, self.threshold_sq[j])
-            .map(|k| self.candidate[range.start + k])
-    }
 }
 
 /// Index of the point of `points` closest to `p` (the first of equals), when its squared distance
