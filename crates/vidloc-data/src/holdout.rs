@@ -15,7 +15,7 @@
 //!   with a single training sequence, and never touches the test split. (The frames just before
 //!   a tail are close to its first frames in pose and appearance, so a tail is an optimistic
 //!   validation set for its first few frames; it is still never the test split.)
-//! * `"sequence:NAME"` — the training sequence `NAME` is held out whole.
+//! * `"sequence:NAME[,NAME…]"` — the named training sequences are held out whole.
 //! * `"none"` — nothing is held out; training keeps the last epoch, and evaluation's selections
 //!   are made on the training frames themselves.
 //! * `"test"` — the test split validates (every training frame is trained on). This selects on
@@ -39,8 +39,9 @@ pub enum ValidationRule {
     Auto,
     /// The last fraction (in (0, 1)) of every training sequence.
     Tail(f64),
-    /// One training sequence, held out whole.
-    Sequence(String),
+    /// Training sequences held out whole (one or more: a model choice made on one walk is as
+    /// noisy as that walk).
+    Sequences(Vec<String>),
     /// No validation: the last epoch is kept.
     None,
     /// The test split (selection on the reported data; warned about).
@@ -52,7 +53,7 @@ impl fmt::Display for ValidationRule {
         match self {
             ValidationRule::Auto => f.write_str("auto"),
             ValidationRule::Tail(fraction) => write!(f, "tail:{fraction}"),
-            ValidationRule::Sequence(name) => write!(f, "sequence:{name}"),
+            ValidationRule::Sequences(names) => write!(f, "sequence:{}", names.join(",")),
             ValidationRule::None => f.write_str("none"),
             ValidationRule::Test => f.write_str("test"),
         }
@@ -62,17 +63,28 @@ impl fmt::Display for ValidationRule {
 impl std::str::FromStr for ValidationRule {
     type Err = String;
     fn from_str(s: &str) -> Result<ValidationRule, String> {
-        let expected = "expected \"auto\", \"tail:F\" (0 < F < 1), \"sequence:NAME\", \"none\" or \"test\"";
+        let expected =
+            "expected \"auto\", \"tail:F\" (0 < F < 1), \"sequence:NAME[,NAME…]\", \"none\" or \"test\"";
         match s.trim() {
             "auto" => Ok(ValidationRule::Auto),
             "none" => Ok(ValidationRule::None),
             "test" => Ok(ValidationRule::Test),
             other => {
-                if let Some(name) = other.strip_prefix("sequence:") {
-                    if name.trim().is_empty() {
-                        return Err(format!("validation rule '{s}' names no sequence; {expected}"));
+                if let Some(names) = other.strip_prefix("sequence:") {
+                    let names: Vec<String> = names.split(',').map(|n| n.trim().to_string()).collect();
+                    if names.iter().any(String::is_empty) {
+                        return Err(format!(
+                            "validation rule '{s}' has an empty sequence name; {expected}"
+                        ));
                     }
-                    return Ok(ValidationRule::Sequence(name.trim().to_string()));
+                    if let Some(dup) = names
+                        .iter()
+                        .enumerate()
+                        .find_map(|(i, n)| names[..i].contains(n).then_some(n))
+                    {
+                        return Err(format!("validation rule '{s}' names '{dup}' twice"));
+                    }
+                    return Ok(ValidationRule::Sequences(names));
                 }
                 if let Some(fraction) = other.strip_prefix("tail:") {
                     return match fraction.trim().parse::<f64>() {
@@ -241,27 +253,33 @@ impl HoldOut {
                 );
                 (parts, Validation::HeldOut(held), description)
             }
-            ValidationRule::Sequence(name) => {
-                let Some(chosen) = train.iter().find(|s| s.name == *name) else {
+            ValidationRule::Sequences(names) => {
+                if let Some(name) = names.iter().find(|n| !train.iter().any(|s| s.name == **n)) {
                     let names: Vec<&str> = train.iter().map(|s| s.name.as_str()).collect();
                     return Err(error(format!(
                         "no training sequence '{name}' (training sequences: {})",
                         names.join(", ")
                     )));
-                };
-                if train.len() < 2 {
+                }
+                if names.len() >= train.len() {
                     return Err(error(format!(
-                        "'{name}' is the only training sequence; holding it out leaves nothing to \
-                         train on (use \"auto\" to hold out a tail of it)"
+                        "holding out {} leaves no training sequence to train on (use \"auto\" to \
+                         hold out a tail of each)",
+                        names.join(", ")
                     )));
                 }
-                let parts = train
-                    .iter()
-                    .filter(|s| s.name != *name)
-                    .map(|s| whole(s))
-                    .collect();
-                let description = format!("held-out training sequence {name}");
-                (parts, Validation::HeldOut(vec![whole(chosen)]), description)
+                let (held, parts): (Vec<&&Sequence>, Vec<&&Sequence>) =
+                    train.iter().partition(|s| names.contains(&s.name));
+                let description = format!(
+                    "held-out training sequence{} {}",
+                    if names.len() > 1 { "s" } else { "" },
+                    names.join(", ")
+                );
+                (
+                    parts.into_iter().map(|s| whole(s)).collect(),
+                    Validation::HeldOut(held.into_iter().map(|s| whole(s)).collect()),
+                    description,
+                )
             }
             ValidationRule::None => (
                 train.iter().map(|s| whole(s)).collect(),

@@ -109,18 +109,44 @@ fn sequence_rule_holds_out_that_sequence_whole() {
         &[("seq-01", 10), ("seq-02", 10), ("seq-03", 10)],
         &[("seq-04", 10)],
     );
-    let h = HoldOut::new(&d, &ValidationRule::Sequence("seq-02".into())).unwrap();
+    let h = HoldOut::new(&d, &ValidationRule::Sequences(vec!["seq-02".into()])).unwrap();
     assert_eq!(h.train, vec![part("seq-01", 0..10), part("seq-03", 0..10)]);
     assert_eq!(h.validation, Validation::HeldOut(vec![part("seq-02", 0..10)]));
     assert_eq!(h.selection(&d).labels, vec!["seq-02"]);
 
-    let e = HoldOut::new(&d, &ValidationRule::Sequence("seq-04".into())).unwrap_err();
+    let e = HoldOut::new(&d, &ValidationRule::Sequences(vec!["seq-04".into()])).unwrap_err();
     let msg = e.to_string();
     assert!(msg.starts_with("/data/scene: "), "{msg}");
     assert!(msg.contains("no training sequence 'seq-04'") && msg.contains("seq-01, seq-02, seq-03"));
     let single = dataset(&[("seq-01", 10)], &[("seq-04", 10)]);
-    let e = HoldOut::new(&single, &ValidationRule::Sequence("seq-01".into())).unwrap_err();
-    assert!(e.to_string().contains("only training sequence"), "{e}");
+    let e = HoldOut::new(&single, &ValidationRule::Sequences(vec!["seq-01".into()])).unwrap_err();
+    assert!(e.to_string().contains("leaves no training sequence"), "{e}");
+}
+
+#[test]
+fn sequences_rule_holds_out_every_named_sequence_whole() {
+    let d = dataset(
+        &[("seq-01", 10), ("seq-02", 10), ("seq-03", 10)],
+        &[("seq-04", 10)],
+    );
+    let rule: ValidationRule = "sequence:seq-03,seq-01".parse().unwrap();
+    let h = HoldOut::new(&d, &rule).unwrap();
+    assert_eq!(h.train, vec![part("seq-02", 0..10)]);
+    assert_eq!(
+        h.validation,
+        Validation::HeldOut(vec![part("seq-01", 0..10), part("seq-03", 0..10)])
+    );
+    assert!(
+        h.description.contains("sequences seq-03, seq-01"),
+        "{}",
+        h.description
+    );
+    let all: ValidationRule = "sequence:seq-01,seq-02,seq-03".parse().unwrap();
+    let e = HoldOut::new(&d, &all).unwrap_err();
+    assert!(e.to_string().contains("leaves no training sequence"), "{e}");
+    let missing: ValidationRule = "sequence:seq-01,seq-09".parse().unwrap();
+    let e = HoldOut::new(&d, &missing).unwrap_err();
+    assert!(e.to_string().contains("no training sequence 'seq-09'"), "{e}");
 }
 
 #[test]
@@ -149,7 +175,7 @@ fn test_rule_is_the_only_one_that_reaches_the_test_split_and_it_warns() {
         ValidationRule::Auto,
         ValidationRule::Tail(0.5),
         ValidationRule::None,
-        ValidationRule::Sequence("a".into()),
+        ValidationRule::Sequences(vec!["a".into()]),
     ] {
         let d = dataset(&[("a", 10), ("b", 10)], &[("t", 7)]);
         let h = HoldOut::new(&d, &rule).unwrap();
@@ -161,7 +187,14 @@ fn test_rule_is_the_only_one_that_reaches_the_test_split_and_it_warns() {
 
 #[test]
 fn rules_parse_from_and_print_to_their_config_strings() {
-    for text in ["auto", "tail:0.2", "sequence:seq-03", "none", "test"] {
+    for text in [
+        "auto",
+        "tail:0.2",
+        "sequence:seq-03",
+        "sequence:seq-02,seq-03",
+        "none",
+        "test",
+    ] {
         let rule: ValidationRule = text.parse().unwrap();
         assert_eq!(rule.to_string(), text);
     }
@@ -169,7 +202,15 @@ fn rules_parse_from_and_print_to_their_config_strings() {
         "tail:0.2".parse::<ValidationRule>().unwrap(),
         ValidationRule::Tail(0.2)
     );
-    for bad in ["tail:0", "tail:1", "tail:x", "sequence:", "last"] {
+    for bad in [
+        "tail:0",
+        "tail:1",
+        "tail:x",
+        "sequence:",
+        "sequence:a,",
+        "sequence:a,a",
+        "last",
+    ] {
         assert!(bad.parse::<ValidationRule>().is_err(), "{bad}");
     }
     assert_eq!(ValidationRule::default(), ValidationRule::Auto);

@@ -26,7 +26,7 @@
 //! input = "rgb"              # rgb | rgbd | depth
 //! resize = 64                # stored (cached) frames: shorter side in pixels
 //! crop = [64, 64]            # network input [width, height], cropped from the stored frame
-//! validation = "auto"        # auto: last 10 % of every training sequence | tail:F | sequence:NAME | none | test
+//! validation = "auto"        # auto: last 10 % of every training sequence | tail:F | sequence:NAME[,NAME…] | none | test
 //! [clip]
 //! length = 20                # T (VidLoc)
 //! stride = 10                # frames between training clip starts

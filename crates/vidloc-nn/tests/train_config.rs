@@ -106,7 +106,7 @@ fn validation_rules_parse_and_bad_ones_name_the_file_and_line() {
     );
     assert_eq!(
         rule("sequence:seq-03").unwrap().data.validation,
-        ValidationRule::Sequence("seq-03".into())
+        ValidationRule::Sequences(vec!["seq-03".into()])
     );
     let c = rule("sequence:seq-03").unwrap();
     assert_eq!(parse(&c.to_toml(), &[]).unwrap(), c, "round trip");

@@ -64,6 +64,14 @@ pub struct TrainPlan {
     pub feature_dropout: f64,
     /// Which epoch of every run is its model (`train.checkpoint`).
     pub checkpoint: CheckpointChoice,
+    /// The last this many training walks are held out whole for validation (the smoothing λ,
+    /// VidLoc's window). Default 1.
+    #[serde(default = "one_walk")]
+    pub validation_walks: usize,
+}
+
+fn one_walk() -> usize {
+    1
 }
 
 /// `[eval]`.

@@ -43,21 +43,26 @@ pub(crate) struct SceneExtras {
     pub(crate) trajectories: Option<(TrajectoryStudy, Vec<String>)>,
 }
 
-/// The demo validates on its last training walk, held out whole (`data.validation =
-/// "sequence:NAME"`) rather than on the default 10 % tails: VidLoc's window is chosen among
-/// lengths up to 200 frames, which only a whole walk can tell apart.
-fn held_out_walk(dataset: &Dataset) -> Result<ValidationRule, AppError> {
-    dataset
-        .sequences(Split::Train)
-        .map(|s| s.name.clone())
-        .max()
-        .map(ValidationRule::Sequence)
-        .ok_or_else(|| {
-            AppError::Eval(EvalError::Invalid(format!(
-                "{}: the rendered scene has no training sequences",
-                dataset.root.display()
-            )))
-        })
+/// The demo validates on its last `walks` training walks, held out whole (`data.validation =
+/// "sequence:NAME,…"`) rather than on the default 10 % tails: VidLoc's window is chosen among
+/// lengths up to 200 frames, which only whole walks can tell apart, and one walk alone is a
+/// noisy judge of it (see `validation_walks` in `configs/demo/full.toml`).
+fn held_out_walks(dataset: &Dataset, walks: usize) -> Result<ValidationRule, AppError> {
+    let mut names: Vec<String> = dataset.sequences(Split::Train).map(|s| s.name.clone()).collect();
+    names.sort();
+    if names.is_empty() || walks == 0 {
+        return Err(AppError::Eval(EvalError::Invalid(format!(
+            "{}: {}",
+            dataset.root.display(),
+            if walks == 0 {
+                "train.validation_walks must be at least 1"
+            } else {
+                "the rendered scene has no training sequences"
+            }
+        ))));
+    }
+    let held = names.split_off(names.len().saturating_sub(walks));
+    Ok(ValidationRule::Sequences(held))
 }
 
 /// Where a scene's trajectory figures go, under its output directory.
@@ -123,7 +128,7 @@ pub(crate) fn run_scene(
                 let run_dir = runs_dir.join(kind_dir(kind));
                 let posenet_run = runs_dir.join(kind_dir(ModelKind::PoseNet));
                 let mut config = plan.train_config(kind, epochs, &data_dir, &posenet_run, seed);
-                config.data.validation = held_out_walk(&dataset)?;
+                config.data.validation = held_out_walks(&dataset, plan.train.validation_walks)?;
                 timings.time(format!("train {} on {name}", kind_dir(kind)), || {
                     train_run(config, &run_dir, device)
                 })?;
