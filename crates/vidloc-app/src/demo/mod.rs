@@ -194,10 +194,10 @@ fn intro(plan: &Plan, quick: bool) -> String {
         "{}Two rendered scenes in the 7-Scenes layout: `room` (one distinctive room) and `aliased` \
          (five rooms in a row, two of them identical copies 8.5 m apart, so single frames there are \
          ambiguous). Frames are {}×{}; the last third of each scene's sequences is the \
-         test split, and the last training sequence is held out from training for validation and \
-         for choosing the smoothing λ and VidLoc's window. Frames are {} Hz. Networks: small CNN backbone on the whole {}×{} frame, its last \
+         test split, and the last training sequences (per scene below) are held out from training for \
+         validation and for choosing the smoothing λ and VidLoc's window. Frames are {} Hz. Networks: small CNN backbone on the whole {}×{} frame, its last \
          feature map pooled to {}×{} cells; VidLoc heads trained on the frozen PoseNet backbone's \
-         features over clips of {} frames, evaluated with the window (of {:?} frames) that is best on the held-out \
+         features over clips (per scene below), evaluated with the window (of {:?} frames) that is best on the held-out \
          training sequence; {} MC-dropout samples for Bayesian PoseNet. Cells are median translation and rotation errors on the test split.",
         if quick {
             "**Quick mode** (smoke test; too little training for the paper's claims). "
@@ -211,7 +211,6 @@ fn intro(plan: &Plan, quick: bool) -> String {
         plan.frames.crop[1],
         plan.network.feature_grid[0],
         plan.network.feature_grid[1],
-        plan.clip.length,
         plan.eval.windows,
         plan.eval.mc_samples,
     )

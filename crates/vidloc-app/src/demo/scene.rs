@@ -86,8 +86,15 @@ pub(crate) fn run_scene(
 ) -> Result<(SceneEvaluation, SceneExtras), AppError> {
     let name = scene.name();
     let mut size_note = format!(
-        "{name}: {} sequences of {} frames, PoseNet {} epochs, VidLoc clips every {} frames",
-        plan.synth.sequences, plan.synth.frames, plan.train.posenet_epochs, plan.clip.stride
+        "{name}: {} sequences of {} frames, PoseNet {} epochs, VidLoc {} epochs on clips of {} frames \
+         every {} frames, the last {} training sequence(s) held out",
+        plan.synth.sequences,
+        plan.synth.frames,
+        plan.train.posenet_epochs,
+        plan.train.vidloc_epochs,
+        plan.clip.length,
+        plan.clip.stride,
+        plan.train.validation_walks
     );
     if !scene.has_depth() {
         let lengths: Vec<String> = match plan.clip.train_lengths.as_slice() {
