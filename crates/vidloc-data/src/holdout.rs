@@ -254,6 +254,9 @@ impl HoldOut {
                 (parts, Validation::HeldOut(held), description)
             }
             ValidationRule::Sequences(names) => {
+                if names.is_empty() {
+                    return Err(error("the validation rule names no sequence to hold out".into()));
+                }
                 if let Some(name) = names.iter().find(|n| !train.iter().any(|s| s.name == **n)) {
                     let names: Vec<&str> = train.iter().map(|s| s.name.as_str()).collect();
                     return Err(error(format!(

@@ -144,6 +144,8 @@ fn sequences_rule_holds_out_every_named_sequence_whole() {
     let all: ValidationRule = "sequence:seq-01,seq-02,seq-03".parse().unwrap();
     let e = HoldOut::new(&d, &all).unwrap_err();
     assert!(e.to_string().contains("leaves no training sequence"), "{e}");
+    let e = HoldOut::new(&d, &ValidationRule::Sequences(Vec::new())).unwrap_err();
+    assert!(e.to_string().contains("names no sequence"), "{e}");
     let missing: ValidationRule = "sequence:seq-01,seq-09".parse().unwrap();
     let e = HoldOut::new(&d, &missing).unwrap_err();
     assert!(e.to_string().contains("no training sequence 'seq-09'"), "{e}");

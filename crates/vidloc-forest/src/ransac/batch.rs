@@ -29,8 +29,8 @@ struct Row {
     /// candidates (its squared distance is then `+∞`, never below a threshold).
     w: [[f64; LANES]; 3],
     /// Index in [`Observations`] of each lane's candidate (unused where `w` is `+∞`), as `f64`
-    /// (exact below 2⁵³) so that the selection below is all `f64` lanes, which the compiler
-    /// turns into a compare and a blend per row.
+    /// (exact below 2⁵³) so that [`avx2::score`] selects it with the same `f64` compare mask
+    /// and blend as the distance.
     candidate: [f64; LANES],
 }
 
@@ -96,25 +96,25 @@ impl Batch {
 
     /// Score `pose` on the batch: push `(pixel, candidate)` for every pixel with a candidate
     /// within its threshold of the transformed camera point (the nearest, the first of equals),
-    /// in draw order, and return the number of pixels without one.
+    /// in draw order, and return the number of pixels without one. Runs [`avx2::score`] when
+    /// the CPU has AVX2, else [`portable_score`]; both give the same bits.
     pub(super) fn score(&self, pose: &Rigid, inliers: &mut Vec<(u32, u32)>) -> usize {
-        score(self, pose, inliers)
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            #[allow(unsafe_code)]
+            // SAFETY: `avx2::score` only requires the CPU to support AVX2, detected just above.
+            return unsafe { avx2::score(self, pose, inliers) };
+        }
+        portable_score(self, pose, inliers)
+    }
+
+    /// Group `g`'s candidate rows.
+    fn group_rows(&self, g: usize) -> &[Row] {
+        &self.rows[self.starts[g] as usize..self.starts[g + 1] as usize]
     }
 }
 
-/// Scores with [`avx2::score`] when the CPU has AVX2, else with [`portable_score`]; both give
-/// the same bits.
-fn score(batch: &Batch, pose: &Rigid, inliers: &mut Vec<(u32, u32)>) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: `avx2::score` only requires the CPU to support AVX2, detected just above.
-        return unsafe { avx2::score(batch, pose, inliers) };
-    }
-    portable_score(batch, pose, inliers)
-}
-
-/// The lane loops in plain Rust (the compiler keeps them scalar: 4× the instructions of
+/// The lane loops in plain Rust (the compiler keeps them scalar even with AVX2 enabled, hence
 /// [`avx2::score`]).
 fn portable_score(batch: &Batch, pose: &Rigid, inliers: &mut Vec<(u32, u32)>) -> usize {
     let mut outliers = 0;
@@ -128,12 +128,6 @@ fn portable_score(batch: &Batch, pose: &Rigid, inliers: &mut Vec<(u32, u32)>) ->
         outliers += collect(pixels, &found, inliers);
     }
     outliers
-}
-
-impl Batch {
-    fn group_rows(&self, g: usize) -> &[Row] {
-        &self.rows[self.starts[g] as usize..self.starts[g + 1] as usize]
-    }
 }
 
 /// Push the matched lanes' `(pixel, candidate)` (`found` < 0: no match) and return the number
