@@ -5,7 +5,8 @@
 //! (plus as many autodiff graph nodes), and on a CPU their fixed overhead, not the arithmetic,
 //! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, added in place onto the gate
 //! pre-activations by [`crate::gemm`]) and a
-//! single loop over the four gates; the two directions run on two threads. The forward pass keeps
+//! single loop over the four gates (compiled for AVX2 too, [`crate::simd`]); the two directions
+//! run on two threads. The forward pass keeps
 //! what the backward pass needs (activated gates, cell states, their `tanh`, hidden states) in a
 //! [`Tape`].
 //!
@@ -19,6 +20,7 @@ use burn::backend::flex::FlexTensor;
 
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::gemm::{View, matmul_into};
+use crate::simd;
 
 /// Sizes of one recurrence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -217,21 +219,14 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &[f32], dims:
         };
         let cells_tanh = &mut tape.cells_tanh[step * step_h..(step + 1) * step_h];
         for b in 0..batch {
-            let (ifg, o) = pre[b * gates..(b + 1) * gates].split_at_mut(3 * hidden);
-            let (i_f, g) = ifg.split_at_mut(2 * hidden);
-            sigmoid_in_place(i_f);
-            tanh_in_place(g);
-            sigmoid_in_place(o);
-            let (i, f) = i_f.split_at(hidden);
             let range = b * hidden..(b + 1) * hidden;
-            let c_prev = &cells_prev[range.clone()];
-            let c = &mut cells_now[range.clone()];
-            let (c_tanh, h) = (&mut cells_tanh[range.clone()], &mut hidden_now[range]);
-            for j in 0..hidden {
-                c[j] = i[j] * g[j] + f[j] * c_prev[j];
-                c_tanh[j] = tanh(c[j]);
-                h[j] = o[j] * c_tanh[j];
-            }
+            forward_gates(
+                &mut pre[b * gates..(b + 1) * gates],
+                &cells_prev[range.clone()],
+                &mut cells_now[range.clone()],
+                &mut cells_tanh[range.clone()],
+                &mut hidden_now[range],
+            );
         }
     }
     tape
@@ -264,30 +259,20 @@ fn backward_direction(
         };
         let dpre_all = &mut grad_pre[step * step_g..(step + 1) * step_g];
         for b in 0..batch {
-            let g = &g_all[b * gates..(b + 1) * gates];
-            let (i, f, cand, o) = (
-                &g[..hidden],
-                &g[hidden..2 * hidden],
-                &g[2 * hidden..3 * hidden],
-                &g[3 * hidden..],
-            );
-            let (di_df, dg_do) = dpre_all[b * gates..(b + 1) * gates].split_at_mut(2 * hidden);
-            let ((di, df), (dg, d_o)) = (di_df.split_at_mut(hidden), dg_do.split_at_mut(hidden));
             let range = b * hidden..(b + 1) * hidden;
-            let (ct, c_prev) = (&ct_all[range.clone()], &c_prev_all[range.clone()]);
             let out = (b * time + t) * 2 * hidden + direction * hidden;
-            let dout = &grad_output[out..out + hidden];
-            let dh_next = &grad_h_next[range.clone()];
-            let dc_next = &mut grad_c_next[range];
-            for j in 0..hidden {
-                let dh = dout[j] + dh_next[j];
-                let dc = dc_next[j] + dh * o[j] * (1.0 - ct[j] * ct[j]);
-                di[j] = dc * cand[j] * i[j] * (1.0 - i[j]);
-                df[j] = dc * c_prev[j] * f[j] * (1.0 - f[j]);
-                dg[j] = dc * i[j] * (1.0 - cand[j] * cand[j]);
-                d_o[j] = dh * ct[j] * o[j] * (1.0 - o[j]);
-                dc_next[j] = dc * f[j];
-            }
+            let inputs = GateInputs {
+                gates: &g_all[b * gates..(b + 1) * gates],
+                ct: &ct_all[range.clone()],
+                c_prev: &c_prev_all[range.clone()],
+                dout: &grad_output[out..out + hidden],
+                dh_next: &grad_h_next[range.clone()],
+            };
+            backward_gates(
+                inputs,
+                &mut dpre_all[b * gates..(b + 1) * gates],
+                &mut grad_c_next[range],
+            );
         }
         if step > 0 {
             let dpre = View::rows(dpre_all, batch, gates);
@@ -324,12 +309,73 @@ fn direction_weights(weights: &FlexTensor, direction: usize, dims: Dims) -> &[f3
     &f32s(weights)[direction * size..(direction + 1) * size]
 }
 
+simd::multiversion! {
+    /// One batch row's gates and states (`H = c.len()` units): `pre` `[4H]` holds the
+    /// pre-activations `i, f, g, o` and is overwritten by the activated gates; writes
+    /// `c = σ(i)·tanh(g) + σ(f)·c_prev`, `tanh(c)` and `h = σ(o)·tanh(c)`.
+    fn forward_gates(pre: &mut [f32], c_prev: &[f32], c: &mut [f32], c_tanh: &mut [f32], h: &mut [f32]) {
+        let n = c.len();
+        let (ifg, o) = pre.split_at_mut(3 * n);
+        let (i_f, g) = ifg.split_at_mut(2 * n);
+        sigmoid_in_place(i_f);
+        tanh_in_place(g);
+        sigmoid_in_place(o);
+        let (i, f) = i_f.split_at(n);
+        let (c_prev, c_tanh, h) = (&c_prev[..n], &mut c_tanh[..n], &mut h[..n]);
+        for j in 0..n {
+            c[j] = i[j] * g[j] + f[j] * c_prev[j];
+            c_tanh[j] = tanh(c[j]);
+            h[j] = o[j] * c_tanh[j];
+        }
+    }
+}
+
+/// What one batch row's backward gate step reads (`H` units).
+struct GateInputs<'a> {
+    /// The activated gates `σ(i), σ(f), tanh(g), σ(o)`, `[4H]`.
+    gates: &'a [f32],
+    /// `tanh(c_s)`.
+    ct: &'a [f32],
+    /// `c_{s-1}`.
+    c_prev: &'a [f32],
+    /// The loss's gradient with respect to this step's output `h_s`.
+    dout: &'a [f32],
+    /// The gradient flowing into `h_s` from step `s+1`.
+    dh_next: &'a [f32],
+}
+
+simd::multiversion! {
+    /// One batch row's gate-gradient step (`H = dc_next.len()` units): writes the gradient
+    /// with respect to the pre-activations `i, f, g, o` into `dpre` `[4H]`, and turns
+    /// `dc_next` (the gradient flowing into `c_s` from step `s+1`) into the one flowing into
+    /// `c_{s-1}`.
+    fn backward_gates(inputs: GateInputs<'_>, dpre: &mut [f32], dc_next: &mut [f32]) {
+        let n = dc_next.len();
+        let GateInputs { gates, ct, c_prev, dout, dh_next } = inputs;
+        let (i, f, cand, o) = (&gates[..n], &gates[n..2 * n], &gates[2 * n..3 * n], &gates[3 * n..4 * n]);
+        let (di_df, dg_do) = dpre[..4 * n].split_at_mut(2 * n);
+        let ((di, df), (dg, d_o)) = (di_df.split_at_mut(n), dg_do.split_at_mut(n));
+        let (ct, c_prev, dout, dh_next) = (&ct[..n], &c_prev[..n], &dout[..n], &dh_next[..n]);
+        for j in 0..n {
+            let dh = dout[j] + dh_next[j];
+            let dc = dc_next[j] + dh * o[j] * (1.0 - ct[j] * ct[j]);
+            di[j] = dc * cand[j] * i[j] * (1.0 - i[j]);
+            df[j] = dc * c_prev[j] * f[j] * (1.0 - f[j]);
+            dg[j] = dc * i[j] * (1.0 - cand[j] * cand[j]);
+            d_o[j] = dh * ct[j] * o[j] * (1.0 - o[j]);
+            dc_next[j] = dc * f[j];
+        }
+    }
+}
+
+#[inline(always)]
 fn sigmoid_in_place(values: &mut [f32]) {
     for v in values {
         *v = 1.0 / (1.0 + exp(-*v));
     }
 }
 
+#[inline(always)]
 fn tanh_in_place(values: &mut [f32]) {
     for v in values {
         *v = tanh(*v);
