@@ -1,5 +1,5 @@
 //! The arithmetic of [`super`]'s convolution: per image, im2col in NCHW order and one matrix
-//! product ([`crate::gemm`]), and col2im for the input gradient.
+//! product ([`crate::gemm`]), and col2im for the input gradient (both in [`super::columns`]).
 //!
 //! Layout: for image `n` the column matrix is `[K, P]` with `K = C_in·kh·kw` (rows ordered
 //! channel, then kernel row, then kernel column — exactly the order of a PyTorch weight
@@ -12,7 +12,7 @@
 //! Backward, from `G = ∂L/∂output` as `[N, C_out, P]`:
 //! - `∂L/∂W = Σ_n G[n] × col[n]ᵀ` (the column matrix is rebuilt rather than kept from the forward
 //!   pass: one more cheap sweep instead of holding `K·P` floats per image per layer);
-//! - `∂L/∂col[n] = Wᵀ × G[n]`, scattered back onto the input by [`col2im_image`]. Each input
+//! - `∂L/∂col[n] = Wᵀ × G[n]`, scattered back onto the input by [`columns::col2im`]. Each input
 //!   plane receives only its own `kh·kw` rows, so planes are filled in parallel without races.
 //!
 //! Threads: with at least as many images as rayon threads each image is one task (its product on
@@ -23,8 +23,8 @@
 use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
+use super::columns;
 use super::geometry::{Epilogue, Geometry};
-use crate::backbone::window::{gather_padded, scatter_add};
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::gemm::{View, matmul_into};
 
@@ -60,68 +60,6 @@ struct Scratch {
     tmp: Vec<f32>,
 }
 
-/// Runs `f` on every pair of chunks, in parallel when `parallel`.
-fn for_each_chunk_pair<F>(dst: &mut [f32], dst_len: usize, src: &[f32], src_len: usize, parallel: bool, f: F)
-where
-    F: Fn(&mut [f32], &[f32]) + Sync + Send,
-{
-    if parallel {
-        dst.par_chunks_mut(dst_len)
-            .zip(src.par_chunks(src_len))
-            .for_each(|(d, s)| f(d, s));
-    } else {
-        dst.chunks_mut(dst_len)
-            .zip(src.chunks(src_len))
-            .for_each(|(d, s)| f(d, s));
-    }
-}
-
-/// Writes one image's columns (`x: [C_in, H, W]`) into `col`, a `[K, width]` matrix, at column
-/// `offset` of every row: every element once, zero where the window reads padding (so the buffer
-/// needs no clearing first).
-fn im2col_image(x: &[f32], g: &Geometry, col: &mut [f32], width: usize, offset: usize, parallel: bool) {
-    let (kk, p) = (g.kernel_h * g.kernel_w, g.out_plane());
-    for_each_chunk_pair(col, kk * width, x, g.in_plane(), parallel, |block, src| {
-        for ky in 0..g.kernel_h {
-            let (rows, iy0) = g.valid_rows(ky);
-            for kx in 0..g.kernel_w {
-                let (cols, ix0) = g.valid_columns(kx);
-                let row = &mut block[(ky * g.kernel_w + kx) * width + offset..][..p];
-                for (oy, dst) in row.chunks_exact_mut(g.out_w).enumerate() {
-                    if !rows.contains(&oy) {
-                        dst.fill(0.0);
-                        continue;
-                    }
-                    let iy = iy0 + (oy - rows.start) * g.stride_h;
-                    let src_row = &src[iy * g.in_w..(iy + 1) * g.in_w];
-                    gather_padded(dst, cols.clone(), &src_row[ix0..], g.stride_w);
-                }
-            }
-        }
-    });
-}
-
-/// The adjoint of [`im2col_image`]: adds the columns at `offset` of `col` (`[K, width]`) onto one
-/// image's `x: [C_in, H, W]`.
-fn col2im_image(col: &[f32], g: &Geometry, x: &mut [f32], width: usize, offset: usize, parallel: bool) {
-    let (kk, p) = (g.kernel_h * g.kernel_w, g.out_plane());
-    for_each_chunk_pair(x, g.in_plane(), col, kk * width, parallel, |dst, block| {
-        for ky in 0..g.kernel_h {
-            let (rows, iy0) = g.valid_rows(ky);
-            for kx in 0..g.kernel_w {
-                let (cols, ix0) = g.valid_columns(kx);
-                let row = &block[(ky * g.kernel_w + kx) * width + offset..][..p];
-                for (i, oy) in rows.clone().enumerate() {
-                    let iy = iy0 + i * g.stride_h;
-                    let dst_row = &mut dst[iy * g.in_w..(iy + 1) * g.in_w];
-                    let src = &row[oy * g.out_w + cols.start..oy * g.out_w + cols.end];
-                    scatter_add(&mut dst_row[ix0..], src, g.stride_w);
-                }
-            }
-        }
-    });
-}
-
 /// Images `first..first + len`'s column matrix `[K, len·P]` (image `j` at column `j·P`), built in
 /// `col`; a single image of a pointwise convolution is its own column matrix.
 fn group_columns<'a>(
@@ -138,10 +76,7 @@ fn group_columns<'a>(
     }
     let width = len * p;
     col.resize(g.k() * width, 0.0);
-    for j in 0..len {
-        let image = &x[(first + j) * size..(first + j + 1) * size];
-        im2col_image(image, g, col, width, j * p, parallel);
-    }
+    columns::im2col(&x[first * size..(first + len) * size], g, col, parallel);
     View::rows(col, g.k(), width)
 }
 
@@ -281,7 +216,7 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
         col.resize(g.k() * len * p, 0.0);
         matmul_into(col, w_t, grad, false, threads);
         for (j, grad_x_n) in block.chunks_exact_mut(image).enumerate() {
-            col2im_image(col, g, grad_x_n, len * p, j * p, threads);
+            columns::col2im(col, g, grad_x_n, len * p, j * p, threads);
         }
     });
     flex(grad_x, [g.batch, g.in_channels, g.in_h, g.in_w])

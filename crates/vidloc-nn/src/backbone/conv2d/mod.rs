@@ -14,6 +14,7 @@
 //! counts), so models stay device-agnostic. With autodiff the op is one graph node whose backward
 //! step registers `∂L/∂x` and `∂L/∂W`.
 
+mod columns;
 mod depthwise;
 mod geometry;
 mod kernel;
@@ -211,8 +212,10 @@ mod tests {
     type Case = ([usize; 4], [usize; 4], [usize; 2], [(usize, usize); 2]);
 
     /// Batches of 3, 5 and 6 with small planes run grouped products (see `kernel::plan`), with an
-    /// uneven last group; batch 1 runs the threaded single-image path.
-    const CASES: [Case; 10] = [
+    /// uneven last group; batch 1 runs the threaded single-image path. Outputs narrower than 16
+    /// columns build their column matrices by table, the last two cases (18 and 20 wide) row by
+    /// row (see `columns`).
+    const CASES: [Case; 12] = [
         ([5, 3, 4, 4], [4, 3, 3, 3], [1, 1], [(1, 1), (1, 1)]),
         ([6, 4, 3, 3], [5, 4, 1, 1], [1, 1], [(0, 0), (0, 0)]),
         ([2, 3, 9, 8], [4, 3, 3, 3], [1, 1], [(1, 1), (1, 1)]),
@@ -223,6 +226,8 @@ mod tests {
         ([2, 2, 8, 9], [3, 2, 3, 3], [2, 1], [(0, 1), (1, 0)]),
         ([2, 3, 5, 6], [2, 3, 5, 3], [1, 2], [(2, 2), (0, 1)]),
         ([1, 2, 3, 3], [2, 2, 3, 3], [1, 1], [(0, 0), (0, 0)]),
+        ([2, 3, 20, 18], [4, 3, 3, 3], [1, 1], [(1, 1), (1, 1)]),
+        ([1, 2, 34, 40], [3, 2, 3, 3], [2, 2], [(1, 1), (1, 1)]),
     ];
 
     /// Depthwise cases (weight `[C, 1, kh, kw]`): EfficientNet's 3×3 and 5×5 kernels at strides 1
