@@ -3,11 +3,10 @@
 //!
 //! Why: built from burn tensor operations, one time step costs about a dozen small operations
 //! (plus as many autodiff graph nodes), and on a CPU their fixed overhead, not the arithmetic,
-//! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, added in place onto the gate
-//! pre-activations by [`crate::gemm`]) and a
-//! single loop over the four gates (compiled for AVX2 too, [`crate::simd`]); the two directions
-//! run on two threads. The forward pass keeps
-//! what the backward pass needs (activated gates, cell states, their `tanh`, hidden states) in a
+//! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, added in place onto the
+//! gate pre-activations by [`crate::gemm`]) and a single loop over the four gates (compiled for
+//! AVX2 too, [`crate::simd`]); the two directions run on two threads. The forward pass keeps what
+//! the backward pass needs (activated gates, cell states, their `tanh`, hidden states) in a
 //! [`Tape`].
 //!
 //! Layout. `projected` is the input projection plus bias, `[B, T, 8H]`: columns `0..4H` feed the

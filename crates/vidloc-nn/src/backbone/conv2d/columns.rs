@@ -26,24 +26,34 @@ use crate::backbone::window::{gather_padded, scatter_add};
 /// module docs for the measurement).
 const ROW_WALK_FROM_WIDTH: usize = 16;
 
+/// Whether `g`'s planes are walked by [`SourceTable`]: narrow outputs, and planes whose offsets
+/// fit the table's `u32` entries below [`SourceTable::PADDING`].
+fn by_table(g: &Geometry) -> bool {
+    g.out_w < ROW_WALK_FROM_WIDTH && g.in_plane() < SourceTable::PADDING as usize
+}
+
 /// The column matrix of `images` (`[len, C_in, H, W]`) into `col` (`[K, len·P]`, already
 /// `K·len·P` long): image `j`'s columns at `j·P`, zero where a window reads padding (so `col`
 /// needs no clearing first). `parallel`: spread the channels over rayon's threads.
 pub(super) fn im2col(images: &[f32], g: &Geometry, col: &mut [f32], parallel: bool) {
-    if g.out_w < ROW_WALK_FROM_WIDTH {
+    if by_table(g) {
         im2col_by_table(images, g, col, parallel);
     } else {
         im2col_by_rows(images, g, col, parallel);
     }
 }
 
-/// Adds the columns at `offset` of `col` (`[K, width]`) onto one image's gradient
-/// `x: [C_in, H, W]`: the adjoint of [`im2col`] for that image.
-pub(super) fn col2im(col: &[f32], g: &Geometry, x: &mut [f32], width: usize, offset: usize, parallel: bool) {
-    if g.out_w < ROW_WALK_FROM_WIDTH {
-        col2im_by_table(col, g, x, width, offset, parallel);
-    } else {
-        col2im_by_rows(col, g, x, width, offset, parallel);
+/// Adds image `j`'s columns of `col` (`[K, len·P]`, at `j·P`) onto its gradient in `images`
+/// (`[len, C_in, H, W]`): the adjoint of [`im2col`].
+pub(super) fn col2im(col: &[f32], g: &Geometry, images: &mut [f32], parallel: bool) {
+    let (p, size) = (g.out_plane(), g.in_channels * g.in_plane());
+    let width = images.len() / size * p;
+    let sources = by_table(g).then(|| SourceTable::new(g));
+    for (j, image) in images.chunks_exact_mut(size).enumerate() {
+        match &sources {
+            Some(sources) => col2im_by_table(col, g, sources, image, width, j * p, parallel),
+            None => col2im_by_rows(col, g, image, width, j * p, parallel),
+        }
     }
 }
 
@@ -118,7 +128,8 @@ fn im2col_by_table(images: &[f32], g: &Geometry, col: &mut [f32], parallel: bool
     }
 }
 
-/// [`col2im`] output row by output row.
+/// [`col2im`] of one image (the columns at `offset` of `col`, `[K, width]`, onto `x`,
+/// `[C_in, H, W]`), output row by output row.
 fn col2im_by_rows(col: &[f32], g: &Geometry, x: &mut [f32], width: usize, offset: usize, parallel: bool) {
     let (kk, p) = (g.kernel_h * g.kernel_w, g.out_plane());
     for_each_chunk_pair(x, g.in_plane(), col, kk * width, parallel, |dst, block| {
@@ -138,10 +149,18 @@ fn col2im_by_rows(col: &[f32], g: &Geometry, x: &mut [f32], width: usize, offset
     });
 }
 
-/// [`col2im`] through a [`SourceTable`].
-fn col2im_by_table(col: &[f32], g: &Geometry, x: &mut [f32], width: usize, offset: usize, parallel: bool) {
+/// [`col2im`] of one image (the columns at `offset` of `col`, `[K, width]`, onto `x`,
+/// `[C_in, H, W]`) through `sources`.
+fn col2im_by_table(
+    col: &[f32],
+    g: &Geometry,
+    sources: &SourceTable,
+    x: &mut [f32],
+    width: usize,
+    offset: usize,
+    parallel: bool,
+) {
     let (kk, p) = (g.kernel_h * g.kernel_w, g.out_plane());
-    let sources = SourceTable::new(g);
     for_each_chunk_pair(x, g.in_plane(), col, kk * width, parallel, |dst, block| {
         for (tap, table) in sources.taps().enumerate() {
             let row = &block[tap * width + offset..][..p];
@@ -164,8 +183,8 @@ struct SourceTable {
 }
 
 impl SourceTable {
-    /// Past the end of any plane, so a lookup there finds nothing (a plane of 2³² floats would
-    /// be 16 GiB; an index that large is stored as padding too, and a test keeps planes small).
+    /// Past the end of every plane walked by table ([`by_table`] keeps them smaller), so a
+    /// lookup there finds nothing.
     const PADDING: u32 = u32::MAX;
 
     fn new(g: &Geometry) -> Self {
@@ -270,7 +289,15 @@ mod tests {
                     let mut rows_x = values(size, 3);
                     let mut table_x = rows_x.clone();
                     col2im_by_rows(&col, &g, &mut rows_x, width, j * p, parallel);
-                    col2im_by_table(&col, &g, &mut table_x, width, j * p, parallel);
+                    col2im_by_table(
+                        &col,
+                        &g,
+                        &SourceTable::new(&g),
+                        &mut table_x,
+                        width,
+                        j * p,
+                        parallel,
+                    );
                     assert!(same_bits(&rows_x, &table_x), "col2im {case:?} image {j}");
                 }
             }
@@ -294,7 +321,7 @@ mod tests {
         assert_eq!(col, expected);
         // The adjoint: each input element gathers as many ones as windows that read it.
         let mut x = vec![0.0; 9];
-        col2im(&[1.0; 16], &g, &mut x, 4, 0, false);
+        col2im(&[1.0; 16], &g, &mut x, false);
         assert_eq!(x, [1.0, 2.0, 1.0, 2.0, 4.0, 2.0, 1.0, 2.0, 1.0]);
     }
 }

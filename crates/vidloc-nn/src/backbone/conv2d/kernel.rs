@@ -215,9 +215,7 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
         }
         col.resize(g.k() * len * p, 0.0);
         matmul_into(col, w_t, grad, false, threads);
-        for (j, grad_x_n) in block.chunks_exact_mut(image).enumerate() {
-            columns::col2im(col, g, grad_x_n, len * p, j * p, threads);
-        }
+        columns::col2im(col, g, block, threads);
     });
     flex(grad_x, [g.batch, g.in_channels, g.in_h, g.in_w])
 }
