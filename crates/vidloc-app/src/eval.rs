@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use vidloc_data::Dataset;
 use vidloc_eval::Report;
 use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::protocol::{EvalOptions, choose_window, evaluate_scene, read_pose_logs, write_all};
+use vidloc_eval::protocol::{
+    EvalOptions, choose_window, evaluate_scene, mean_pose_baseline, read_pose_logs, write_all,
+};
 use vidloc_nn::Device;
 use vidloc_nn::config::ModelKind;
 
@@ -29,6 +31,8 @@ pub struct EvalRequest {
     /// held-out validation frames (as `vidloc demo` does; never on the test split), overriding
     /// `options.window`.
     pub window_candidates: Vec<usize>,
+    /// Add the mean training pose as a method (the trivial baseline).
+    pub mean_pose: bool,
 }
 
 /// The window lengths `vidloc eval --window auto` chooses among (the demo's candidates).
@@ -51,11 +55,13 @@ pub fn evaluate(request: &EvalRequest, device: &Device) -> Result<String, AppErr
         .iter()
         .map(|r| LoadedRun::load(r, device))
         .collect::<Result<Vec<_>, _>>()?;
-    let extra = request
-        .poses
-        .iter()
-        .map(|(name, dir)| read_pose_logs(name, dir, &dataset))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut extra = Vec::new();
+    if request.mean_pose {
+        extra.push(mean_pose_baseline(&dataset)?);
+    }
+    for (name, dir) in &request.poses {
+        extra.push(read_pose_logs(name, dir, &dataset)?);
+    }
     let mut options = request.options;
     let mut window_note = None;
     if !request.window_candidates.is_empty()

@@ -8,7 +8,7 @@
 //! [`TrainedRun`](vidloc_eval::protocol::TrainedRun) trait; `vidloc-nn` owns the networks and
 //! knows nothing of the protocol. This crate is the one place that sees both: [`LoadedRun`]
 //! implements the trait for a trained network, and each end-to-end command of the CLI is one
-//! function here ([`eval::evaluate`], [`experiment::window_length`], [`forest::evaluate_forest`],
+//! function here ([`eval::evaluate`], [`experiment::window_length`], [`forest::evaluate_forest`], [`train::train_run`], [`fit::fit`],
 //! [`demo::run_demo`]), so that
 //! the binary only parses arguments.
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
@@ -17,8 +17,10 @@ pub mod demo;
 mod error;
 pub mod eval;
 pub mod experiment;
+pub mod fit;
 pub mod forest;
 mod run;
+pub mod train;
 
 pub use error::AppError;
 pub use run::LoadedRun;

@@ -72,6 +72,8 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Train PoseNet or VidLoc from a TOML config.
     Train(commands::train::TrainArgs),
+    /// Own data in one command: train PoseNet and VidLoc, evaluate, print the table.
+    Fit(commands::fit::FitArgs),
     /// Apply a trained run to new frames (folder, list, sequence, stdin): poses + uncertainty.
     Predict(commands::predict::PredictArgs),
     /// Serve a trained run over HTTP: sessions of camera frames in, poses out.
@@ -89,6 +91,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Forest(args) => commands::forest::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Train(args) => commands::train::run(args),
+        Command::Fit(args) => commands::fit::run(args),
         Command::Predict(args) => commands::predict::run(args),
         Command::Serve(args) => commands::serve::run(args),
     }

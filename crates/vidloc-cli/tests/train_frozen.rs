@@ -297,3 +297,70 @@ fn pretrained_features_are_cached_reused_and_recomputed_for_other_weights() {
         assert!(got == expected, "{}: backbone changed", run.display());
     }
 }
+
+/// A relative `model.weights` is found beside the config file (from any working directory) and
+/// in `$VIDLOC_WEIGHTS`; the run records the absolute path found; a file found nowhere is one
+/// error line that lists every place looked at.
+#[test]
+fn weights_are_found_beside_the_config_and_in_vidloc_weights() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tiny_room(tmp.path(), 3);
+    let configs = tmp.path().join("configs");
+    let elsewhere = tmp.path().join("elsewhere");
+    let cache = tmp.path().join("cache");
+    for d in [&configs, &elsewhere, &cache] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    small_cnn_weights(&configs.join("beside.safetensors"), 1);
+    small_cnn_weights(&cache.join("cached.safetensors"), 2);
+    let run_from = |weights: &str, run: &Path, env: Option<&Path>| {
+        let cfg = config(
+            &configs,
+            &data,
+            "posenet",
+            1,
+            &format!("weights = \"{weights}\"\nfreeze_backbone = true"),
+        );
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_vidloc"));
+        cmd.args(["train", "--config", s(&cfg), "--out", s(run), "--quiet"])
+            .current_dir(&elsewhere)
+            .env_remove("VIDLOC_WEIGHTS")
+            .env("XDG_CACHE_HOME", tmp.path().join("no-cache"));
+        if let Some(dir) = env {
+            cmd.env("VIDLOC_WEIGHTS", dir);
+        }
+        cmd.output().unwrap()
+    };
+    let recorded = |run: &Path| {
+        let text = std::fs::read_to_string(run.join("config.toml")).unwrap();
+        let value: toml::Table = toml::from_str(&text).unwrap();
+        PathBuf::from(value["model"]["weights"].as_str().unwrap())
+    };
+
+    let beside = tmp.path().join("beside");
+    let out = run_from("beside.safetensors", &beside, None);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(recorded(&beside), configs.join("beside.safetensors"));
+
+    // Found by file name in $VIDLOC_WEIGHTS, though the config names another folder.
+    let cached = tmp.path().join("cached");
+    let out = run_from(".weights/cached.safetensors", &cached, Some(&cache));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(recorded(&cached), cache.join("cached.safetensors"));
+
+    let missing = tmp.path().join("missing");
+    let out = run_from("absent.safetensors", &missing, Some(&cache));
+    let line = error_line(&out);
+    assert!(
+        line.contains("model.weights absent.safetensors: no such file"),
+        "{line}"
+    );
+    for place in [
+        configs.join("absent.safetensors"),
+        cache.join("absent.safetensors"),
+        tmp.path().join("no-cache/vidloc/weights/absent.safetensors"),
+    ] {
+        assert!(line.contains(s(&place)), "{} not listed: {line}", place.display());
+    }
+    assert!(!missing.exists(), "a failed start leaves no run directory");
+}

@@ -26,6 +26,44 @@ impl ClipSpec {
     }
 }
 
+/// The clips a sequence of `seq_len` frames can give under `spec`, when the clip does not fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fit {
+    /// `spec` fits: its windows as [`training_windows`] cuts them.
+    Whole(ClipSpec),
+    /// `spec` spans more frames than the sequence has: the longest clip with the same step that
+    /// fits (fewer frames per clip; the step lowered to 1 where even two frames would not fit
+    /// with it). A bidirectional head is trained on clips of several lengths as easily as on one
+    /// (a batch holds one length), so a short chunk of a video is used, not dropped.
+    Shortened(ClipSpec),
+    /// Not even `min_length` frames: the sequence cannot give a clip.
+    TooShort,
+}
+
+/// How a sequence of `seq_len` frames is cut under `spec` (see [`Fit`]); a clip has at least
+/// `min_length` frames (≥ 1).
+pub fn fit_clips(seq_len: usize, spec: &ClipSpec, min_length: usize) -> Fit {
+    let min_length = min_length.max(1);
+    if spec.span() <= seq_len {
+        return Fit::Whole(*spec);
+    }
+    if seq_len < min_length || seq_len == 0 {
+        return Fit::TooShort;
+    }
+    let skip = spec.skip.max(1);
+    let length = (seq_len - 1) / skip + 1;
+    let shortened = if length >= min_length.max(2) {
+        ClipSpec { length, ..*spec }
+    } else {
+        ClipSpec {
+            length: seq_len.min(spec.length),
+            skip: 1,
+            ..*spec
+        }
+    };
+    Fit::Shortened(shortened)
+}
+
 fn clip_error(reason: String) -> DataError {
     DataError::Clip {
         what: "clip".to_string(),

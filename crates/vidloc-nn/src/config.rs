@@ -35,6 +35,8 @@
 //! batch_size = 8
 //! learning_rate = 1e-3       # Adam (β 0.9/0.999, ε 1e-8)
 //! epochs = 30
+//! min_steps = 0              # at least this many Adam steps (epochs raised; 0 = no bound)
+//! max_steps = 0              # at most this many (epochs lowered, ≥ 1; 0 = no bound)
 //! alpha_translation = 1.0    # α1, per normalised translation unit (see model::PoseNormalizer)
 //! alpha_rotation = 3.0       # α2, per unit of quaternion distance
 //! feature_views = 1          # frozen backbone: cached views per frame (centre + augmented)
@@ -229,7 +231,18 @@ pub struct TrainSection {
     pub batch_size: usize,
     /// Adam learning rate.
     pub learning_rate: f64,
+    /// Passes over the training samples, before the step bounds below.
     pub epochs: usize,
+    /// The least number of Adam steps of the run (0: no bound): `epochs` is raised to the
+    /// smallest count whose steps reach it. A fixed epoch count suits one dataset size only —
+    /// 40 epochs of a 120-frame capture are ~160 steps of a VidLoc head, too few to learn it —
+    /// so the shipped recipes name their budget in steps, measured on data of several sizes
+    /// (see [`TrainSection::planned_epochs`]).
+    pub min_steps: usize,
+    /// The most Adam steps of the run (0: no bound): `epochs` is lowered, to one epoch at least,
+    /// so a large dataset is not trained for hours by a recipe sized for a small one. Applied
+    /// after `min_steps`.
+    pub max_steps: usize,
     /// α1: weight of the translation error.
     pub alpha_translation: f64,
     /// α2: weight of the quaternion error.
@@ -245,6 +258,22 @@ pub struct TrainSection {
     pub lr_schedule: LrSchedule,
     /// Which epoch's weights are the run's model.
     pub checkpoint: CheckpointChoice,
+}
+
+impl TrainSection {
+    /// The epochs a run trains for when an epoch is `steps_per_epoch` Adam steps: `epochs`,
+    /// raised to reach `min_steps` and then lowered to stay within `max_steps` (never below 1).
+    pub fn planned_epochs(&self, steps_per_epoch: usize) -> usize {
+        let per = steps_per_epoch.max(1);
+        let mut epochs = self.epochs;
+        if self.min_steps > 0 {
+            epochs = epochs.max(self.min_steps.div_ceil(per));
+        }
+        if self.max_steps > 0 {
+            epochs = epochs.min(self.max_steps.div_ceil(per));
+        }
+        epochs.max(1)
+    }
 }
 
 /// Which checkpoint of a run is its model (`train.checkpoint`).
@@ -294,6 +323,8 @@ impl Default for TrainSection {
             batch_size: 8,
             learning_rate: 1e-3,
             epochs: 30,
+            min_steps: 0,
+            max_steps: 0,
             alpha_translation: 1.0,
             alpha_rotation: 3.0,
             feature_views: 1,
@@ -358,6 +389,11 @@ pub enum ConfigError {
     Override { assignment: String, message: String },
     #[error("{path}: {reason}")]
     Invalid { path: PathBuf, reason: InvalidValue },
+    #[error("{path}: {source}")]
+    Weights {
+        path: PathBuf,
+        source: crate::weights::locate::WeightsNotFound,
+    },
 }
 
 /// A configuration value out of its range (what [`TrainConfig::validate`] finds).
@@ -384,6 +420,30 @@ impl TrainConfig {
             source,
         })?;
         TrainConfig::parse(&text, path, overrides)
+    }
+
+    /// [`load`](Self::load) for a training: a relative `model.weights` is also found from the
+    /// config file's directory, `$VIDLOC_WEIGHTS` and the per-user cache
+    /// ([`crate::weights::locate`]), and recorded as the absolute path found.
+    pub fn load_for_training(path: &Path, overrides: &[String]) -> Result<TrainConfig, ConfigError> {
+        let mut config = TrainConfig::load(path, overrides)?;
+        config.locate_weights(path, path.parent())?;
+        Ok(config)
+    }
+
+    /// Replaces a relative `model.weights` by the absolute path [`crate::weights::locate`] finds
+    /// (`config_dir`: the directory of the config file, `None` for a built-in recipe); `source`
+    /// names the config in the error.
+    pub fn locate_weights(&mut self, source: &Path, config_dir: Option<&Path>) -> Result<(), ConfigError> {
+        if let Some(wanted) = &self.model.weights {
+            let found =
+                crate::weights::locate::locate(wanted, config_dir).map_err(|e| ConfigError::Weights {
+                    path: source.to_path_buf(),
+                    source: e,
+                })?;
+            self.model.weights = Some(found);
+        }
+        Ok(())
     }
 
     /// Like [`load`](Self::load) from text; `path` only names the source in errors.

@@ -4,7 +4,9 @@
 //! colour jitter in training when augmentation is on, centred otherwise — and mapped to
 //! `[-1, 1]` per colour channel (what the pretrained backbones expect; depth stays in metres).
 
-use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
+use vidloc_data::image::{
+    ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, cover_size, image_size,
+};
 use vidloc_data::{DataError, Frame};
 
 use crate::config::TrainConfig;
@@ -19,47 +21,59 @@ pub const INPUT_NORMALIZATION: Normalization = Normalization {
 
 /// The stored size for frames like `frame` (its image is read to learn the original size).
 pub fn store_spec(config: &TrainConfig, frame: &Frame) -> Result<StoreSpec, DataError> {
+    let (width, height) = frame_size(config, frame)?;
+    Ok(store_spec_for_size(config, width, height))
+}
+
+/// Width and height of `frame`'s image that the input mode reads (colour, else depth).
+pub fn frame_size(config: &TrainConfig, frame: &Frame) -> Result<(u32, u32), DataError> {
     let mode = config.data.input;
-    let (width, height) = if mode.uses_color() {
-        image_size(&frame.color)?
+    if mode.uses_color() {
+        image_size(&frame.color)
     } else {
         let path = frame.depth.as_ref().ok_or_else(|| DataError::File {
             path: frame.color.clone(),
             reason: format!("frame has no depth image but input mode {mode} needs one"),
         })?;
-        image_size(path)?
-    };
-    store_spec_for_size(config, width, height).map_err(|e| DataError::File {
-        path: frame.color.clone(),
-        reason: e.to_string(),
-    })
-}
-
-/// `data.crop` larger than the frames as stored (after `data.resize`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "data.crop {}x{} is larger than the stored frame {}x{} (data.resize = {resize})",
-    crop[0], crop[1], stored[0], stored[1]
-)]
-pub struct CropTooLarge {
-    pub crop: [u32; 2],
-    pub stored: [u32; 2],
-    pub resize: u32,
-}
-
-/// The stored size for frames of `width × height` pixels; an error when `data.crop` does not
-/// fit inside it.
-pub fn store_spec_for_size(config: &TrainConfig, width: u32, height: u32) -> Result<StoreSpec, CropTooLarge> {
-    let spec = StoreSpec::shorter_side(width, height, config.data.resize, config.data.input);
-    let [cw, ch] = config.data.crop;
-    if cw > spec.width || ch > spec.height {
-        return Err(CropTooLarge {
-            crop: config.data.crop,
-            stored: [spec.width, spec.height],
-            resize: config.data.resize,
-        });
+        image_size(path)
     }
-    Ok(spec)
+}
+
+/// `crop` (`[width, height]`) in the orientation of `width × height` frames: a landscape crop
+/// is turned to portrait (its sides swapped) for portrait frames and the other way round, so
+/// that a recipe written for landscape video trains on a phone's portrait video as it is. Square
+/// crops and square frames keep the crop as given. Training resolves `data.crop` with this once,
+/// from its first training frame, and records the result in the run's `config.toml`; prediction
+/// uses the run's crop as recorded, whatever the new frames' orientation.
+pub fn oriented_crop(crop: [u32; 2], width: u32, height: u32) -> [u32; 2] {
+    let [cw, ch] = crop;
+    let frame_portrait = height > width;
+    let frame_landscape = width > height;
+    if (frame_portrait && cw > ch) || (frame_landscape && ch > cw) {
+        [ch, cw]
+    } else {
+        crop
+    }
+}
+
+/// The stored size for frames of `width × height` pixels: the shorter side at `data.resize`
+/// (aspect preserved), or larger where that would not cover `data.crop` (a frame whose aspect
+/// ratio differs from the crop's: a square frame under a 4:3 crop is stored at the crop's
+/// width). The crop is then cut from the centre (or at random in training), so any valid
+/// image, of any size and aspect ratio, becomes network input.
+pub fn store_spec_for_size(config: &TrainConfig, width: u32, height: u32) -> StoreSpec {
+    let mode = config.data.input;
+    let spec = StoreSpec::shorter_side(width, height, config.data.resize, mode);
+    let [cw, ch] = config.data.crop;
+    if cw <= spec.width && ch <= spec.height {
+        return spec;
+    }
+    let (w, h) = cover_size(width, height, cw, ch);
+    StoreSpec {
+        width: w,
+        height: h,
+        mode,
+    }
 }
 
 /// Training view: random crop and jitter as `[augment]` says.

@@ -18,7 +18,7 @@ use vidloc_eval::{EvalError, MethodResult, slug};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_nn::Device;
 use vidloc_nn::config::{ModelKind, TrainConfig, ValidationRule};
-use vidloc_nn::train::{TrainOptions, train};
+use vidloc_nn::train::TrainOptions;
 use vidloc_synth::aliasing::twin_view;
 use vidloc_synth::{Camera, Preset, Renderer, SceneChoice};
 
@@ -247,10 +247,7 @@ fn train_run(config: TrainConfig, run_dir: &Path, device: &Device) -> Result<(),
         progress: true,
         cache_dir: None,
     };
-    train(config, &options, device).map_err(|source| AppError::Train {
-        run: run_dir.to_path_buf(),
-        source,
-    })?;
+    crate::train::train_run(config, &options, device)?;
     Ok(())
 }
 

@@ -41,6 +41,9 @@ pub struct EvalArgs {
     /// sequence (e.g. from `vidloc forest eval`); frames missing from a log count as "no estimate".
     #[arg(long = "poses", value_name = "NAME=DIR")]
     poses: Vec<String>,
+    /// Add the trivial baseline: the mean training pose for every test frame.
+    #[arg(long)]
+    mean_pose: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -94,6 +97,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
             Some(WindowArg::Auto) => AUTO_WINDOWS.to_vec(),
             _ => Vec::new(),
         },
+        mean_pose: args.mean_pose,
     };
     let table = evaluate(&request, &device)?;
     out!("{table}");

@@ -5,6 +5,7 @@ pub mod demo;
 pub mod device;
 pub mod eval;
 pub mod experiment;
+pub mod fit;
 pub mod forest;
 pub mod predict;
 pub mod serve;

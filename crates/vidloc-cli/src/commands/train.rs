@@ -5,10 +5,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Args;
 use vidloc_nn::config::TrainConfig;
-use vidloc_nn::train::{TrainOptions, checkpoint, train};
+use vidloc_nn::train::{TrainOptions, checkpoint};
 
 use super::device::DeviceArgs;
 
@@ -67,7 +66,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         (None, true) => run_dir.join(checkpoint::CONFIG_FILE),
         (None, false) => anyhow::bail!("give --config FILE"),
     };
-    let config = TrainConfig::load(&config_file, &overrides)?;
+    let config = TrainConfig::load_for_training(&config_file, &overrides)?;
     let selected = args.device.select()?;
     let options = TrainOptions {
         run_dir: run_dir.clone(),
@@ -75,8 +74,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         progress: !args.quiet,
         cache_dir: args.cache,
     };
-    let outcome = train(config, &options, &selected.device)
-        .with_context(|| format!("training into {}", run_dir.display()))?;
+    let outcome = vidloc_app::train::train_run(config, &options, &selected.device)?;
     if let Some(last) = outcome.epochs.last() {
         let validated = match (last.val_median_translation_m, last.val_median_rotation_deg) {
             (Some(t), Some(r)) => format!("validation median {t:.3} m / {r:.2}°"),

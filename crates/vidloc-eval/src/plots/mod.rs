@@ -4,12 +4,14 @@
 //! Each PNG is rendered to a temporary file beside its destination and renamed into place.
 
 mod axes;
+mod curves;
 mod density;
 mod errors;
 mod trajectory;
 mod window;
 
 pub use axes::{plot_estimated_axes, plot_pose_axes};
+pub use curves::{CurvePoint, plot_training_curves};
 pub use density::plot_density;
 pub use errors::{HISTOGRAM_BINS, error_histogram, plot_error_cdf, plot_error_histogram};
 pub(crate) use trajectory::{draw_top_view, floor_axes};

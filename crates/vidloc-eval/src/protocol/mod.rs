@@ -25,7 +25,10 @@ mod write;
 
 pub use claims::{claims, split_by_aliasing, trajectory_claims};
 pub use run::{RunKind, TrainedRun};
-pub use scene::{EvalOptions, SceneEvaluation, SmoothingChoice, evaluate_scene, read_pose_logs};
+pub use scene::{
+    EvalOptions, MEAN_POSE, SceneEvaluation, SmoothingChoice, evaluate_scene, mean_pose_baseline,
+    read_pose_logs,
+};
 pub use select::{WindowChoice, choose_window};
 pub use study::{WINDOW_CSV, WINDOW_MD, WINDOW_PNG, WindowStudy, window_length_study};
 pub use write::{write_all, write_scene};

@@ -151,6 +151,30 @@ fn evaluate_run<R: TrainedRun>(
     Ok(())
 }
 
+/// The name of [`mean_pose_baseline`] in tables.
+pub const MEAN_POSE: &str = "Mean pose";
+
+/// The trivial baseline every learned method must beat: the mean training pose (mean camera
+/// position, eigenvector mean of the orientations) for every test frame. A method no better than
+/// it has learned nothing of the scene.
+pub fn mean_pose_baseline(dataset: &Dataset) -> Result<MethodResult, EvalError> {
+    let poses: Vec<vidloc_geometry::CamToWorld> = dataset.frames(Split::Train).map(|f| f.pose).collect();
+    let positions: Vec<_> = poses.iter().map(vidloc_geometry::CamToWorld::position).collect();
+    let rotations: Vec<_> = poses
+        .iter()
+        .map(vidloc_geometry::CamToWorld::orientation)
+        .collect();
+    let mean = vidloc_geometry::mean_translation(&positions)
+        .zip(vidloc_geometry::mean_quaternion(&rotations))
+        .map(|(t, q)| vidloc_geometry::CamToWorld(vidloc_geometry::Pose::new(q, t)))
+        .ok_or_else(|| {
+            EvalError::Invalid(format!("{}: no training frames for the mean pose", dataset.name))
+        })?;
+    method_result(MEAN_POSE, dataset, Split::Test, |seq| {
+        Ok::<_, EvalError>(vec![Some(mean); seq.frames.len()])
+    })
+}
+
 /// A method's results from TUM logs `dir/<sequence>.txt`, matched to the test frames by
 /// timestamp (within 0.5 ms); frames missing from a log count as "no estimate".
 pub fn read_pose_logs(name: &str, dir: &Path, dataset: &Dataset) -> Result<MethodResult, EvalError> {

@@ -339,8 +339,7 @@ impl Relocalizer {
                 )));
             }
             None => {
-                let spec = pipeline::store_spec_for_size(&self.model.config, size.0, size.1)
-                    .map_err(|reason| PredictError::Usage(format!("frame {index}: {reason}")))?;
+                let spec = pipeline::store_spec_for_size(&self.model.config, size.0, size.1);
                 self.spec = Some((spec, size));
                 spec
             }

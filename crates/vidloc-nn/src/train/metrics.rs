@@ -23,6 +23,10 @@ pub struct EpochMetrics {
     pub seconds: f64,
     /// Training frames per second (frames of all samples / training time).
     pub frames_per_second: f64,
+    /// Adam steps taken from the start of the run to the end of this epoch (0 in files written
+    /// before it was recorded).
+    #[serde(default)]
+    pub steps: usize,
 }
 
 /// Reads `metrics.jsonl`; a missing file is empty. Errors name the file and line.

@@ -93,13 +93,23 @@ pub fn train(
     device: &Device,
 ) -> Result<TrainOutcome, TrainError> {
     let run_dir = &options.run_dir;
+    let config_before = config.clone();
     let config_path = run_dir.join(checkpoint::CONFIG_FILE);
     let metrics_path = run_dir.join(checkpoint::METRICS_FILE);
     let stats_path = run_dir.join(checkpoint::POSE_STATS_FILE);
 
+    // The dataset first: a run that cannot read its data leaves nothing behind, and the crop is
+    // resolved from the frames before the configuration is recorded.
+    let dataset = Dataset::open(&config.data.path)?;
+    let config = resolve_for_data(config, &dataset)?;
+    let has_checkpoint = checkpoint::existing(run_dir, checkpoint::LAST).is_some()
+        || checkpoint::existing(run_dir, checkpoint::BEST).is_some();
+
     // `--resume` on a run killed before its first checkpoint (or before it wrote config.toml)
     // starts that run afresh: its epochs are a function of the seed, so nothing is lost but the
-    // interrupted epoch, and the user needs no other command than `--resume`.
+    // interrupted epoch, and the user needs no other command than `--resume`. Without `--resume`,
+    // a directory whose run never finished an epoch (a failed start: bad data, a typo in the
+    // config) is trained into afresh too; only a run with checkpoints is protected.
     let resume_from = if options.resume && config_path.exists() {
         let stored = TrainConfig::load(&config_path, &[])?;
         if stored != config {
@@ -111,10 +121,10 @@ pub fn train(
         }
         checkpoint::existing(run_dir, checkpoint::LAST)
     } else {
-        if !options.resume && (config_path.exists() || metrics_path.exists()) {
+        if !options.resume && has_checkpoint {
             return Err(run_error(
                 run_dir,
-                "already holds a training run; pass --resume or choose another --out",
+                "already holds a trained run (checkpoints/); pass --resume to continue it or choose another --out",
             ));
         }
         None
@@ -124,8 +134,10 @@ pub fn train(
         write_atomic(&config_path, config.to_toml().as_bytes())?;
     }
     let log = RunLog::new(run_dir.join(checkpoint::LOG_FILE), options.progress);
+    for note in &resolution_notes(&config_before, &config) {
+        log.line(note);
+    }
 
-    let dataset = Dataset::open(&config.data.path)?;
     let cache_dir = options
         .cache_dir
         .clone()
@@ -156,6 +168,12 @@ pub fn train(
             CacheStatus::Loaded => "read from the cache",
         }
     ));
+    for note in &data.notes {
+        log.line(note);
+        if !options.progress && note.starts_with("warning:") {
+            eprintln!("{note}");
+        }
+    }
     if let Some(warning) = &data.validation.warning {
         // On stderr even with progress off: the user must see that the test split selects.
         log.line(warning);
@@ -226,7 +244,10 @@ pub fn train(
     } else {
         None
     };
-    for epoch in state.epochs_done..config.train.epochs {
+    let steps_per_epoch = data.steps_per_epoch(config.train.batch_size);
+    let epochs = config.train.planned_epochs(steps_per_epoch);
+    log.line(&budget_line(&config, steps_per_epoch, epochs));
+    for epoch in state.epochs_done..epochs {
         let started = Instant::now();
         let seed = epoch_seed(config.seed, epoch);
         train_device.seed(seed);
@@ -236,15 +257,15 @@ pub fn train(
         augment.set_stream(1);
 
         let frames_total = data.frames_total() as u64;
-        let bar = progress_bar(options.progress, frames_total, epoch + 1, config.train.epochs);
+        let bar = progress_bar(options.progress, frames_total, epoch + 1, epochs);
         let mut loss_sum = 0.0;
         let mut batch_order = ChaCha8Rng::seed_from_u64(seed);
         batch_order.set_stream(3);
         let batches = data.batches(&order, config.train.batch_size, &mut batch_order);
         let batch_count = batches.len();
         for (step, ids) in batches.iter().enumerate() {
-            let progress = (epoch * batch_count + step) as f64
-                / (config.train.epochs * batch_count).saturating_sub(1).max(1) as f64;
+            let progress =
+                (epoch * batch_count + step) as f64 / (epochs * batch_count).saturating_sub(1).max(1) as f64;
             let learning_rate = config.train.learning_rate * config.train.lr_schedule.factor(progress);
             let loss = if let Some(cache) = &frozen {
                 let (features, targets) = cache.batch(&data, ids, &mut augment, &train_device);
@@ -290,6 +311,7 @@ pub fn train(
             val_median_rotation_deg: validation.map(|v| v.1),
             seconds: started.elapsed().as_secs_f64(),
             frames_per_second: frames_total as f64 / train_seconds,
+            steps: (epoch + 1) * batch_count,
         };
         let validated = match validation {
             Some((t, r)) => format!("validation median {t:.3} m {r:.2}°"),
@@ -297,11 +319,7 @@ pub fn train(
         };
         log.line(&format!(
             "epoch {}/{}: loss {:.5}, {validated}, {:.1} s, {:.1} frames/s",
-            metrics.epoch,
-            config.train.epochs,
-            metrics.train_loss,
-            metrics.seconds,
-            metrics.frames_per_second
+            metrics.epoch, epochs, metrics.train_loss, metrics.seconds, metrics.frames_per_second
         ));
         metrics::append(&metrics_path, &metrics).map_err(|e| run_error(&metrics_path, e.to_string()))?;
         history.push(metrics);
@@ -329,6 +347,50 @@ pub fn train(
         epochs: history,
         cache_status: data.cache_status,
     })
+}
+
+/// `config` with what depends on the data resolved, as the run records it: `data.crop` in the
+/// orientation of the first training frame ([`pipeline::oriented_crop`]).
+pub fn resolve_for_data(mut config: TrainConfig, dataset: &Dataset) -> Result<TrainConfig, TrainError> {
+    if let Some(first) = dataset.frames(vidloc_data::Split::Train).next() {
+        let (width, height) = pipeline::frame_size(&config, first)?;
+        config.data.crop = pipeline::oriented_crop(config.data.crop, width, height);
+    }
+    Ok(config)
+}
+
+/// Log lines for the values [`resolve_for_data`] changed.
+fn resolution_notes(given: &TrainConfig, resolved: &TrainConfig) -> Vec<String> {
+    let mut notes = Vec::new();
+    if given.data.crop != resolved.data.crop {
+        let ([gw, gh], [rw, rh]) = (given.data.crop, resolved.data.crop);
+        notes.push(format!(
+            "data.crop {gw}x{gh} turned to {rw}x{rh}, the orientation of the training frames (recorded in config.toml)"
+        ));
+    }
+    notes
+}
+
+/// The log line saying how long the run trains and why.
+fn budget_line(config: &TrainConfig, steps_per_epoch: usize, epochs: usize) -> String {
+    let t = &config.train;
+    let why = if epochs > t.epochs {
+        format!(
+            "raised from train.epochs = {} to reach train.min_steps = {}",
+            t.epochs, t.min_steps
+        )
+    } else if epochs < t.epochs {
+        format!(
+            "lowered from train.epochs = {} to stay within train.max_steps = {}",
+            t.epochs, t.max_steps
+        )
+    } else {
+        "train.epochs".to_string()
+    };
+    format!(
+        "budget: {epochs} epochs of {steps_per_epoch} steps = {} Adam steps ({why})",
+        epochs * steps_per_epoch
+    )
 }
 
 /// The file a frozen backbone's weights come from: `model.weights`, or the checkpoint model of

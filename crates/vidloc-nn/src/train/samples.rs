@@ -14,7 +14,7 @@ use burn::prelude::*;
 use rand::Rng;
 use rand::seq::SliceRandom;
 use vidloc_data::cache::{CacheStatus, FrameStore};
-use vidloc_data::clips::{self, ClipSpec};
+use vidloc_data::clips::{self, ClipSpec, Fit};
 use vidloc_data::holdout::{HoldOut, Validation};
 use vidloc_data::image::View;
 use vidloc_data::{DataError, Dataset, PoseStats, Split};
@@ -64,6 +64,9 @@ pub struct EpochData {
     pub cache_status: CacheStatus,
     /// Names of the sequences trained on.
     pub train_sequences: Vec<String>,
+    /// Sequences trained on shorter clips than configured, or left out (lines for the log;
+    /// those starting `warning:` are also printed when the log is not echoed).
+    pub notes: Vec<String>,
 }
 
 fn poses(dataset: &Dataset, split: Split) -> Vec<CamToWorld> {
@@ -166,10 +169,37 @@ pub fn prepare(
             skip: 1,
         }]
     };
+    let min_length = if config.model.kind.is_sequence() { 2 } else { 1 };
     let mut samples = Vec::new();
+    let mut notes = Vec::new();
     for spec in &specs {
         for (name, range) in &train_ranges {
-            let windows = clips::training_windows(range.len(), spec).map_err(|e| DataError::Clip {
+            let fitted = match clips::fit_clips(range.len(), spec, min_length) {
+                Fit::Whole(fitted) => fitted,
+                Fit::Shortened(fitted) => {
+                    notes.push(format!(
+                        "training sequence {name}: {} frames trained on, fewer than a clip of {} frames with \
+                         skip {} spans; trained on clips of {} frames with skip {} instead",
+                        range.len(),
+                        spec.length,
+                        spec.skip,
+                        fitted.length,
+                        fitted.skip
+                    ));
+                    fitted
+                }
+                Fit::TooShort => {
+                    notes.push(format!(
+                        "warning: training sequence {name} left out of clips of {} frames: {} frame(s) \
+                         trained on, too few for a clip ({} frames not used)",
+                        spec.length,
+                        range.len(),
+                        range.len()
+                    ));
+                    continue;
+                }
+            };
+            let windows = clips::training_windows(range.len(), &fitted).map_err(|e| DataError::Clip {
                 what: format!("training sequence {name} ({} frames trained on)", range.len()),
                 reason: e.to_string(),
             })?;
@@ -200,6 +230,7 @@ pub fn prepare(
         normalizer,
         cache_status,
         train_sequences: train_ranges.into_iter().map(|(n, _)| n).collect(),
+        notes,
     })
 }
 
@@ -232,6 +263,18 @@ impl EpochData {
     /// PoseNet; with several `clip.train_lengths` the clips differ, see [`EpochData::batches`]).
     pub fn frames_total(&self) -> usize {
         self.samples.iter().map(Vec::len).sum()
+    }
+
+    /// Adam steps of one epoch: the number of [`EpochData::batches`] (a batch holds samples of
+    /// one length).
+    pub fn steps_per_epoch(&self, batch_size: usize) -> usize {
+        let mut lengths: Vec<usize> = self.samples.iter().map(Vec::len).collect();
+        lengths.sort_unstable();
+        let mut steps = 0;
+        for chunk in lengths.chunk_by(|a, b| a == b) {
+            steps += chunk.len().div_ceil(batch_size.max(1));
+        }
+        steps
     }
 
     /// The epoch's batches of `batch_size` sample ids, in `order` (see [`batches_by_length`]).

@@ -7,6 +7,7 @@
 mod efficientnet;
 mod error;
 mod googlenet;
+pub mod locate;
 mod small;
 mod state_dict;
 
