@@ -384,8 +384,17 @@ fn own_data_through_info_and_check() {
         info.contains("colour intrinsics fx 7 fy 7 cx 4 cy 3 at 8x6"),
         "{info}"
     );
-    // Positions −Rᵀt with R = I, t = (i, 0, 0): x from −3 to 0.
-    assert!(info.contains("spatial extent    3m x 0m x 0m"), "{info}");
+    // Positions −Rᵀt with R = I, t = (i, 0, 0): x from −3 to 0, in COLMAP's own units.
+    assert!(
+        info.contains(
+            "spatial extent    3.00 x 0.00 x 0.00 units (unscaled: no metric scale; add `scale F` to split.txt)"
+        ),
+        "{info}"
+    );
+    assert!(
+        info.contains("colour lens       pinhole (no distortion)"),
+        "{info}"
+    );
     let out = vidloc(&["dataset", "check", s(&root)]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stdout).ends_with("ok: no problems\n"));
@@ -402,4 +411,29 @@ fn own_data_through_info_and_check() {
         report.contains(&format!("problem: {}:6: camera 9 is not in", images.display())),
         "{report}"
     );
+}
+
+#[test]
+fn own_data_info_shows_the_lens_and_the_metric_scale() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("garden");
+    colmap_project(&root);
+    std::fs::write(
+        root.join("sparse/0/cameras.txt"),
+        "1 OPENCV 8 6 7 7 4 3 -0.1 0.01 0.001 -0.002\n",
+    )
+    .unwrap();
+    std::fs::write(root.join("split.txt"), "test walk2\nscale 0.5\n").unwrap();
+    let out = vidloc(&["dataset", "info", s(&root)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let info = text(&out.stdout);
+    assert!(
+        info.contains(
+            "colour lens       OPENCV k1 -0.1 k2 0.01 p1 0.001 p2 -0.002 (frames are undistorted at decode"
+        ),
+        "{info}"
+    );
+    // x from −3 to 0 model units, 0.5 m each.
+    assert!(info.contains("spatial extent    1.5m x 0m x 0m  ("), "{info}");
+    assert!(info.contains("metric scale      0.5 m per model unit"), "{info}");
 }

@@ -6,8 +6,12 @@
 //! * `<scene>-<split>-<mode>-<W>x<H>-<hash>.frames`: per frame, in split order, `W·H·3` bytes
 //!   of RGB (row-major, interleaved) if the mode has colour, then `W·H` little-endian `u16` of
 //!   depth in millimetres (0 = no reading) if it has depth;
-//! * the same name with `.json`: the [`CacheKey`] (dataset root, split, resolution, mode, and a
-//!   hash of the frame list with each file's size and modification time) and the frame size.
+//! * the same name with `.json`: the [`CacheKey`] (dataset root, split, resolution, mode, the
+//!   colour lens when it is distorted, and a hash of the frame list with each file's size and
+//!   modification time) and the frame size.
+//!
+//! Frames of a distorted lens are stored undistorted ([`crate::lens`]); the lens is part of the
+//! key, so a cache written before the distortion was read or changed is never reused.
 //!
 //! Both are written atomically, the `.json` last, so a cache is either complete or absent. A
 //! cache whose key does not match the dataset as it is now (files edited, frames added) is
@@ -22,6 +26,7 @@ use rayon::prelude::*;
 
 use crate::atomic::{write_atomic, write_bytes_atomic};
 use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
+use crate::lens::CameraLens;
 use crate::text::read_to_string;
 use crate::{DataError, Dataset, Frame, Split};
 
@@ -41,6 +46,10 @@ pub struct CacheKey {
     pub frame_count: usize,
     /// FNV-1a hash (hex) of every frame's image paths, sizes and modification times.
     pub frames_hash: String,
+    /// The colour camera the frames were undistorted for; absent for a pinhole camera (so the
+    /// key, and the file name, of a pinhole dataset's cache are what they were before lenses).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_lens: Option<CameraLens>,
 }
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -138,6 +147,7 @@ impl CacheKey {
             store: *store,
             frame_count: count,
             frames_hash: format!("{:016x}", h.0),
+            color_lens: dataset.color_lens(),
         })
     }
 
@@ -188,12 +198,13 @@ impl FrameStore {
         let frames: Vec<&Frame> = dataset.frames(split).collect();
         let fb = frame_bytes(spec);
         let units = dataset.depth_units_per_metre();
+        let lens = dataset.color_lens();
         let mut bytes = Vec::with_capacity(frames.len() * fb);
         for batch in frames.chunks(BATCH) {
             let encoded: Vec<Vec<u8>> = batch
                 .par_iter()
                 .map(|f| {
-                    let stored = spec.decode_frame(f, units)?;
+                    let stored = spec.decode_frame_undistorted(f, units, lens.as_ref())?;
                     let mut out = Vec::with_capacity(fb);
                     encode(&stored, &mut out);
                     Ok(out)

@@ -109,7 +109,12 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
         }
         for (name, mut frames) in by_seq {
             frames.sort_by_key(|f| f.index);
-            sequences.push(Sequence { name, split, frames });
+            sequences.push(Sequence {
+                name,
+                split,
+                frames,
+                lens: None,
+            });
         }
     }
     Ok(Scan::color_only(sequences, None, problems))

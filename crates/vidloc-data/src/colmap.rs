@@ -13,17 +13,27 @@
 //! world-to-camera transform (`x_cam = R·x_world + t`); the frame pose is its inverse,
 //! camera-to-world, with camera centre `−Rᵀt`. COLMAP's camera axes are OpenCV's (x right, y
 //! down, z forward), like ours. The colour intrinsics are the pinhole part (`fx fy cx cy`) of
-//! the camera of the first image; distortion parameters are not applied.
+//! the camera of the first image.
+//!
+//! **Distortion** ([`crate::lens`]): `SIMPLE_RADIAL`, `RADIAL`, `OPENCV`, `FULL_OPENCV`,
+//! `OPENCV_FISHEYE`, `SIMPLE_RADIAL_FISHEYE` and `RADIAL_FISHEYE` are read (`SIMPLE_PINHOLE`,
+//! `PINHOLE` and all-zero coefficients are pinhole); frames are undistorted to the pinhole part
+//! when decoded. `THIN_PRISM_FISHEYE` and `FOV` with nonzero coefficients are refused
+//! (`colmap image_undistorter` writes a `PINHOLE` model of undistorted images). One colour
+//! camera per dataset: images of a camera whose intrinsics or distortion differ from the first
+//! image's camera, when either is distorted, are a problem naming that camera's line.
 //!
 //! Sequences and splits: [`crate::ownsplit`] (images grouped by folder or name prefix, ordered
-//! by name; `split.txt` in the root). COLMAP has no depth and no clock.
+//! by name; `split.txt` in the root, including its `scale F`: COLMAP's units are not metres).
+//! COLMAP has no depth and no clock.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use vidloc_geometry::{CamToWorld, Pose, Quat, WorldToCam};
 
-use crate::ownsplit::{self, Posed};
+use crate::lens::Distortion;
+use crate::ownsplit::{self, OwnScan, Posed};
 use crate::scan::Scan;
 use crate::text::{parse_all_finite, read_to_string};
 use crate::{DataError, Frame, Intrinsics, Split};
@@ -55,8 +65,84 @@ fn camera_model(model: &str) -> Option<(bool, usize)> {
     })
 }
 
+/// One camera of `cameras.txt`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColmapCamera {
+    /// 1-based line in `cameras.txt`.
+    pub line: usize,
+    /// The model as written (`OPENCV`, …).
+    pub model: String,
+    /// The pinhole part.
+    pub intrinsics: Intrinsics,
+    /// The distortion terms; `None` for a pinhole model or all-zero terms.
+    pub distortion: Option<Distortion>,
+}
+
+/// The distortion of COLMAP camera model `model` from its parameters after the pinhole part
+/// (`f cx cy` or `fx fy cx cy`); `Err` says why it cannot be used.
+pub fn colmap_distortion(model: &str, extra: &[f64]) -> Result<Option<Distortion>, String> {
+    let at = |i: usize| extra.get(i).copied().unwrap_or(0.0);
+    let d = match model {
+        "SIMPLE_PINHOLE" | "PINHOLE" => return Ok(None),
+        "SIMPLE_RADIAL" => Distortion::SimpleRadial { k: at(0) },
+        "RADIAL" => Distortion::Radial { k1: at(0), k2: at(1) },
+        "OPENCV" => Distortion::OpenCv {
+            k1: at(0),
+            k2: at(1),
+            p1: at(2),
+            p2: at(3),
+            k3: 0.0,
+        },
+        "FULL_OPENCV" => Distortion::FullOpenCv {
+            k1: at(0),
+            k2: at(1),
+            p1: at(2),
+            p2: at(3),
+            k3: at(4),
+            k4: at(5),
+            k5: at(6),
+            k6: at(7),
+        },
+        "OPENCV_FISHEYE" => Distortion::Fisheye {
+            k1: at(0),
+            k2: at(1),
+            k3: at(2),
+            k4: at(3),
+        },
+        "SIMPLE_RADIAL_FISHEYE" => Distortion::Fisheye {
+            k1: at(0),
+            k2: 0.0,
+            k3: 0.0,
+            k4: 0.0,
+        },
+        "RADIAL_FISHEYE" => Distortion::Fisheye {
+            k1: at(0),
+            k2: at(1),
+            k3: 0.0,
+            k4: 0.0,
+        },
+        _ if extra.iter().all(|v| *v == 0.0) => return Ok(None),
+        _ => {
+            return Err(format!(
+                "camera model {model} with nonzero distortion is not supported (read: SIMPLE_RADIAL, \
+                 RADIAL, OPENCV, FULL_OPENCV, OPENCV_FISHEYE, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE); \
+                 undistort the images with `colmap image_undistorter`, which writes a PINHOLE model"
+            ));
+        }
+    };
+    Ok(d.nonzero())
+}
+
 /// Parses `cameras.txt`: camera id → pinhole intrinsics.
 pub fn read_cameras(path: &Path) -> Result<BTreeMap<u64, Intrinsics>, DataError> {
+    Ok(read_camera_models(path)?
+        .into_iter()
+        .map(|(id, c)| (id, c.intrinsics))
+        .collect())
+}
+
+/// Parses `cameras.txt`: camera id → its line, model, pinhole intrinsics and distortion.
+pub fn read_camera_models(path: &Path) -> Result<BTreeMap<u64, ColmapCamera>, DataError> {
     let text = read_to_string(path)?;
     let mut cameras = BTreeMap::new();
     for (line, content) in crate::text::content_lines(&text, true) {
@@ -94,25 +180,26 @@ pub fn read_cameras(path: &Path) -> Result<BTreeMap<u64, Intrinsics>, DataError>
                 ),
             ));
         }
-        let (fx, fy, cx, cy) = if single_focal {
-            (params[0], params[0], params[1], params[2])
+        let (fx, fy, cx, cy, extra) = if single_focal {
+            (params[0], params[0], params[1], params[2], &params[3..])
         } else {
-            (params[0], params[1], params[2], params[3])
+            (params[0], params[1], params[2], params[3], &params[4..])
         };
-        if cameras
-            .insert(
-                id,
-                Intrinsics {
-                    fx,
-                    fy,
-                    cx,
-                    cy,
-                    width,
-                    height,
-                },
-            )
-            .is_some()
-        {
+        let distortion = colmap_distortion(fields[1], extra).map_err(|e| DataError::line(path, line, e))?;
+        let camera = ColmapCamera {
+            line,
+            model: fields[1].to_string(),
+            intrinsics: Intrinsics {
+                fx,
+                fy,
+                cx,
+                cy,
+                width,
+                height,
+            },
+            distortion,
+        };
+        if cameras.insert(id, camera).is_some() {
             return Err(DataError::line(
                 path,
                 line,
@@ -183,21 +270,23 @@ pub fn read_images(path: &Path) -> Result<Vec<ImageEntry>, DataError> {
     Ok(out)
 }
 
-/// Reads a COLMAP root. Unreadable model files are errors; images that are missing or name an
-/// unknown camera are problems (those frames left out).
-pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
+/// Reads a COLMAP root. Unreadable model files are errors; images that are missing, name an
+/// unknown camera or a second distinct camera where one is distorted are problems (those frames
+/// left out).
+pub(crate) fn scan(root: &Path) -> Result<OwnScan, DataError> {
     let dir = model_dir(root).ok_or_else(|| DataError::Layout {
         path: root.to_path_buf(),
         reason: "no sparse/0/cameras.txt and images.txt".into(),
     })?;
     let cameras_path = dir.join("cameras.txt");
     let images_path = dir.join("images.txt");
-    let cameras = read_cameras(&cameras_path)?;
+    let cameras = read_camera_models(&cameras_path)?;
     let images = read_images(&images_path)?;
     let image_dir = root.join(IMAGE_DIR);
     let mut problems = Vec::new();
     let mut posed = Vec::new();
-    let mut first_camera = None;
+    let mut first_camera: Option<(u64, &ColmapCamera)> = None;
+    let mut refused = BTreeMap::new();
     for entry in images {
         let Some(camera) = cameras.get(&entry.camera_id) else {
             problems.push(DataError::line(
@@ -216,7 +305,24 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
             ));
             continue;
         }
-        first_camera.get_or_insert(*camera);
+        let (first_id, first) = *first_camera.get_or_insert((entry.camera_id, camera));
+        let same = (camera.intrinsics, camera.distortion) == (first.intrinsics, first.distortion);
+        if !same && (camera.distortion.is_some() || first.distortion.is_some()) {
+            refused.entry(entry.camera_id).or_insert_with(|| {
+                DataError::line(
+                    &cameras_path,
+                    camera.line,
+                    format!(
+                        "camera {} ({}) differs from camera {first_id} ({}, line {}) of the first \
+                         image, and one of them is distorted: vidloc undistorts with one colour camera \
+                         per dataset (its images are left out; give each camera its own dataset, or \
+                         undistort with `colmap image_undistorter`)",
+                        entry.camera_id, camera.model, first.model, first.line
+                    ),
+                )
+            });
+            continue;
+        }
         posed.push(Posed {
             name: entry.name.clone(),
             frame: Frame {
@@ -230,6 +336,11 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
             },
         });
     }
-    let sequences = ownsplit::sequences(root, posed, &mut problems);
-    Ok(Scan::color_only(sequences, first_camera, problems))
+    problems.extend(refused.into_values());
+    let (sequences, metric_scale) = ownsplit::sequences(root, posed, &mut problems);
+    Ok(OwnScan {
+        scan: Scan::color_only(sequences, first_camera.map(|(_, c)| c.intrinsics), problems),
+        color_distortion: first_camera.and_then(|(_, c)| c.distortion),
+        metric_scale,
+    })
 }

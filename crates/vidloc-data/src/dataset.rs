@@ -2,10 +2,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::lens::{CameraLens, Distortion};
+use crate::ownsplit::OwnScan;
 use crate::scan::Scan;
 use crate::{
-    DataError, Frame, Intrinsics, Layout, Sequence, Split, cambridge, colmap, robotcar, sevenscenes,
-    transforms, tum,
+    DataError, Frame, Intrinsics, Layout, LengthUnit, Sequence, Split, cambridge, colmap, robotcar,
+    sevenscenes, transforms, tum,
 };
 
 /// All sequences of one scene, with their frames and ground truth.
@@ -21,8 +23,18 @@ pub struct Dataset {
     /// Intrinsics of the depth camera at the depth images' size, where known.
     pub depth_intrinsics: Option<Intrinsics>,
     /// Pinhole intrinsics of the colour camera at the colour images' size, where known (TUM,
-    /// COLMAP, transforms.json).
+    /// COLMAP, transforms.json). With a [`Dataset::color_distortion`], the camera of the frames
+    /// as decoded (undistorted), not of the image files.
     pub color_intrinsics: Option<Intrinsics>,
+    /// Lens distortion of the colour camera (COLMAP, transforms.json); `None`: pinhole. Frames
+    /// are undistorted to [`Dataset::color_intrinsics`] when decoded ([`crate::lens`]).
+    pub color_distortion: Option<Distortion>,
+    /// Unit of the camera positions: [`LengthUnit::Unscaled`] for a COLMAP model or a
+    /// transforms.json without `scale F` in `split.txt`, metres otherwise.
+    pub units: LengthUnit,
+    /// `split.txt`'s `scale F` (own data only), already applied: every position was multiplied
+    /// by it when read.
+    pub metric_scale: Option<f64>,
 }
 
 /// Options of [`Dataset::open_with`].
@@ -114,34 +126,50 @@ impl Dataset {
     /// errors, problems with single files are collected and those frames left out.
     pub fn scan(root: &Path, options: &OpenOptions) -> Result<DatasetScan, DataError> {
         let layout = detect_layout(root)?;
+        let metric = |scan: Scan| (scan, None, LengthUnit::Metres, None);
+        let own = |own: OwnScan| {
+            let units = match own.metric_scale {
+                Some(_) => LengthUnit::Metres,
+                None => LengthUnit::Unscaled,
+            };
+            (own.scan, own.color_distortion, units, own.metric_scale)
+        };
+        let (scan, color_distortion, units, metric_scale) = match layout {
+            Layout::SevenScenes => metric(sevenscenes::scan(root)?),
+            Layout::Cambridge => metric(cambridge::scan(root)?),
+            Layout::Tum => metric(tum::scan(root, options.tum_tolerance_s)?),
+            Layout::RobotCar => metric(robotcar::scan(root, &options.robotcar)?),
+            Layout::Colmap => own(colmap::scan(root)?),
+            Layout::Transforms => own(transforms::scan(root)?),
+        };
         let Scan {
             sequences,
             depth_intrinsics,
             color_intrinsics,
             mut problems,
             notes,
-        } = match layout {
-            Layout::SevenScenes => sevenscenes::scan(root)?,
-            Layout::Cambridge => cambridge::scan(root)?,
-            Layout::Tum => tum::scan(root, options.tum_tolerance_s)?,
-            Layout::RobotCar => robotcar::scan(root, &options.robotcar)?,
-            Layout::Colmap => colmap::scan(root)?,
-            Layout::Transforms => transforms::scan(root)?,
-        };
+        } = scan;
         if sequences.is_empty() && problems.is_empty() {
             problems.push(DataError::Layout {
                 path: root.to_path_buf(),
                 reason: "dataset has no sequences".into(),
             });
         }
-        let dataset = Dataset {
+        let mut dataset = Dataset {
             root: root.to_path_buf(),
             name: scene_name(root),
             layout,
             sequences,
             depth_intrinsics,
             color_intrinsics,
+            color_distortion,
+            units,
+            metric_scale,
         };
+        let lens = dataset.color_lens();
+        for seq in &mut dataset.sequences {
+            seq.lens = lens;
+        }
         Ok(DatasetScan {
             dataset,
             problems,
@@ -162,6 +190,15 @@ impl Dataset {
     /// Number of frames in a split.
     pub fn frame_count(&self, split: Split) -> usize {
         self.sequences(split).map(|s| s.frames.len()).sum()
+    }
+
+    /// The colour camera with its distortion; `None` for a pinhole camera (or one without
+    /// intrinsics).
+    pub fn color_lens(&self) -> Option<CameraLens> {
+        Some(CameraLens {
+            intrinsics: self.color_intrinsics?,
+            distortion: self.color_distortion?,
+        })
     }
 
     /// Depth PNG units per metre: 1000 (millimetres) for 7-Scenes and synthetic scenes, 5000 for

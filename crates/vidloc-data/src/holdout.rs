@@ -331,6 +331,7 @@ impl HoldOut {
                         name: s.name.clone(),
                         split: s.split,
                         frames: s.frames.get(p.frames.clone())?.to_vec(),
+                        lens: s.lens,
                     };
                     (!part.frames.is_empty()).then(|| (part, part_label(p, dataset)))
                 })

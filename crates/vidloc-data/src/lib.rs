@@ -10,6 +10,7 @@
 //!   for applying a trained model.
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
+//! * [`lens`]: lens distortion of own captures, removed when frames are decoded.
 //! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
 //! * [`tum_export`]: any RGB-D dataset as TUM RGB-D folders (for tools that read only TUM).
 //! * [`holdout`]: which training frames validate (the one validation rule of training and
@@ -31,6 +32,7 @@ mod error;
 pub mod frames;
 pub mod holdout;
 pub mod image;
+pub mod lens;
 pub mod loadbench;
 pub mod ownsplit;
 pub mod progress;
@@ -49,4 +51,4 @@ mod types;
 pub use dataset::{Dataset, DatasetScan, OpenOptions, detect_layout};
 pub use error::DataError;
 pub use stats::PoseStats;
-pub use types::{Frame, Intrinsics, Layout, Sequence, Split};
+pub use types::{Frame, Intrinsics, Layout, LengthUnit, Sequence, Split};

@@ -16,16 +16,24 @@
 //! test_every 4      every 4th sequence in name order (the 4th, 8th, …) is a test sequence
 //! test NAME         sequence NAME is a test sequence   (repeatable)
 //! train NAME        sequence NAME is a training sequence (repeatable)
+//! scale 0.37        metres per model unit: every camera position is multiplied by 0.37
 //! ```
 //!
 //! `train`/`test` lines win over `test_every`; without any of them every sequence is in the
 //! training split. Without `split.txt` every sequence is in the training split (so a model can
 //! be trained, but there is nothing to evaluate on: `vidloc dataset info` shows the split).
+//!
+//! **Units.** A reconstruction has no metric scale of its own (COLMAP's and a NeRF's units are
+//! whatever the solver chose), so its positions are [`crate::LengthUnit::Unscaled`] unless
+//! `split.txt` says `scale F` (F > 0, finite, e.g. a measured distance divided by the same
+//! distance in the model): positions are multiplied by F when read, and the dataset is in metres.
 
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use crate::lens::Distortion;
+use crate::scan::Scan;
 use crate::text::{content_lines, read_to_string};
 use crate::{DataError, Frame, Sequence, Split};
 
@@ -94,11 +102,23 @@ pub(crate) struct Posed {
     pub frame: Frame,
 }
 
+/// What an own-data layout reads beyond the common [`Scan`]: the colour camera's lens and the
+/// metric scale of `split.txt`.
+#[derive(Debug)]
+pub(crate) struct OwnScan {
+    pub scan: Scan,
+    /// `None`: pinhole.
+    pub color_distortion: Option<Distortion>,
+    /// `split.txt`'s `scale F`, already applied to the positions.
+    pub metric_scale: Option<f64>,
+}
+
 #[derive(Default)]
 struct SplitRules {
     chunk: Option<usize>,
     test_every: Option<usize>,
     explicit: BTreeMap<String, (Split, usize)>,
+    scale: Option<(f64, usize)>,
 }
 
 fn read_rules(root: &Path, problems: &mut Vec<DataError>) -> SplitRules {
@@ -130,6 +150,20 @@ fn read_rules(root: &Path, problems: &mut Vec<DataError>) -> SplitRules {
         let result = match key {
             Some("chunk") => number(value).map(|n| rules.chunk = Some(n)),
             Some("test_every") => number(value).map(|n| rules.test_every = Some(n)),
+            Some("scale") => match value.and_then(|v| v.parse::<f64>().ok()) {
+                Some(f) if f.is_finite() && f > 0.0 => match rules.scale {
+                    Some((_, first)) => {
+                        Err(bad(format!("a second 'scale' line (the first is line {first})")))
+                    }
+                    None => {
+                        rules.scale = Some((f, line));
+                        Ok(())
+                    }
+                },
+                _ => Err(bad(format!(
+                    "'{content}': expected a positive finite number (metres per model unit)"
+                ))),
+            },
             Some(k @ ("train" | "test")) => match value {
                 None => Err(bad(format!("'{k}' needs a sequence name"))),
                 Some(name) => {
@@ -142,7 +176,7 @@ fn read_rules(root: &Path, problems: &mut Vec<DataError>) -> SplitRules {
                 }
             },
             _ => Err(bad(format!(
-                "unknown directive '{content}' (expected chunk N, test_every N, train NAME or test NAME)"
+                "unknown directive '{content}' (expected chunk N, test_every N, train NAME, test NAME or scale F)"
             ))),
         };
         if let Err(e) = result {
@@ -154,11 +188,21 @@ fn read_rules(root: &Path, problems: &mut Vec<DataError>) -> SplitRules {
 
 /// Groups `images` into sequences and splits them as the module documentation says; training
 /// sequences first, then test, each in name order. Frame indices are positions in the
-/// (unchunked) sequence; timestamps `index / 30` s (the files carry no clock).
-pub(crate) fn sequences(root: &Path, images: Vec<Posed>, problems: &mut Vec<DataError>) -> Vec<Sequence> {
+/// (unchunked) sequence; timestamps `index / 30` s (the files carry no clock). With a `scale F`
+/// line every position is multiplied by F; the factor is returned beside the sequences.
+pub(crate) fn sequences(
+    root: &Path,
+    images: Vec<Posed>,
+    problems: &mut Vec<DataError>,
+) -> (Vec<Sequence>, Option<f64>) {
     let rules = read_rules(root, problems);
+    let scale = rules.scale.map(|(f, _)| f);
     let mut groups: BTreeMap<String, Vec<Posed>> = BTreeMap::new();
-    for p in images {
+    for mut p in images {
+        if let Some(f) = scale {
+            let t = &mut p.frame.pose.0.translation;
+            *t = [t[0] * f, t[1] * f, t[2] * f];
+        }
         groups.entry(sequence_of(&p.name)).or_default().push(p);
     }
     let mut runs: Vec<(String, Vec<Frame>)> = Vec::new();
@@ -205,9 +249,14 @@ pub(crate) fn sequences(root: &Path, images: Vec<Posed>, problems: &mut Vec<Data
                 f.sequence = name.clone();
                 f.split = split;
             }
-            Sequence { name, split, frames }
+            Sequence {
+                name,
+                split,
+                frames,
+                lens: None,
+            }
         })
         .collect();
     out.sort_by(|a, b| a.split.cmp(&b.split).then_with(|| natural_cmp(&a.name, &b.name)));
-    out
+    (out, scale)
 }

@@ -1,6 +1,7 @@
 //! What `vidloc dataset info` and `vidloc dataset check` report: frame counts per split and
-//! sequence, image sizes, depth intrinsics and the spatial extent of the camera positions (the
-//! "Spatial Extent" column of the VidLoc paper's Table 1), plus deep validation of every file.
+//! sequence, image sizes, intrinsics, the colour lens, and the spatial extent of the camera
+//! positions (the "Spatial Extent" column of the VidLoc paper's Table 1) in the dataset's unit
+//! (metres, or the unscaled units of a reconstruction), plus deep validation of every file.
 
 use std::collections::BTreeMap;
 use std::fmt::{self, Write as _};
@@ -11,9 +12,11 @@ use vidloc_geometry::Vec3;
 
 use crate::image::bayer::{BayerPattern, raw_header_problem};
 use crate::image::{image_header, verify_image};
-use crate::{DataError, Dataset, Frame, Intrinsics, Layout, OpenOptions, Split};
+use crate::lens::Distortion;
+use crate::{DataError, Dataset, Frame, Intrinsics, Layout, LengthUnit, OpenOptions, Split};
 
-/// Axis-aligned bounding box of camera positions, metres.
+/// Axis-aligned bounding box of camera positions, in the dataset's unit (metres unless
+/// [`LengthUnit::Unscaled`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialExtent {
     pub min: Vec3,
@@ -37,6 +40,18 @@ impl SpatialExtent {
     /// Edge lengths along x, y, z.
     pub fn size(&self) -> Vec3 {
         std::array::from_fn(|k| self.max[k] - self.min[k])
+    }
+
+    /// The edge lengths in `unit`: `2.5m x 2m x 1.5m` in metres (as [`fmt::Display`]),
+    /// `1.98 x 4.57 x 2.70 units` unscaled.
+    pub fn in_unit(&self, unit: LengthUnit) -> String {
+        match unit {
+            LengthUnit::Metres => self.to_string(),
+            LengthUnit::Unscaled => {
+                let s = self.size();
+                format!("{:.2} x {:.2} x {:.2} units", s[0], s[1], s[2])
+            }
+        }
     }
 }
 
@@ -76,6 +91,12 @@ pub struct Summary {
     pub sequences: Vec<SequenceSummary>,
     pub depth_intrinsics: Option<Intrinsics>,
     pub color_intrinsics: Option<Intrinsics>,
+    /// The colour lens (`None`: pinhole); frames are undistorted when decoded.
+    pub color_distortion: Option<Distortion>,
+    /// Unit of the positions and of the extent.
+    pub units: LengthUnit,
+    /// `split.txt`'s `scale F`, already applied to the positions.
+    pub metric_scale: Option<f64>,
     /// Over all frames of both splits.
     pub extent: Option<SpatialExtent>,
 }
@@ -112,6 +133,9 @@ pub fn summarize(dataset: &Dataset) -> Summary {
         sequences,
         depth_intrinsics: dataset.depth_intrinsics,
         color_intrinsics: dataset.color_intrinsics,
+        color_distortion: dataset.color_distortion,
+        units: dataset.units,
+        metric_scale: dataset.metric_scale,
         extent,
     }
 }
@@ -178,15 +202,44 @@ impl Summary {
                 }
             }
         }
-        match &self.extent {
-            Some(e) => {
+        let own = matches!(self.layout, Layout::Colmap | Layout::Transforms);
+        match &self.color_distortion {
+            Some(d) => {
                 let _ = writeln!(
                     out,
-                    "spatial extent    {e}  (camera positions, all frames: x [{:.2}, {:.2}] y [{:.2}, {:.2}] z [{:.2}, {:.2}] m)",
-                    e.min[0], e.max[0], e.min[1], e.max[1], e.min[2], e.max[2]
+                    "colour lens       {d} (frames are undistorted at decode to the colour intrinsics)"
+                );
+            }
+            None if own => out.push_str("colour lens       pinhole (no distortion)\n"),
+            None => {}
+        }
+        let unit = self.units;
+        match &self.extent {
+            Some(e) => {
+                let note = match unit {
+                    LengthUnit::Unscaled => " (unscaled: no metric scale; add `scale F` to split.txt)",
+                    LengthUnit::Metres => "",
+                };
+                let _ = writeln!(
+                    out,
+                    "spatial extent    {}{note}  (camera positions, all frames: x [{:.2}, {:.2}] y [{:.2}, {:.2}] z [{:.2}, {:.2}] {})",
+                    e.in_unit(unit),
+                    e.min[0],
+                    e.max[0],
+                    e.min[1],
+                    e.max[1],
+                    e.min[2],
+                    e.max[2],
+                    unit.symbol()
                 );
             }
             None => out.push_str("spatial extent    none (no frames)\n"),
+        }
+        if let Some(f) = self.metric_scale {
+            let _ = writeln!(
+                out,
+                "metric scale      {f} m per model unit (split.txt `scale {f}`, applied to every position)"
+            );
         }
         out
     }

@@ -18,15 +18,26 @@
 //! `fl_x`, `cx`, `cy` to the image centre, `w`, `h` to the first image's size). Per-frame
 //! intrinsics, depth (`depth_file_path`) and masks are not read.
 //!
+//! Distortion ([`crate::lens`]), top level, absent coefficients 0: `camera_model` (nerfstudio)
+//! `"OPENCV"` (`k1 k2 p1 p2`, and `k3`: OpenCV's five-coefficient model), `"FULL_OPENCV"`
+//! (adds `k4 k5 k6`, OpenCV's rational terms), `"OPENCV_FISHEYE"` (`k1 k2 k3 k4`), `"PINHOLE"` /
+//! `"SIMPLE_PINHOLE"` (none); without `camera_model`, instant-ngp's `is_fisheye` picks fisheye
+//! or `OPENCV`. A nonzero `k4` under `OPENCV` is refused (nerfstudio reads it as an `r⁸` term,
+//! OpenCV has none), as are tangential terms under fisheye, other models (`EQUIRECTANGULAR`), and
+//! per-frame distortion keys that differ from the top level. Frames are undistorted to the
+//! pinhole intrinsics when decoded.
+//!
 //! Errors name the file and, for a frame, the line of its `"file_path"` key and its index.
-//! Sequences and splits: [`crate::ownsplit`] (`split.txt` next to the JSON file).
+//! Sequences and splits: [`crate::ownsplit`] (`split.txt` next to the JSON file, including
+//! `scale F`: a NeRF's units are not metres).
 
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use vidloc_geometry::{CamToWorld, Mat4, Pose};
 
-use crate::ownsplit::{self, Posed};
+use crate::lens::Distortion;
+use crate::ownsplit::{self, OwnScan, Posed};
 use crate::scan::Scan;
 use crate::text::read_to_string;
 use crate::{DataError, Frame, Intrinsics, Split};
@@ -127,9 +138,116 @@ fn intrinsics(
     Ok(Some(k))
 }
 
+/// The distortion keys: coefficients, then the model keys.
+const DISTORTION_KEYS: [&str; 10] = [
+    "k1",
+    "k2",
+    "k3",
+    "k4",
+    "k5",
+    "k6",
+    "p1",
+    "p2",
+    "camera_model",
+    "is_fisheye",
+];
+
+/// 1-based line of the first `"key"` in `text`.
+fn key_line(text: &str, key: &str) -> usize {
+    text.find(&format!("\"{key}\""))
+        .map_or(1, |offset| text[..offset].matches('\n').count() + 1)
+}
+
+/// The lens distortion of the top level of `json` (see the module documentation).
+fn distortion(json: &Value, path: &Path, text: &str) -> Result<Option<Distortion>, DataError> {
+    let bad = |key: &str, reason: String| DataError::line(path, key_line(text, key), reason);
+    let mut c = [0.0; 8];
+    for (slot, key) in c.iter_mut().zip(&DISTORTION_KEYS[..8]) {
+        if let Some(v) = json.get(*key) {
+            *slot = v
+                .as_f64()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(key, format!("\"{key}\" is not a finite number")))?;
+        }
+    }
+    let [k1, k2, k3, k4, k5, k6, p1, p2] = c;
+    let fisheye = match json.get("is_fisheye") {
+        None => false,
+        Some(v) => v
+            .as_bool()
+            .ok_or_else(|| bad("is_fisheye", "\"is_fisheye\" is not true or false".into()))?,
+    };
+    let model = match json.get("camera_model") {
+        None => None,
+        Some(v) => Some(
+            v.as_str()
+                .ok_or_else(|| bad("camera_model", "\"camera_model\" is not a string".into()))?,
+        ),
+    };
+    let nonzero = |keys: &[&str]| -> Option<&'static str> {
+        DISTORTION_KEYS[..8]
+            .iter()
+            .zip(c)
+            .find(|(k, v)| keys.contains(k) && *v != 0.0)
+            .map(|(k, _)| *k)
+    };
+    let refuse = |key: &str, why: &str| Err(bad(key, format!("\"{key}\" is not 0: {why}")));
+    let model_name = model.unwrap_or(if fisheye { "OPENCV_FISHEYE" } else { "OPENCV" });
+    let d = match model_name {
+        "OPENCV_FISHEYE" => {
+            if let Some(k) = nonzero(&["k5", "k6", "p1", "p2"]) {
+                return refuse(k, "the fisheye model has k1 k2 k3 k4 only");
+            }
+            Distortion::Fisheye { k1, k2, k3, k4 }
+        }
+        _ if fisheye => {
+            return Err(bad(
+                "is_fisheye",
+                format!("\"is_fisheye\" is true but camera_model is {model_name}"),
+            ));
+        }
+        "OPENCV" => {
+            if let Some(k) = nonzero(&["k4", "k5", "k6"]) {
+                return refuse(
+                    k,
+                    "camera_model OPENCV has k1 k2 k3 p1 p2 (nerfstudio reads k4 as an r⁸ term, OpenCV \
+                     as a rational one: write camera_model FULL_OPENCV for OpenCV's)",
+                );
+            }
+            Distortion::OpenCv { k1, k2, p1, p2, k3 }
+        }
+        "FULL_OPENCV" => Distortion::FullOpenCv {
+            k1,
+            k2,
+            p1,
+            p2,
+            k3,
+            k4,
+            k5,
+            k6,
+        },
+        "PINHOLE" | "SIMPLE_PINHOLE" => {
+            if let Some(k) = nonzero(&DISTORTION_KEYS[..8]) {
+                return refuse(k, &format!("camera_model {model_name} has no distortion"));
+            }
+            return Ok(None);
+        }
+        other => {
+            return Err(bad(
+                "camera_model",
+                format!(
+                    "camera_model '{other}' is not supported (read: OPENCV, FULL_OPENCV, OPENCV_FISHEYE, \
+                     PINHOLE, SIMPLE_PINHOLE)"
+                ),
+            ));
+        }
+    };
+    Ok(d.nonzero())
+}
+
 /// Reads a `transforms.json` root. A file that is not JSON or has no `frames` array is an
 /// error; bad frames (matrix, missing image) are problems naming their line.
-pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
+pub(crate) fn scan(root: &Path) -> Result<OwnScan, DataError> {
     let path = root.join(TRANSFORMS_JSON);
     let text = read_to_string(&path)?;
     let json: Value = serde_json::from_str(&text).map_err(|e| match e.line() {
@@ -149,6 +267,16 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
             problems.push(bad("no \"file_path\" string".into()));
             continue;
         };
+        if let Some(key) = DISTORTION_KEYS
+            .iter()
+            .find(|k| frame.get(**k).is_some_and(|v| json.get(**k) != Some(v)))
+        {
+            problems.push(bad(format!(
+                "\"{key}\" differs from the top level: per-frame cameras are not read (one camera \
+                 per dataset, given at the top level)"
+            )));
+            continue;
+        }
         let pose = frame
             .get("transform_matrix")
             .ok_or_else(|| "no \"transform_matrix\"".to_string())
@@ -191,6 +319,23 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
             None
         }
     };
-    let sequences = ownsplit::sequences(root, posed, &mut problems);
-    Ok(Scan::color_only(sequences, color_intrinsics, problems))
+    let color_distortion = match distortion(&json, &path, &text) {
+        Ok(d) => d,
+        Err(e) => {
+            problems.push(e);
+            None
+        }
+    };
+    if color_distortion.is_some() && color_intrinsics.is_none() {
+        problems.push(DataError::file(
+            &path,
+            "distortion coefficients without intrinsics (fl_x or camera_angle_x)",
+        ));
+    }
+    let (sequences, metric_scale) = ownsplit::sequences(root, posed, &mut problems);
+    Ok(OwnScan {
+        scan: Scan::color_only(sequences, color_intrinsics, problems),
+        color_distortion,
+        metric_scale,
+    })
 }

@@ -334,6 +334,7 @@ pub fn read_sequence(
     }
     Ok((
         Sequence {
+            lens: None,
             name: name.to_string(),
             split,
             frames,

@@ -72,6 +72,10 @@ pub struct Sequence {
     pub split: Split,
     /// Frames in time order.
     pub frames: Vec<Frame>,
+    /// The lens of the colour camera where it is not a pinhole (COLMAP / transforms.json
+    /// distortion): every decoder of the sequence's frames undistorts them with it, as training
+    /// did. Set by [`crate::Dataset::scan`] for every sequence of a distorted camera.
+    pub lens: Option<crate::lens::CameraLens>,
 }
 
 /// Pinhole intrinsics of a camera at a given image size, pixels.
@@ -147,6 +151,38 @@ impl fmt::Display for Layout {
             Layout::RobotCar => "Oxford RobotCar",
             Layout::Colmap => "COLMAP text model",
             Layout::Transforms => "transforms.json",
+        })
+    }
+}
+
+/// The unit of a dataset's camera positions (and so of its translation errors).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    /// Metres: every layout with a metric ground truth, and own data given a `scale F` in
+    /// `split.txt`.
+    #[default]
+    Metres,
+    /// The arbitrary scale of a reconstruction (COLMAP, `transforms.json`) that nobody gave a
+    /// metric scale.
+    Unscaled,
+}
+
+impl LengthUnit {
+    /// What follows a length: `m` or `units`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            LengthUnit::Metres => "m",
+            LengthUnit::Unscaled => "units",
+        }
+    }
+}
+
+impl fmt::Display for LengthUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(match self {
+            LengthUnit::Metres => "metres",
+            LengthUnit::Unscaled => "unscaled",
         })
     }
 }

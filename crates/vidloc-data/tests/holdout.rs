@@ -10,6 +10,7 @@ use vidloc_geometry::{CamToWorld, Pose};
 /// A dataset in memory: training sequences `train` and test sequences `test` as (name, frames).
 fn dataset(train: &[(&str, usize)], test: &[(&str, usize)]) -> Dataset {
     let sequence = |name: &str, n: usize, split: Split| Sequence {
+        lens: None,
         name: name.to_string(),
         split,
         frames: (0..n)
@@ -33,6 +34,9 @@ fn dataset(train: &[(&str, usize)], test: &[(&str, usize)]) -> Dataset {
         sequences,
         depth_intrinsics: None,
         color_intrinsics: None,
+        color_distortion: None,
+        units: vidloc_data::LengthUnit::Metres,
+        metric_scale: None,
     }
 }
 

@@ -8,7 +8,8 @@ use vidloc_geometry::CamToWorld;
 
 use crate::{EvalError, FrameResult, MethodResult, SceneInfo, SequenceResult};
 
-/// Scene name, split sizes and the spatial extent of all ground-truth camera positions.
+/// Scene name, split sizes and the spatial extent of all ground-truth camera positions, in the
+/// dataset's unit.
 pub fn scene_info(dataset: &Dataset) -> SceneInfo {
     let extent = SpatialExtent::of(
         Split::ALL
@@ -21,6 +22,7 @@ pub fn scene_info(dataset: &Dataset) -> SceneInfo {
         train_frames: dataset.frame_count(Split::Train),
         test_frames: dataset.frame_count(Split::Test),
         extent_m: extent.map(|e| e.size()).unwrap_or([0.0; 3]),
+        units: dataset.units,
     }
 }
 

@@ -48,6 +48,6 @@ pub use metrics::{AmbiguitySplit, MethodMetrics, MetricsFile};
 pub use outputs::{SceneOutputs, write_metrics_and_table, write_scene_outputs, write_summary};
 pub use report::Report;
 pub use spline::SmoothingSpline;
-pub use table::{SceneInfo, format_cell, format_extent, markdown_table};
+pub use table::{SceneInfo, format_cell, format_cell_in, format_extent, format_extent_in, markdown_table};
 pub use track::{FrameResult, MethodResult, SequenceResult, slug};
 pub use window::WindowRow;

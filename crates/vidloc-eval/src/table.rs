@@ -1,8 +1,11 @@
 //! The Markdown comparison table, laid out like Table 1 of the VidLoc paper: scene, train/test
 //! frame counts, spatial extent, then one column per method with cells like `0.25m, 5.3°`
 //! (median translation and rotation error over **all** test frames, a frame without an estimate
-//! counting as infinite error: `∞` when half the frames or more have none).
+//! counting as infinite error: `∞` when half the frames or more have none). Lengths of an
+//! unscaled dataset (a COLMAP or transforms.json capture without a metric scale) are labelled
+//! `units` instead of `m`; the numbers are the same.
 
+use vidloc_data::LengthUnit;
 use vidloc_geometry::Vec3;
 
 use crate::MetricsFile;
@@ -16,25 +19,47 @@ pub struct SceneInfo {
     pub train_frames: usize,
     /// Frames in the test split.
     pub test_frames: usize,
-    /// Side lengths of the axis-aligned bounding box of all ground-truth camera positions, metres.
+    /// Side lengths of the axis-aligned bounding box of all ground-truth camera positions, metres
+    /// (in the dataset's own units where [`SceneInfo::units`] is unscaled).
     pub extent_m: Vec3,
+    /// Unit of the positions, so of the extent and the translation errors.
+    #[serde(default)]
+    pub units: LengthUnit,
 }
 
 /// `2.5x2x1.5m`: each side with at most one decimal, trailing zeros dropped.
 pub fn format_extent(e: Vec3) -> String {
+    format_extent_in(e, LengthUnit::Metres)
+}
+
+/// [`format_extent`] in `unit`: `2.5x2x1.5m`, or `2.5x2x1.5 units` unscaled.
+pub fn format_extent_in(e: Vec3, unit: LengthUnit) -> String {
     let side = |v: f64| {
         let s = format!("{v:.1}");
         s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
     };
-    format!("{}x{}x{}m", side(e[0]), side(e[1]), side(e[2]))
+    format!("{}x{}x{}{}", side(e[0]), side(e[1]), side(e[2]), suffix(unit))
+}
+
+/// What follows a number: `m` directly, ` units` after a space.
+fn suffix(unit: LengthUnit) -> &'static str {
+    match unit {
+        LengthUnit::Metres => "m",
+        LengthUnit::Unscaled => " units",
+    }
 }
 
 /// `0.25m, 5.3°` from a median translation (m) and rotation (°); `∞` for an infinite median;
 /// `–` without a value.
 pub fn format_cell(translation_m: Option<f64>, rotation_deg: Option<f64>) -> String {
-    match (translation_m, rotation_deg) {
+    format_cell_in(translation_m, rotation_deg, LengthUnit::Metres)
+}
+
+/// [`format_cell`] in `unit`: `0.25m, 5.3°`, or `0.25 units, 5.3°` unscaled.
+pub fn format_cell_in(translation: Option<f64>, rotation_deg: Option<f64>, unit: LengthUnit) -> String {
+    match (translation, rotation_deg) {
         (Some(t), Some(r)) if !(t.is_finite() && r.is_finite()) => "∞".to_string(),
-        (Some(t), Some(r)) => format!("{t:.2}m, {r:.1}°"),
+        (Some(t), Some(r)) => format!("{t:.2}{}, {r:.1}°", suffix(unit)),
         _ => "–".to_string(),
     }
 }
@@ -61,7 +86,7 @@ pub fn markdown_table(scenes: &[SceneInfo], methods: &[String], metrics: &Metric
             scene.name,
             scene.train_frames,
             scene.test_frames,
-            format_extent(scene.extent_m)
+            format_extent_in(scene.extent_m, scene.units)
         );
         for (k, m) in methods.iter().enumerate() {
             let cell = match metrics.scenes.get(&scene.name).and_then(|ms| ms.get(m)) {
@@ -77,7 +102,7 @@ pub fn markdown_table(scenes: &[SceneInfo], methods: &[String], metrics: &Metric
                         sums[k].1 += r;
                         sums[k].2 += 1;
                     }
-                    let mut c = format_cell(median.map(|m| m.0), median.map(|m| m.1));
+                    let mut c = format_cell_in(median.map(|m| m.0), median.map(|m| m.1), scene.units);
                     if mm.frames_without_estimate > 0 {
                         c += &format!(" ({}/{} none)", mm.frames_without_estimate, mm.frames);
                     }
@@ -90,10 +115,15 @@ pub fn markdown_table(scenes: &[SceneInfo], methods: &[String], metrics: &Metric
         s += "\n";
     }
     if scenes.len() > 1 {
+        // Metres only when every scene is.
+        let unit = match scenes.iter().all(|s| s.units == LengthUnit::Metres) {
+            true => LengthUnit::Metres,
+            false => LengthUnit::Unscaled,
+        };
         s += "| Average | | | |";
         for (t, r, n) in &sums {
             let cell = if *n > 0 {
-                format_cell(Some(t / *n as f64), Some(r / *n as f64))
+                format_cell_in(Some(t / *n as f64), Some(r / *n as f64), unit)
             } else {
                 "–".into()
             };

@@ -12,6 +12,8 @@
 
 use std::path::Path;
 
+use vidloc_data::LengthUnit;
+
 use crate::EvalError;
 use crate::atomic::write_string_atomic;
 use crate::csv_file::write_csv;
@@ -211,6 +213,11 @@ pub fn scale_sigmas(frames: &[FrameMixture], scale: f64) -> Vec<FrameMixture> {
 
 /// The calibration as a Markdown table, with what a calibrated model would give.
 pub fn calibration_markdown(c: &Calibration) -> String {
+    calibration_markdown_in(c, LengthUnit::Metres)
+}
+
+/// [`calibration_markdown`] with the σ of positions in `unit` (`m`, or `units` unscaled).
+pub fn calibration_markdown_in(c: &Calibration, unit: LengthUnit) -> String {
     let ax = |v: [f64; 3]| format!("{:.1} / {:.1} / {:.1} %", v[0], v[1], v[2]);
     format!(
         "| Measure (top component unless stated) | Observed | Calibrated |\n|---|---:|---:|\n\
@@ -220,7 +227,7 @@ pub fn calibration_markdown(c: &Calibration) -> String {
          | Within 2σ, per axis x / y / z | {} | 95.4 % |\n\
          | Inside 68.3 % Mahalanobis ball (3-D) | {:.1} % | 68.3 % |\n\
          | Inside 95.4 % Mahalanobis ball (3-D) | {:.1} % | 95.4 % |\n\
-         | Median σ x / y / z | {:.3} / {:.3} / {:.3} m | |\n",
+         | Median σ x / y / z | {:.3} / {:.3} / {:.3} {} | |\n",
         c.frames,
         c.mean_nll_nats,
         ax(c.axis_within_1sigma_pct),
@@ -230,6 +237,7 @@ pub fn calibration_markdown(c: &Calibration) -> String {
         c.median_top_sigma_m[0],
         c.median_top_sigma_m[1],
         c.median_top_sigma_m[2],
+        unit.symbol(),
     )
 }
 

@@ -20,6 +20,7 @@ use vidloc_geometry::{CamToWorld, Pose, Quat};
 
 fn sequence(name: &str, split: Split, frames: usize) -> Sequence {
     Sequence {
+        lens: None,
         name: name.into(),
         split,
         frames: (0..frames)
@@ -49,6 +50,9 @@ fn scene() -> Dataset {
         ],
         depth_intrinsics: None,
         color_intrinsics: None,
+        color_distortion: None,
+        units: vidloc_data::LengthUnit::Metres,
+        metric_scale: None,
     }
 }
 

@@ -31,6 +31,7 @@ impl PoseRegressor for Toy {
 /// Two test sequences along a 40 m × 3 m street.
 fn street() -> Dataset {
     let seq = |name: &str, n: usize| Sequence {
+        lens: None,
         name: name.into(),
         split: Split::Test,
         frames: (0..n)
@@ -55,6 +56,9 @@ fn street() -> Dataset {
         sequences: vec![seq("2014-12-05-08-38-33", 120), seq("2014-12-06-20-19-33", 150)],
         depth_intrinsics: None,
         color_intrinsics: None,
+        color_distortion: None,
+        units: vidloc_data::LengthUnit::Metres,
+        metric_scale: None,
     }
 }
 

@@ -83,6 +83,7 @@ fn table_cells_and_extent_look_like_the_papers() {
         train_frames: 400,
         test_frames: 3,
         extent_m: [2.5, 2.0, 1.5],
+        units: vidloc_data::LengthUnit::Metres,
     };
     let twin = SceneInfo {
         name: "twin".into(),

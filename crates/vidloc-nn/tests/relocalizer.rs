@@ -183,6 +183,7 @@ fn write_sequence(dir: &Path, frames: &[InputFrame]) -> Sequence {
         })
         .collect();
     Sequence {
+        lens: None,
         name: "seq".into(),
         split: Split::Test,
         frames,

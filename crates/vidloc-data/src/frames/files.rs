@@ -253,7 +253,7 @@ pub(crate) fn sequence_source(
         depth_units_per_metre: units,
         ..options.clone()
     };
-    let mut source = file_source(SourceKind::Sequence, description, frames, &options);
+    let mut source = file_source(SourceKind::Sequence, description, frames, &options, seq.lens);
     source.sequence = Some(seq);
     Ok(source)
 }
@@ -264,6 +264,7 @@ pub(crate) fn file_source(
     description: String,
     frames: Vec<FileFrame>,
     options: &SourceOptions,
+    lens: Option<crate::lens::CameraLens>,
 ) -> FrameSource {
     let len = frames.len();
     let (units, color, depth) = (
@@ -271,6 +272,7 @@ pub(crate) fn file_source(
         options.load_color,
         options.load_depth,
     );
+    // A dataset sequence's frames are undistorted with its lens, as training saw them.
     let iter = frames.into_iter().enumerate().map(move |(index, f)| {
         let rgb = match f.color.as_ref().filter(|_| color) {
             Some(p) => Some(load_rgb(p)?),
@@ -279,6 +281,13 @@ pub(crate) fn file_source(
         let depth = match f.depth.as_ref().filter(|_| depth) {
             Some(p) => Some(load_depth_scaled(p, units)?),
             None => None,
+        };
+        let (rgb, depth) = match lens {
+            Some(lens) => (
+                rgb.map(|img| lens.undistort_rgb(&img)),
+                depth.map(|img| lens.undistort_depth(&img)),
+            ),
+            None => (rgb, depth),
         };
         let name = f
             .color

@@ -147,6 +147,7 @@ pub fn open(input: &Path, options: &SourceOptions) -> Result<FrameSource, DataEr
             description,
             frames,
             options,
+            None,
         ));
     }
     if !input.exists() {
@@ -163,7 +164,13 @@ pub fn open(input: &Path, options: &SourceOptions) -> Result<FrameSource, DataEr
     }
     let frames = files::list_frames(input, options)?;
     let description = format!("list {} ({} frames)", input.display(), frames.len());
-    Ok(files::file_source(SourceKind::List, description, frames, options))
+    Ok(files::file_source(
+        SourceKind::List,
+        description,
+        frames,
+        options,
+        None,
+    ))
 }
 
 /// Whether `path` names an MP4-family video (`.mp4`, `.m4v`, `.mov`).

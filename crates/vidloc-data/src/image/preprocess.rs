@@ -1,8 +1,9 @@
 //! The preprocessing chain of one frame, in two stages so that the expensive first stage can be
 //! cached (see [`crate::cache`]):
 //!
-//! 1. [`StoreSpec`]: decode, resize (aspect preserved) to cover the stored size, centre crop to
-//!    exactly that size → [`StoredFrame`] (8-bit colour, depth in metres).
+//! 1. [`StoreSpec`]: decode, undistort (a distorted lens, [`crate::lens`]), resize (aspect
+//!    preserved) to cover the stored size, centre crop to exactly that size → [`StoredFrame`]
+//!    (8-bit colour, depth in metres).
 //! 2. [`View`]: crop (centre or random) to the network's input size, optional colour jitter,
 //!    per-channel normalisation → `C×H×W` `Vec<f32>`.
 
@@ -13,6 +14,7 @@ use rayon::prelude::*;
 use super::geometry::{CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb};
 use super::tensor::{InputMode, Normalization, to_chw};
 use super::{ColorJitter, DepthImage, JitterDraw, RgbImage, load_depth_scaled, load_rgb};
+use crate::lens::CameraLens;
 use crate::{DataError, Frame};
 
 /// The size and channels frames are decoded to (and cached at).
@@ -43,10 +45,28 @@ impl StoreSpec {
     }
 
     /// Decodes a frame and brings it to the stored size. `depth_units_per_metre` is the depth
-    /// PNG scale of the dataset ([`crate::Dataset::depth_units_per_metre`]).
+    /// PNG scale of the dataset ([`crate::Dataset::depth_units_per_metre`]). The images are used
+    /// as they are: see [`StoreSpec::decode_frame_undistorted`] for a distorted lens.
     pub fn decode_frame(&self, frame: &Frame, depth_units_per_metre: f64) -> Result<StoredFrame, DataError> {
+        self.decode_frame_undistorted(frame, depth_units_per_metre, None)
+    }
+
+    /// [`StoreSpec::decode_frame`] for a frame taken with `lens` ([`crate::Dataset::color_lens`]):
+    /// the images are undistorted to the lens's pinhole intrinsics (at their own size, with the
+    /// table shared per camera and size, see [`CameraLens::undistorter`]) before they are
+    /// resized. `None` decodes exactly as [`StoreSpec::decode_frame`].
+    pub fn decode_frame_undistorted(
+        &self,
+        frame: &Frame,
+        depth_units_per_metre: f64,
+        lens: Option<&CameraLens>,
+    ) -> Result<StoredFrame, DataError> {
         let rgb = if self.mode.uses_color() {
-            Some(load_rgb(&frame.color)?)
+            let img = load_rgb(&frame.color)?;
+            Some(match lens {
+                Some(lens) => lens.undistort_rgb(&img),
+                None => img,
+            })
         } else {
             None
         };
@@ -57,11 +77,29 @@ impl StoreSpec {
                     format!("frame has no depth image but input mode {} needs one", self.mode),
                 )
             })?;
-            Some(load_depth_scaled(path, depth_units_per_metre)?)
+            let img = load_depth_scaled(path, depth_units_per_metre)?;
+            Some(match lens {
+                Some(lens) => lens.undistort_depth(&img),
+                None => img,
+            })
         } else {
             None
         };
         Ok(self.fit(rgb.as_ref(), depth.as_ref()))
+    }
+
+    /// Frame `index` of `seq`, undistorted with the sequence's lens ([`crate::Sequence::lens`]).
+    pub fn decode_sequence_frame(
+        &self,
+        seq: &crate::Sequence,
+        index: usize,
+        depth_units_per_metre: f64,
+    ) -> Result<StoredFrame, DataError> {
+        let frame = seq.frames.get(index).ok_or_else(|| DataError::Clip {
+            what: format!("sequence {}", seq.name),
+            reason: format!("no frame {index} in its {} frames", seq.frames.len()),
+        })?;
+        self.decode_frame_undistorted(frame, depth_units_per_metre, seq.lens.as_ref())
     }
 
     /// Brings decoded images (of any size) to the stored size: resized to cover it, aspect
@@ -191,7 +229,8 @@ pub struct Preprocess {
 }
 
 impl Preprocess {
-    /// One frame's `C×H×W` tensor.
+    /// One frame's `C×H×W` tensor (a pinhole camera's: see [`StoreSpec::decode_sequence_frame`]
+    /// for a distorted one).
     pub fn frame_chw(
         &self,
         frame: &Frame,

@@ -272,6 +272,7 @@ fn build_sequence(
     }
     Ok((
         Sequence {
+            lens: None,
             name: name.to_string(),
             split,
             frames,

@@ -237,5 +237,13 @@ fn read_sequence(root: &Path, n: u32, split: Split, hz: f64) -> (Option<Sequence
         }
         return (None, problems);
     }
-    (Some(Sequence { name, split, frames }), problems)
+    (
+        Some(Sequence {
+            name,
+            split,
+            frames,
+            lens: None,
+        }),
+        problems,
+    )
 }

@@ -20,7 +20,7 @@ use super::scene::{SceneEvaluation, SmoothingChoice};
 use crate::csv_file::{fixed, write_csv};
 use crate::plots::{PlotStyle, plot_density};
 use crate::uncertainty::{
-    Calibration, FrameMixture, calibration, calibration_markdown, scale_sigmas, write_mixtures_csv,
+    Calibration, FrameMixture, calibration, calibration_markdown_in, scale_sigmas, write_mixtures_csv,
     write_mixtures_json,
 };
 use crate::{
@@ -97,7 +97,7 @@ pub fn write_scene(
     report.heading(&format!("Scene {}", scene.info.name));
     if let Some(choice) = &scene.smoothing {
         write_json(&dir.join("smoothing_lambda.json"), &choice.search)?;
-        report.paragraph(&smoothing_note(choice));
+        report.paragraph(&smoothing_note(choice, scene.info.units.symbol()));
     }
     if !scene.bayesian_spread.is_empty() {
         let header = [
@@ -127,11 +127,12 @@ pub fn write_scene(
     }
 }
 
-fn smoothing_note(choice: &SmoothingChoice) -> String {
+/// `unit`: of the dataset's positions (`m`, or `units` where unscaled).
+fn smoothing_note(choice: &SmoothingChoice, unit: &str) -> String {
     let search = &choice.search;
     format!(
         "Smoothing baseline: λ chosen on PoseNet's predictions for {} ({}) from {} grid values: \
-         λ_translation = {:.3e}, λ_rotation = {:.3e} (median error there {:.3} m).",
+         λ_translation = {:.3e}, λ_rotation = {:.3e} (median error there {:.3} {unit}).",
         choice.sequences.join(", "),
         if choice.held_out {
             "held out from training"
@@ -169,7 +170,7 @@ fn write_uncertainty(
     report.paragraph(&format!(
         "Uncertainty of {VIDLOC_MIXTURE} (camera position, test split):"
     ));
-    report.paragraph(&calibration_markdown(&c));
+    report.paragraph(&calibration_markdown_in(&c, scene.info.units));
     cals.push((scene.info.name.clone(), c));
     if let Some((scale, fitted_on)) = &scene.sigma_scale {
         let scaled = calibration(&scale_sigmas(frames, *scale))?;
@@ -189,7 +190,7 @@ fn write_uncertainty(
         report.paragraph(&format!(
             "Recalibrated ({label}; never fitted on the test split):"
         ));
-        report.paragraph(&calibration_markdown(&scaled));
+        report.paragraph(&calibration_markdown_in(&scaled, scene.info.units));
         cals.push((label, scaled));
     }
     let mut seqs: Vec<&str> = frames.iter().map(|f| f.sequence.as_str()).collect();
