@@ -319,8 +319,9 @@ fn bad_streams_are_errors_naming_the_problem() {
     };
     let e = r.push(&no_image).unwrap_err().to_string();
     assert!(e.contains("no colour image"), "{e}");
-    // A new stream may start at another size; one whose stored frame cannot hold the crop is
-    // refused (10x40: shorter side 10 → 24, stored 24x96, narrower than the 32-pixel crop).
+    // A new stream may start at another size, of any aspect ratio: a frame whose shorter side
+    // at data.resize would not hold the crop is stored larger, to cover it (10x40: shorter side
+    // 10 → 24 would be 24x96, narrower than the 32-pixel crop, so it is stored at 32x128).
     let mut r = Relocalizer::streaming(m.clone(), StreamOptions::default()).unwrap();
     assert!(
         r.push(&small).unwrap().is_some(),
@@ -336,8 +337,10 @@ fn bad_streams_are_errors_naming_the_problem() {
         depth: None,
         timestamp: 0.0,
     };
-    let e = r.push(&narrow).unwrap_err().to_string();
-    assert!(e.contains("data.crop"), "{e}");
+    assert!(
+        r.push(&narrow).unwrap().is_some(),
+        "a narrow frame is stored to cover the crop"
+    );
 }
 
 #[test]
