@@ -76,18 +76,26 @@ def find_image(src, file_path):
     raise SystemExit(f"image {file_path} not found under {src}")
 
 
-def transforms(src, out, name, chunk, test_every, portrait):
+def transforms(src, out, name, chunk, test_every, portrait, tall=False):
+    """`portrait`: every image rotated 90 degrees clockwise (the content lies on its side, as in a
+    phone file whose rotation flag was ignored). `tall`: the centre 9:16 of every image, cut
+    before downscaling (upright content in a portrait frame, as a phone held upright records)."""
     with open(os.path.join(src, "transforms.json")) as f:
         t = json.load(f)
     frames = sorted(t["frames"], key=lambda fr: fr["file_path"])
     first = Image.open(find_image(src, frames[0]["file_path"]))
     iw, ih = first.size
-    scale_img = min(1.0, MAX_SIDE / max(iw, ih))
-    ow, oh = round(iw * scale_img), round(ih * scale_img)
-    sx, sy = ow / float(t["w"]), oh / float(t["h"])
-    if abs(sx - sy) > 1e-3:
+    if abs(iw / float(t["w"]) - ih / float(t["h"])) > 1e-3:
         raise SystemExit(f"aspect ratio of the images {iw}x{ih} differs from the JSON's {t['w']}x{t['h']}")
-    k = (t["fl_x"] * sx, t["fl_y"] * sy, t["cx"] * sx, t["cy"] * sy)
+    # The source box kept (all of it, or the centre 9:16 for `tall`), in image pixels.
+    bw = round(ih * 9 / 16) if tall else iw
+    box = ((iw - bw) // 2, 0, (iw - bw) // 2 + bw, ih)
+    scale_img = min(1.0, MAX_SIDE / max(bw, ih))
+    ow, oh = round(bw * scale_img), round(ih * scale_img)
+    s_json = iw / float(t["w"])  # JSON pixels -> image pixels
+    sx, sy = ow / float(bw), oh / float(ih)
+    k = (t["fl_x"] * s_json * sx, t["fl_y"] * s_json * sy,
+         (t["cx"] * s_json - box[0]) * sx, t["cy"] * s_json * sy)
     w, h = ow, oh
     dist = {key: t[key] for key in ("k1", "k2", "k3", "k4", "p1", "p2") if key in t}
     if portrait:
@@ -101,7 +109,9 @@ def transforms(src, out, name, chunk, test_every, portrait):
         img = Image.open(find_image(src, fr["file_path"])).convert("RGB")
         if img.size != (iw, ih):
             raise SystemExit(f"{fr['file_path']}: {img.size}, expected {(iw, ih)}")
-        if (ow, oh) != (iw, ih):
+        if box != (0, 0, iw, ih):
+            img = img.crop(box)
+        if (ow, oh) != img.size:
             img = img.resize((ow, oh), Image.LANCZOS)
         m = np.array(fr["transform_matrix"], dtype=float)
         if m.shape == (3, 4):
@@ -303,7 +313,8 @@ def kitti_odometry(image_dir, poses_file, calib_file, out, name, chunk, test_eve
 def main():
     a = sys.argv[1:]
     if a and a[0] == "transforms" and len(a) in (6, 7):
-        transforms(a[1], a[2], a[3], int(a[4]), int(a[5]), len(a) == 7 and a[6] == "--portrait")
+        transforms(a[1], a[2], a[3], int(a[4]), int(a[5]), len(a) == 7 and a[6] == "--portrait",
+                   len(a) == 7 and a[6] == "--tall")
     elif a and a[0] == "kitti" and len(a) == 6:
         kitti(a[1], a[2], a[3], int(a[4]), int(a[5]))
     elif a and a[0] == "kitti_odometry" and len(a) == 8:

@@ -76,6 +76,7 @@ python3 "$ROOT/scripts/tum-chunks.py" "$gpu/data" "$OUT/fr1_rpy" 2.0 3 | tail -2
 echo "== rooftop, rooftop-portrait (transforms.json, OPENCV distortion)"
 python3 "$HERE/captures.py" transforms "$perso" "$OUT/rooftop" rooftop 50 3
 python3 "$HERE/captures.py" transforms "$perso" "$OUT/rooftop-portrait" rooftop 48 3 --portrait
+python3 "$HERE/captures.py" transforms "$perso" "$OUT/rooftop-tall" rooftop 48 3 --tall
 
 echo "== 7scenes_redkitchen (7-Scenes frames 0..749 as TUM RGB-D, 2 s chunks, every 3rd test)"
 python3 "$HERE/captures.py" sevenscenes "$tsdf/data" "$SRC/derived/redkitchen_tum" 0 750
@@ -90,7 +91,7 @@ echo "== kitti00 (COLMAP text, KITTI odometry sequence 00 frames 0..90 with the 
 python3 "$HERE/captures.py" kitti_odometry "$kw/ODOMETRY/image_00" "$kw/ODOMETRY/00.txt" \
   "$kw/ODOMETRY/calib.txt" "$OUT/kitti00" kitti00 23 3
 
-captures="fr1_rpy rooftop rooftop-portrait 7scenes_redkitchen kitti_seq2 kitti00"
+captures="fr1_rpy rooftop rooftop-portrait rooftop-tall 7scenes_redkitchen kitti_seq2 kitti00"
 mkdir -p "$OUT/_manifests"
 for c in $captures; do
   (cd "$OUT" && find "$c" -type f -not -path '*/.vidloc-cache/*' | LC_ALL=C sort | xargs sha256sum) \

@@ -81,6 +81,13 @@ pub struct TrainOutcome {
     pub cache_status: CacheStatus,
 }
 
+/// The most validations of one run. A run of many short epochs (a small capture under
+/// `train.min_steps`: 700 epochs of one step each) validates every `⌈epochs / 100⌉`-th epoch and
+/// the last, so that its time goes into Adam steps rather than into validating after each one
+/// (kitti_seq2, 36 frames: 161 s for 700 steps when every epoch validated). Runs of at most 100
+/// epochs validate after every epoch, as before.
+const MAX_VALIDATIONS: usize = 100;
+
 /// The seed of epoch `epoch`'s generators.
 fn epoch_seed(seed: u64, epoch: usize) -> u64 {
     seed ^ (epoch as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
@@ -168,6 +175,15 @@ pub fn train(
             CacheStatus::Loaded => "read from the cache",
         }
     ));
+    let unit = dataset.units.symbol();
+    log.line(&match (dataset.units, dataset.metric_scale) {
+        (_, Some(scale)) => format!("positions in metres: split.txt gives the metric scale {scale}"),
+        (vidloc_data::LengthUnit::Unscaled, None) => {
+            "positions in the reconstruction's own units (no metric scale: add `scale F` to split.txt)"
+                .to_string()
+        }
+        (vidloc_data::LengthUnit::Metres, None) => "positions in metres".to_string(),
+    });
     for note in &data.notes {
         log.line(note);
         if !options.progress && note.starts_with("warning:") {
@@ -247,6 +263,7 @@ pub fn train(
     let steps_per_epoch = data.steps_per_epoch(config.train.batch_size);
     let epochs = config.train.planned_epochs(steps_per_epoch);
     log.line(&budget_line(&config, steps_per_epoch, epochs));
+    let validate_every = epochs.div_ceil(MAX_VALIDATIONS).max(1);
     for epoch in state.epochs_done..epochs {
         let started = Instant::now();
         let seed = epoch_seed(config.seed, epoch);
@@ -293,7 +310,8 @@ pub fn train(
         bar.finish_and_clear();
         let train_seconds = started.elapsed().as_secs_f64();
 
-        let validation = if data.validation.sequences.is_empty() {
+        let due = (epoch + 1) % validate_every == 0 || epoch + 1 == epochs;
+        let validation = if data.validation.sequences.is_empty() || !due {
             None
         } else {
             Some(validate(
@@ -314,8 +332,9 @@ pub fn train(
             steps: (epoch + 1) * batch_count,
         };
         let validated = match validation {
-            Some((t, r)) => format!("validation median {t:.3} m {r:.2}°"),
-            None => "no validation".to_string(),
+            Some((t, r)) => format!("validation median {t:.3} {unit} {r:.2}°"),
+            None if data.validation.sequences.is_empty() => "no validation".to_string(),
+            None => format!("validated every {validate_every} epochs"),
         };
         log.line(&format!(
             "epoch {}/{}: loss {:.5}, {validated}, {:.1} s, {:.1} frames/s",
@@ -336,7 +355,7 @@ pub fn train(
     }
     match state.best {
         Some((best, epoch)) => log.line(&format!(
-            "done: best validation median translation {best:.3} m at epoch {epoch}"
+            "done: best validation median translation {best:.3} {unit} at epoch {epoch}"
         )),
         None if config.train.checkpoint == CheckpointChoice::Last => {
             log.line("done: the last epoch is the model (train.checkpoint = \"last\")")
