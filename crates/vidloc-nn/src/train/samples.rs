@@ -189,13 +189,17 @@ pub fn prepare(
                     fitted
                 }
                 Fit::TooShort => {
-                    notes.push(format!(
-                        "warning: training sequence {name} left out of clips of {} frames: {} frame(s) \
-                         trained on, too few for a clip ({} frames not used)",
-                        spec.length,
+                    // Too short for every clip length alike (a clip has at least `min_length`
+                    // frames): one warning per sequence.
+                    let warning = format!(
+                        "warning: training sequence {name} left out: {} frame(s) trained on, too few for a \
+                         clip of {min_length} ({} frames not used)",
                         range.len(),
                         range.len()
-                    ));
+                    );
+                    if !notes.contains(&warning) {
+                        notes.push(warning);
+                    }
                     continue;
                 }
             };
