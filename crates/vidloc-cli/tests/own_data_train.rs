@@ -211,3 +211,61 @@ fn a_failed_start_can_be_retried_but_a_trained_run_is_protected() {
     );
     trained(&cfg, &run, &["--resume"]);
 }
+
+/// The first walk of a tiny room as a `transforms.json` capture with OPENCV lens distortion, in
+/// `dir/capture` (frames in `walk/`), and the same images in a plain folder `dir/raw`.
+fn distorted_capture(dir: &Path) -> (PathBuf, PathBuf) {
+    let room = tiny_room(dir, 5);
+    let (capture, raw) = (dir.join("capture"), dir.join("raw"));
+    std::fs::create_dir_all(capture.join("walk")).unwrap();
+    std::fs::create_dir_all(&raw).unwrap();
+    let mut frames = Vec::new();
+    for i in 0..60 {
+        let name = format!("frame-{i:06}.color.png");
+        let src = room.join("seq-01").join(&name);
+        std::fs::copy(&src, capture.join("walk").join(&name)).unwrap();
+        std::fs::copy(&src, raw.join(&name)).unwrap();
+        let pose = std::fs::read_to_string(room.join(format!("seq-01/frame-{i:06}.pose.txt"))).unwrap();
+        let rows: Vec<Vec<f64>> = pose
+            .lines()
+            .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+            .collect();
+        // OpenCV camera axes → OpenGL's (the y and z columns negated).
+        let gl: Vec<Vec<f64>> = rows.iter().map(|r| vec![r[0], -r[1], -r[2], r[3]]).collect();
+        frames.push(serde_json::json!({"file_path": format!("walk/{name}"), "transform_matrix": gl}));
+    }
+    let doc = serde_json::json!({
+        "camera_model": "OPENCV", "fl_x": 36.6, "fl_y": 36.6, "cx": 20.0, "cy": 15.0, "w": 40, "h": 30,
+        "k1": 0.2, "k2": -0.05, "p1": 0.002, "p2": -0.001, "frames": frames,
+    });
+    std::fs::write(capture.join("transforms.json"), doc.to_string()).unwrap();
+    (capture, raw)
+}
+
+/// A run trained on a distorted capture records its lens (`lens.json`); new frames of that
+/// camera — here the same images in a plain folder — are undistorted by `predict` as training
+/// undistorted them, so they get the poses the dataset's own sequence gets.
+#[test]
+fn new_frames_of_a_distorted_camera_are_undistorted_like_the_training_frames() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (capture, raw) = distorted_capture(tmp.path());
+    let run = tmp.path().join("run");
+    trained(&config(tmp.path(), &capture, "posenet", 1, ""), &run, &[]);
+    let lens: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("lens.json")).unwrap()).unwrap();
+    assert_eq!(lens["distortion"]["model"], "OPENCV", "{lens}");
+    let poses = |records: Vec<serde_json::Value>| -> Vec<serde_json::Value> {
+        records.into_iter().map(|r| r["pose"].clone()).collect()
+    };
+    let of_dataset = poses(predict(&run, &capture, &tmp.path().join("pred-dataset")));
+    let of_folder = poses(predict(&run, &raw, &tmp.path().join("pred-folder")));
+    assert_eq!(of_dataset.len(), 60);
+    assert_eq!(
+        of_folder, of_dataset,
+        "folder frames undistorted as the dataset's"
+    );
+    // Without the recorded lens the folder's frames reach the network distorted.
+    std::fs::remove_file(run.join("lens.json")).unwrap();
+    let raw_poses = poses(predict(&run, &raw, &tmp.path().join("pred-raw")));
+    assert_ne!(raw_poses, of_dataset);
+}

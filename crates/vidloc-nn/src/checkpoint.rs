@@ -29,6 +29,9 @@ pub const CONFIG_FILE: &str = "config.toml";
 pub const POSE_STATS_FILE: &str = "pose_stats.json";
 /// `metrics.jsonl`.
 pub const METRICS_FILE: &str = "metrics.jsonl";
+/// `lens.json`: the training data's colour camera where it is not a pinhole
+/// ([`vidloc_data::lens::CameraLens`]), so prediction undistorts new frames from that camera.
+pub const LENS_FILE: &str = "lens.json";
 /// `train.log`.
 pub const LOG_FILE: &str = "train.log";
 /// Checkpoint written after every epoch.

@@ -104,6 +104,8 @@ pub struct TrainedModel {
     config: TrainConfig,
     depth_units_per_metre: f64,
     device: Device,
+    /// The training data's colour camera where it is not a pinhole (`lens.json`).
+    lens: Option<vidloc_data::lens::CameraLens>,
     /// Backbone features of the sequences seen so far: an evaluation asks for the same test
     /// sequence once per method, window length and MC-dropout run, and the CNN is deterministic.
     features: Mutex<HashMap<FeatureKey, Arc<Vec<f32>>>>,
@@ -142,13 +144,25 @@ impl TrainedModel {
         let state = checkpoint::read_state(&dir)?;
         let network = Network::new(&config.model, config.data.input.channels(), device);
         let network = checkpoint::load_network(&dir, network)?;
-        Ok(TrainedModel::from_parts(
+        let mut model = TrainedModel::from_parts(
             network.valid(),
             PoseNormalizer { stats },
             config,
             state.depth_units_per_metre,
             device,
-        ))
+        );
+        let lens_path = run_dir.join(checkpoint::LENS_FILE);
+        if lens_path.is_file() {
+            let text = std::fs::read_to_string(&lens_path).map_err(|e| PredictError::Run {
+                path: lens_path.clone(),
+                reason: e.to_string(),
+            })?;
+            model.lens = Some(serde_json::from_str(&text).map_err(|e| PredictError::Run {
+                path: lens_path.clone(),
+                reason: format!("not a camera lens: {e}"),
+            })?);
+        }
+        Ok(model)
     }
 
     /// Wraps a network in memory (validation during training uses this).
@@ -165,8 +179,16 @@ impl TrainedModel {
             config,
             depth_units_per_metre,
             device: device.clone(),
+            lens: None,
             features: Mutex::new(HashMap::new()),
         }
+    }
+
+    /// The training data's colour camera where it is not a pinhole (the run's `lens.json`):
+    /// new frames from that camera are undistorted with it before they reach the network, as
+    /// the training frames were ([`vidloc_data::frames::SourceOptions::lens`]).
+    pub fn lens(&self) -> Option<&vidloc_data::lens::CameraLens> {
+        self.lens.as_ref()
     }
 
     /// The run's configuration.

@@ -155,6 +155,11 @@ fn handle(
                     .ok_or_else(|| JobError::UnknownSession(session.clone()))?;
                 s.last_used = Instant::now();
                 let rgb = rgb_from_bytes(&image).map_err(JobError::BadImage)?;
+                // Frames of the training data's camera are undistorted as its frames were.
+                let rgb = match model.lens() {
+                    Some(lens) => lens.undistort_rgb_if_fits(rgb),
+                    None => rgb,
+                };
                 let index = s.relocalizer.frames_pushed();
                 let frame = InputFrame {
                     rgb: Some(rgb),

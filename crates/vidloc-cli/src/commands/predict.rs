@@ -129,6 +129,7 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
             depth_units_per_metre: args.depth_scale,
             load_color,
             load_depth,
+            lens: model.as_ref().and_then(|m| m.lens().copied()),
         },
     )?;
     let description = source.description.clone();

@@ -75,6 +75,12 @@ pub struct SourceOptions {
     pub load_depth: bool,
     /// Whether colour images are decoded (skip them for depth-only models).
     pub load_color: bool,
+    /// The camera the frames were taken with, where it is not a pinhole: a trained run's
+    /// `lens.json` (the lens of the data it was trained on). Frames of a folder, list, video or
+    /// standard input whose aspect ratio is the camera's are undistorted with it, as training
+    /// undistorted its frames; frames of another aspect ratio come from another camera (or
+    /// orientation) and are used as they are. A dataset sequence uses its own lens.
+    pub lens: Option<crate::lens::CameraLens>,
 }
 
 impl Default for SourceOptions {
@@ -86,6 +92,7 @@ impl Default for SourceOptions {
             depth_units_per_metre: 1000.0,
             load_depth: true,
             load_color: true,
+            lens: None,
         }
     }
 }
@@ -130,8 +137,37 @@ impl Iterator for FrameSource {
     }
 }
 
-/// Opens `input` (`-` for standard input) as described in the module documentation.
+/// Opens `input` (`-` for standard input) as described in the module documentation, its frames
+/// undistorted with [`SourceOptions::lens`] where that applies.
 pub fn open(input: &Path, options: &SourceOptions) -> Result<FrameSource, DataError> {
+    let source = open_as_is(input, options)?;
+    Ok(match options.lens {
+        Some(lens) if source.kind != SourceKind::Sequence => source.undistorted(lens),
+        _ => source,
+    })
+}
+
+impl FrameSource {
+    /// The same frames, undistorted with `lens` where their aspect ratio is the lens camera's.
+    fn undistorted(mut self, lens: crate::lens::CameraLens) -> FrameSource {
+        let frames = std::mem::replace(&mut self.frames, Box::new(std::iter::empty()));
+        self.frames = Box::new(frames.map(move |frame| {
+            frame.map(|mut f| {
+                f.rgb = f.rgb.take().map(|img| lens.undistort_rgb_if_fits(img));
+                f.depth = f.depth.take().map(|img| lens.undistort_depth_if_fits(img));
+                f
+            })
+        }));
+        self.description = format!(
+            "{}, undistorted with the run's {} lens",
+            self.description,
+            lens.distortion.model_name()
+        );
+        self
+    }
+}
+
+fn open_as_is(input: &Path, options: &SourceOptions) -> Result<FrameSource, DataError> {
     if input == Path::new("-") {
         let reader = std::io::BufReader::new(std::io::stdin());
         return stream::from_reader(reader, options);

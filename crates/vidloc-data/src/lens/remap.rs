@@ -204,6 +204,33 @@ impl CameraLens {
         table.rgb(img).unwrap_or_else(|_| img.clone())
     }
 
+    /// Whether a `width × height` image can come from this camera: the aspect ratio of its
+    /// intrinsics' image (within 1 %). An image of another aspect ratio is another camera, or
+    /// this one turned, and undistorting it with this lens would be wrong.
+    pub fn fits(&self, width: u32, height: u32) -> bool {
+        let (w, h) = (self.intrinsics.width as f64, self.intrinsics.height as f64);
+        (width as f64 * h / (height as f64 * w) - 1.0).abs() < 0.01
+    }
+
+    /// `img` undistorted where it [`fits`](Self::fits) this camera, else as it is (new frames of
+    /// a trained run's camera: prediction and serving).
+    pub fn undistort_rgb_if_fits(&self, img: RgbImage) -> RgbImage {
+        if self.fits(img.width, img.height) {
+            self.undistort_rgb(&img)
+        } else {
+            img
+        }
+    }
+
+    /// [`CameraLens::undistort_rgb_if_fits`] for a depth map.
+    pub fn undistort_depth_if_fits(&self, img: DepthImage) -> DepthImage {
+        if self.fits(img.width, img.height) {
+            self.undistort_depth(&img)
+        } else {
+            img
+        }
+    }
+
     /// `img` undistorted with the nearest sample (a depth map registered to the colour camera).
     pub fn undistort_depth(&self, img: &DepthImage) -> DepthImage {
         let table = self.undistorter(img.width, img.height);

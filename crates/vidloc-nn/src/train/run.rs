@@ -139,6 +139,18 @@ pub fn train(
     if resume_from.is_none() {
         std::fs::create_dir_all(run_dir).map_err(|e| run_error(run_dir, e.to_string()))?;
         write_atomic(&config_path, config.to_toml().as_bytes())?;
+        let lens_path = run_dir.join(checkpoint::LENS_FILE);
+        match dataset.color_lens() {
+            Some(lens) => {
+                let json =
+                    serde_json::to_string_pretty(&lens).map_err(|e| run_error(&lens_path, e.to_string()))?;
+                write_atomic(&lens_path, json.as_bytes())?;
+            }
+            None if lens_path.exists() => {
+                std::fs::remove_file(&lens_path).map_err(|e| run_error(&lens_path, e.to_string()))?;
+            }
+            None => {}
+        }
     }
     let log = RunLog::new(run_dir.join(checkpoint::LOG_FILE), options.progress);
     for note in &resolution_notes(&config_before, &config) {
