@@ -10,11 +10,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dest=.weights
 name=efficientnet-lite0-57934424.pth
-cache="${VIDLOC_WEIGHTS:-${XDG_CACHE_HOME:-$HOME/.cache}/vidloc/weights}"
-# Copies $1 to $2 through a temporary name, so a partial copy never looks complete.
+cache="${VIDLOC_WEIGHTS:-${XDG_CACHE_HOME:-${HOME:-}/.cache}/vidloc/weights}"
+# Copies $1 to $2 through a temporary name, so a partial copy never looks complete. The user cache
+# is a convenience: a machine without a writable home keeps .weights/ only.
 publish() {
-  mkdir -p "$(dirname "$2")"
-  cp "$1" "$2.part.$$" && mv "$2.part.$$" "$2"
+  mkdir -p "$(dirname "$2")" 2>/dev/null && cp "$1" "$2.part.$$" && mv "$2.part.$$" "$2" \
+    || { rm -f "$2.part.$$"; echo "fetch-weights: could not copy to $2 (kept $1)" >&2; }
 }
 if [ ! -s "$dest/$name" ] && [ -s "$cache/$name" ]; then
   publish "$cache/$name" "$dest/$name"

@@ -5,14 +5,23 @@
 
 mod common;
 
-use common::{error_line, s, text, tiny_room, vidloc};
+use common::{error_line, s, text, tiny_room};
 
 const SHORT: [&str; 4] = ["--set", "train.min_steps=0", "--set", "train.epochs=1"];
 
+/// `vidloc fit` with the checkout's `.weights/` (what `scripts/fetch-weights.sh` fills) as
+/// `$VIDLOC_WEIGHTS`, so the test does not depend on the user cache.
 fn fit(data: &std::path::Path, out: &std::path::Path) -> std::process::Output {
     let mut args = vec!["fit", "--data", s(data), "--out", s(out), "--quiet"];
     args.extend_from_slice(&SHORT);
-    vidloc(&args)
+    std::process::Command::new(env!("CARGO_BIN_EXE_vidloc"))
+        .args(&args)
+        .env(
+            "VIDLOC_WEIGHTS",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../.weights"),
+        )
+        .output()
+        .unwrap()
 }
 
 #[test]
