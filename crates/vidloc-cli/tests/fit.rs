@@ -1,13 +1,17 @@
 //! `vidloc fit` end to end on a tiny synthetic room (RGB-D, so all three recipes run), with the
 //! shipped recipes cut to one epoch: the runs, the evaluation and the summary are written, the
 //! table is printed, a second call keeps the finished runs, and data without a test split is one
-//! error line. Needs the EfficientNet-Lite0 weights (`scripts/fetch-weights.sh`, which CI runs).
+//! error line. Needs the EfficientNet-Lite0 weights (`scripts/fetch-weights.sh`, which CI runs);
+//! skipped with a printed reason when they are absent, as the other pretrained-weights tests are.
 
 mod common;
 
 use common::{error_line, s, text, tiny_room};
 
 const SHORT: [&str; 4] = ["--set", "train.min_steps=0", "--set", "train.epochs=1"];
+
+/// The checkout's weights directory (what `scripts/fetch-weights.sh` fills).
+const WEIGHTS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.weights");
 
 /// `vidloc fit` with the checkout's `.weights/` (what `scripts/fetch-weights.sh` fills) as
 /// `$VIDLOC_WEIGHTS`, so the test does not depend on the user cache.
@@ -16,16 +20,21 @@ fn fit(data: &std::path::Path, out: &std::path::Path) -> std::process::Output {
     args.extend_from_slice(&SHORT);
     std::process::Command::new(env!("CARGO_BIN_EXE_vidloc"))
         .args(&args)
-        .env(
-            "VIDLOC_WEIGHTS",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/../../.weights"),
-        )
+        .env("VIDLOC_WEIGHTS", WEIGHTS_DIR)
         .output()
         .unwrap()
 }
 
 #[test]
 fn fit_trains_evaluates_and_continues() {
+    let weights = std::path::Path::new(WEIGHTS_DIR).join("efficientnet-lite0-57934424.pth");
+    if !weights.is_file() {
+        eprintln!(
+            "skipped: {} is absent (run scripts/fetch-weights.sh)",
+            weights.display()
+        );
+        return;
+    }
     let tmp = tempfile::tempdir().unwrap();
     let data = tiny_room(tmp.path(), 2);
     let out = tmp.path().join("fit");
