@@ -153,14 +153,7 @@ impl TrainedModel {
         );
         let lens_path = run_dir.join(checkpoint::LENS_FILE);
         if lens_path.is_file() {
-            let text = std::fs::read_to_string(&lens_path).map_err(|e| PredictError::Run {
-                path: lens_path.clone(),
-                reason: e.to_string(),
-            })?;
-            model.lens = Some(serde_json::from_str(&text).map_err(|e| PredictError::Run {
-                path: lens_path.clone(),
-                reason: format!("not a camera lens: {e}"),
-            })?);
+            model.lens = Some(vidloc_data::lens::CameraLens::load(&lens_path)?);
         }
         Ok(model)
     }

@@ -171,6 +171,20 @@ fn tables() -> &'static Mutex<Tables> {
 }
 
 impl CameraLens {
+    /// Writes the camera as JSON, atomically (a trained run's `lens.json`).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), crate::DataError> {
+        let json =
+            serde_json::to_string_pretty(self).map_err(|e| crate::DataError::file(path, e.to_string()))?;
+        crate::atomic::write_bytes_atomic(path, json.as_bytes())
+    }
+
+    /// Reads a camera written by [`CameraLens::save`]; errors name the file (and line).
+    pub fn load(path: &std::path::Path) -> Result<CameraLens, crate::DataError> {
+        let text = crate::text::read_to_string(path)?;
+        serde_json::from_str(&text)
+            .map_err(|e| crate::DataError::line(path, e.line().max(1), format!("not a camera lens: {e}")))
+    }
+
     /// The camera at images of `width × height` (intrinsics scaled, see
     /// [`Intrinsics::scaled_to`]; the distortion acts on normalized coordinates and is unchanged).
     pub fn intrinsics_at(&self, width: u32, height: u32) -> Intrinsics {

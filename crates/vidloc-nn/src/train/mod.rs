@@ -9,7 +9,7 @@ pub mod samples;
 
 pub use adam::FusedAdam;
 pub use metrics::EpochMetrics;
-pub use run::{TrainError, TrainOptions, TrainOutcome, resolve_for_data, train};
+pub use run::{TrainError, TrainOptions, TrainOutcome, train};
 
 // The run-directory format and the frame → tensor chain are shared with prediction, which
 // training depends on (validation runs a `TrainedModel`); they live at the crate root so that

@@ -141,11 +141,7 @@ pub fn train(
         write_atomic(&config_path, config.to_toml().as_bytes())?;
         let lens_path = run_dir.join(checkpoint::LENS_FILE);
         match dataset.color_lens() {
-            Some(lens) => {
-                let json =
-                    serde_json::to_string_pretty(&lens).map_err(|e| run_error(&lens_path, e.to_string()))?;
-                write_atomic(&lens_path, json.as_bytes())?;
-            }
+            Some(lens) => lens.save(&lens_path)?,
             None if lens_path.exists() => {
                 std::fs::remove_file(&lens_path).map_err(|e| run_error(&lens_path, e.to_string()))?;
             }
@@ -382,7 +378,7 @@ pub fn train(
 
 /// `config` with what depends on the data resolved, as the run records it: `data.crop` in the
 /// orientation of the first training frame ([`pipeline::oriented_crop`]).
-pub fn resolve_for_data(mut config: TrainConfig, dataset: &Dataset) -> Result<TrainConfig, TrainError> {
+fn resolve_for_data(mut config: TrainConfig, dataset: &Dataset) -> Result<TrainConfig, TrainError> {
     if let Some(first) = dataset.frames(vidloc_data::Split::Train).next() {
         let (width, height) = pipeline::frame_size(&config, first)?;
         config.data.crop = pipeline::oriented_crop(config.data.crop, width, height);

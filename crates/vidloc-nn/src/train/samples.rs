@@ -11,8 +11,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use burn::prelude::*;
-use rand::Rng;
 use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
 use vidloc_data::cache::{CacheStatus, FrameStore};
 use vidloc_data::clips::{self, ClipSpec, Fit};
 use vidloc_data::holdout::{HoldOut, Validation};
@@ -269,16 +269,12 @@ impl EpochData {
         self.samples.iter().map(Vec::len).sum()
     }
 
-    /// Adam steps of one epoch: the number of [`EpochData::batches`] (a batch holds samples of
-    /// one length).
+    /// Adam steps of one epoch: the number of [`EpochData::batches`], which does not depend on
+    /// the order or the generator (only on how many samples each clip length has).
     pub fn steps_per_epoch(&self, batch_size: usize) -> usize {
-        let mut lengths: Vec<usize> = self.samples.iter().map(Vec::len).collect();
-        lengths.sort_unstable();
-        let mut steps = 0;
-        for chunk in lengths.chunk_by(|a, b| a == b) {
-            steps += chunk.len().div_ceil(batch_size.max(1));
-        }
-        steps
+        let order: Vec<usize> = (0..self.samples.len()).collect();
+        let mut any = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        self.batches(&order, batch_size, &mut any).len()
     }
 
     /// The epoch's batches of `batch_size` sample ids, in `order` (see [`batches_by_length`]).
