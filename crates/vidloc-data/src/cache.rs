@@ -15,7 +15,9 @@
 //!
 //! Both are written atomically, the `.json` last, so a cache is either complete or absent. A
 //! cache whose key does not match the dataset as it is now (files edited, frames added) is
-//! rebuilt. [`FrameStore`] is the in-memory form, read in one `read` call.
+//! rebuilt. The header holds the XXH3-128 digest of the `.frames` file ([`crate::integrity`]):
+//! a damaged cache (a flipped byte, a truncation, an unreadable header) is rebuilt too, and
+//! [`CacheStatus::Rebuilt`] says why, for the caller's warning. [`FrameStore`] is the in-memory form, read in one `read` call.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -26,12 +28,13 @@ use rayon::prelude::*;
 
 use crate::atomic::{write_atomic, write_bytes_atomic};
 use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
+use crate::integrity::{Digest, mismatch};
 use crate::lens::CameraLens;
 use crate::text::read_to_string;
 use crate::{DataError, Dataset, Frame, Split};
 
-/// Bumped whenever the file format changes.
-const FORMAT_VERSION: u32 = 1;
+/// Bumped whenever the file format changes (2: the content digest in the header).
+const FORMAT_VERSION: u32 = 2;
 /// Frames decoded per parallel batch while building (bounds memory held beyond the store).
 const BATCH: usize = 256;
 
@@ -56,13 +59,35 @@ pub struct CacheKey {
 struct Header {
     key: CacheKey,
     frame_bytes: usize,
+    /// Digest of the `.frames` file.
+    content: Digest,
 }
 
 /// Whether [`FrameStore::open_or_build`] decoded the frames or read an existing cache.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum CacheStatus {
     Built,
     Loaded,
+    /// A cache of the same key was there but damaged (the reason, naming the file): it was
+    /// rebuilt. Callers print the reason as a warning.
+    Rebuilt(String),
+}
+
+impl CacheStatus {
+    /// The status of a build after the lookup found `damaged` (a reason) or nothing.
+    pub fn after_lookup(damaged: Option<String>) -> CacheStatus {
+        damaged.map_or(CacheStatus::Built, CacheStatus::Rebuilt)
+    }
+}
+
+/// What a cache lookup found on disk.
+pub enum Lookup<T> {
+    /// A valid cache for the key.
+    Found(T),
+    /// No cache for this key (absent, or written for other files or another format).
+    Absent,
+    /// A cache for this key whose content is damaged: why, naming the file.
+    Damaged(String),
 }
 
 /// The decoded frames of one split at one resolution and input mode, in memory.
@@ -234,45 +259,60 @@ impl FrameStore {
         let stem = key.stem(&dataset.name);
         let data_path = cache_dir.join(format!("{stem}.frames"));
         let json_path = cache_dir.join(format!("{stem}.json"));
-        if let Some(store) = FrameStore::read_cache(&key, &data_path, &json_path, dataset, split)? {
-            return Ok((store, CacheStatus::Loaded));
-        }
+        let damaged = match FrameStore::read_cache(&key, &data_path, &json_path, dataset, split)? {
+            Lookup::Found(store) => return Ok((store, CacheStatus::Loaded)),
+            Lookup::Absent => None,
+            Lookup::Damaged(reason) => Some(reason),
+        };
         std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
         let store = FrameStore::decode(dataset, split, spec)?;
         write_atomic(&data_path, |w| w.write_all(&store.bytes))?;
         let header = Header {
             key,
             frame_bytes: store.frame_bytes,
+            content: Digest::of(&store.bytes),
         };
         let json =
             serde_json::to_string_pretty(&header).map_err(|e| DataError::file(&json_path, e.to_string()))?;
         write_bytes_atomic(&json_path, json.as_bytes())?;
-        Ok((store, CacheStatus::Built))
+        Ok((store, CacheStatus::after_lookup(damaged)))
     }
 
-    /// The cache if present and valid for `key`; `None` if absent or stale.
+    /// The cache if present and valid for `key` (see [`Lookup`]).
     fn read_cache(
         key: &CacheKey,
         data_path: &Path,
         json_path: &Path,
         dataset: &Dataset,
         split: Split,
-    ) -> Result<Option<FrameStore>, DataError> {
+    ) -> Result<Lookup<FrameStore>, DataError> {
         if !json_path.is_file() || !data_path.is_file() {
-            return Ok(None);
+            return Ok(Lookup::Absent);
         }
         let header: Header = match serde_json::from_str(&read_to_string(json_path)?) {
             Ok(h) => h,
-            Err(_) => return Ok(None),
+            Err(e) => {
+                return Ok(Lookup::Damaged(format!(
+                    "{}: unreadable cache header ({e})",
+                    json_path.display()
+                )));
+            }
         };
         if header.key != *key || header.frame_bytes != frame_bytes(&key.store) {
-            return Ok(None);
+            return Ok(Lookup::Absent);
         }
         let bytes = std::fs::read(data_path).map_err(|e| DataError::io(data_path, e))?;
-        if bytes.len() != header.frame_bytes * key.frame_count {
-            return Ok(None);
+        if bytes.len() != header.frame_bytes * key.frame_count || Digest::of(&bytes) != header.content {
+            let detail = format!(
+                "{} bytes read, {} written with {} {}",
+                bytes.len(),
+                header.frame_bytes * key.frame_count,
+                crate::integrity::ALGORITHM,
+                header.content
+            );
+            return Ok(Lookup::Damaged(mismatch(data_path, detail).to_string()));
         }
-        Ok(Some(FrameStore {
+        Ok(Lookup::Found(FrameStore {
             spec: key.store,
             frame_bytes: header.frame_bytes,
             bytes,

@@ -32,6 +32,7 @@ mod error;
 pub mod frames;
 pub mod holdout;
 pub mod image;
+pub mod integrity;
 pub mod lens;
 pub mod loadbench;
 pub mod ownsplit;

@@ -102,7 +102,7 @@ fn a_truncated_cache_is_rebuilt() {
         .unwrap();
     std::fs::write(&data, b"short").unwrap();
     let (store, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
-    assert_eq!(status, CacheStatus::Built);
+    assert!(matches!(status, CacheStatus::Rebuilt(_)), "{status:?}");
     // Depth ramp of frame 1 (pixel p: 0.5 + 0.01 p + 0.1 m, pixel 0 invalid) survives in mm.
     let d = store.stored(1).depth.unwrap();
     assert_eq!(d.data[0], 0.0);
@@ -131,4 +131,58 @@ fn bench_reports_both_passes() {
     assert!(!b.first_pass_was_cached);
     assert!(b.first_pass_fps > 0.0 && b.cached_pass_fps > 0.0 && b.in_memory_fps > 0.0);
     assert_eq!(b.cache_bytes, 3 * 8 * 6 * 3);
+}
+
+#[test]
+fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
+    let (tmp, root) = common::small_scene();
+    let ds = Dataset::open(&root).unwrap();
+    let spec = StoreSpec {
+        width: 6,
+        height: 4,
+        mode: InputMode::Rgbd,
+    };
+    let cache_dir = tmp.path().join("cache");
+    let (built, _) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    let file_with = |ext: &str| {
+        std::fs::read_dir(&cache_dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.extension().is_some_and(|e| e == ext))
+            .unwrap()
+    };
+    let frames = file_with("frames");
+    let original = std::fs::read(&frames).unwrap();
+    let damages: Vec<Vec<u8>> = vec![
+        {
+            let mut b = original.clone();
+            b[original.len() / 3] ^= 0x01;
+            b
+        },
+        [original.as_slice(), &[0u8; 100]].concat(),
+        original[..original.len() - 1].to_vec(),
+    ];
+    for damaged in damages {
+        std::fs::write(&frames, &damaged).unwrap();
+        let (store, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+        match &status {
+            CacheStatus::Rebuilt(reason) => assert!(
+                reason.contains("checksum mismatch") && reason.contains(".frames"),
+                "{reason}"
+            ),
+            other => panic!("{other:?}"),
+        }
+        assert!((0..store.len()).all(|i| store.stored(i) == built.stored(i)));
+        assert_eq!(std::fs::read(&frames).unwrap(), original, "rewritten");
+    }
+    // An unreadable header too.
+    let header = file_with("json");
+    std::fs::write(&header, b"{ not json").unwrap();
+    let (_, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    assert!(
+        matches!(status, CacheStatus::Rebuilt(ref r) if r.contains("unreadable")),
+        "{status:?}"
+    );
+    let (_, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    assert_eq!(status, CacheStatus::Loaded);
 }

@@ -155,6 +155,9 @@ pub fn localize_split(
     seed: u64,
 ) -> Result<Vec<SequenceEstimates>, ForestError> {
     let intrinsics = depth_intrinsics(dataset)?;
+    forest
+        .check_frame_size(intrinsics.width as usize, intrinsics.height as usize)
+        .map_err(|e| ForestError::Data(vidloc_data::DataError::file(&dataset.root, e.to_string())))?;
     let camera = depth_camera(&intrinsics);
     let units = dataset.depth_units_per_metre();
     let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");

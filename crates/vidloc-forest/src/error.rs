@@ -58,6 +58,17 @@ pub enum ForestError {
     /// The dataset does not say how its depth camera projects.
     #[error("{}: dataset has no depth intrinsics (7-Scenes, TUM and synthetic scenes have them)", root.display())]
     NoDepthIntrinsics { root: PathBuf },
+    /// A frame of another size than the model was trained on.
+    #[error(
+        "frame is {width}×{height}, but the forest was trained on {expected_width}×{expected_height} frames \
+         (its camera intrinsics are for that size)"
+    )]
+    FrameSize {
+        width: usize,
+        height: usize,
+        expected_width: u32,
+        expected_height: u32,
+    },
     /// A depth image whose size differs from the depth intrinsics.
     #[error("{}: depth image is {width}×{height}, but the depth intrinsics are for {expected_width}×{expected_height}", path.display())]
     DepthSize {

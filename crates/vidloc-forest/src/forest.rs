@@ -128,6 +128,9 @@ impl FrameSource for [TrainingFrame] {
 pub struct TrainingInfo {
     /// Depth camera of the training frames.
     pub camera: DepthCamera,
+    /// Width and height of the training frames (pixels), which `camera` describes; `None` in
+    /// models of format version 1, which did not record it.
+    pub image_size: Option<(u32, u32)>,
     /// Maximum tree depth it was grown with.
     pub max_depth: u32,
     /// Frames per tree.
@@ -210,12 +213,15 @@ impl Forest {
             return Err(ForestError::NoTrainingFrames);
         }
         let start = Instant::now();
+        let first = frames.load(0)?.image;
+        let image_size = Some((first.width() as u32, first.height() as u32));
         let mut trees = Vec::with_capacity(config.trees);
         for t in 0..config.trees {
             trees.push(train_one_tree(frames, camera, config, t)?);
         }
         let info = TrainingInfo {
             camera,
+            image_size,
             max_depth: config.tree.max_depth as u32,
             frames_per_tree: config.frames_per_tree.min(frames.len()) as u32,
             pixels_per_frame: config.pixels_per_frame as u32,
@@ -224,6 +230,20 @@ impl Forest {
             train_seconds: start.elapsed().as_secs_f64(),
         };
         Ok(Forest { trees, info })
+    }
+
+    /// Whether a frame of `width`×`height` can be localized with the training camera: an error
+    /// naming both sizes where the model recorded another size (its intrinsics would be wrong).
+    pub fn check_frame_size(&self, width: usize, height: usize) -> Result<(), ForestError> {
+        match self.info.image_size {
+            Some((w, h)) if (w as usize, h as usize) != (width, height) => Err(ForestError::FrameSize {
+                width,
+                height,
+                expected_width: w,
+                expected_height: h,
+            }),
+            _ => Ok(()),
+        }
     }
 
     /// Push pixels `(u, v)` (each with depth) through every tree: the camera point of each and

@@ -2,8 +2,9 @@
 //!
 //! ```text
 //! magic          8 bytes   "VLSCOREF"
-//! version        u32       1
+//! version        u32       2
 //! camera         4 × f64   fx fy cx cy of the training depth camera
+//! image size     2 × u32   width height of the training frames (from version 2)
 //! info           u32 max_depth, u32 frames_per_tree, u32 pixels_per_frame,
 //!                u32 features_per_node, u64 seed, f64 train_seconds
 //! trees          u32 count, then per tree:
@@ -13,12 +14,16 @@
 //!                            u8 c1, u8 c2, 2 × f32 offset1, 2 × f32 offset2, f32 threshold,
 //!                            u32 left, u32 right
 //!   leaves       u32 count, then per leaf u8 mode count and per mode 3 × f32 position, f32 weight
+//! checksum       16 bytes  XXH3-128 of every byte before it (from version 2;
+//!                          [`vidloc_data::integrity::seal`])
 //! ```
 //!
-//! Nothing follows the last tree. Loading checks the magic, the version, that every read stays
-//! inside the file, that no bytes are left over, and that every tree is well formed (children
-//! after parents, indices in range), so a damaged file is a clear error, never a panic or a
-//! silently wrong model. Saving writes a temporary file beside the target and renames it.
+//! Nothing follows the checksum. Loading checks the magic, the version, the checksum (a flipped
+//! byte anywhere, a truncation or bytes appended are a "checksum mismatch" error naming the
+//! file), that every read stays inside the file, that no bytes are left over, and that every tree
+//! is well formed (children after parents, indices in range), so a damaged file is a clear error,
+//! never a panic or a silently wrong model. Version 1 files (no image size, no checksum) still
+//! load, with a warning. Saving writes a temporary file beside the target and renames it.
 
 use std::fs;
 use std::path::Path;
@@ -32,8 +37,10 @@ use crate::tree::{Node, Tree};
 
 /// First bytes of every model file.
 pub const MAGIC: &[u8; 8] = b"VLSCOREF";
-/// Format version written and read by this build.
-pub const VERSION: u32 = 1;
+/// Format version written by this build (it also reads [`VERSION_UNSEALED`]).
+pub const VERSION: u32 = 2;
+/// The first version: no image size, no checksum.
+pub const VERSION_UNSEALED: u32 = 1;
 
 const TAG_LEAF: u8 = 0;
 const TAG_DEPTH: u8 = 1;
@@ -48,6 +55,9 @@ pub fn to_bytes(forest: &Forest) -> Vec<u8> {
     for x in [i.camera.fx, i.camera.fy, i.camera.cx, i.camera.cy] {
         b.extend_from_slice(&x.to_le_bytes());
     }
+    let (width, height) = i.image_size.unwrap_or((0, 0));
+    put_u32(&mut b, width);
+    put_u32(&mut b, height);
     for x in [
         i.max_depth,
         i.frames_per_tree,
@@ -102,6 +112,7 @@ pub fn to_bytes(forest: &Forest) -> Vec<u8> {
             }
         }
     }
+    vidloc_data::integrity::seal(&mut b);
     b
 }
 
@@ -118,14 +129,23 @@ pub fn save(forest: &Forest, path: &Path) -> Result<(), ForestError> {
     })
 }
 
-/// Read a model written by [`save`].
+/// Read a model written by [`save`] (a version 1 model with a warning on stderr: it has no
+/// checksum and no image size).
 pub fn load(path: &Path) -> Result<Forest, ForestError> {
     let bytes = fs::read(path).map_err(|error| ForestError::Io {
         action: "read",
         path: path.to_path_buf(),
         error,
     })?;
-    from_bytes(&bytes, path)
+    let forest = from_bytes(&bytes, path)?;
+    if forest.info.image_size.is_none() {
+        eprintln!(
+            "warning: {}: a version {VERSION_UNSEALED} forest model (no checksum, no image size): loaded \
+             without an integrity check; retrain it to get both",
+            path.display()
+        );
+    }
+    Ok(forest)
 }
 
 /// Parse model bytes; `path` only names the source in errors.
@@ -138,12 +158,16 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
     }
     r.pos = MAGIC.len();
     let version = r.u32()?;
-    if version != VERSION {
+    if version != VERSION && version != VERSION_UNSEALED {
         return Err(ForestError::UnsupportedVersion {
             path: path.to_path_buf(),
             found: version,
             supported: VERSION,
         });
+    }
+    if version == VERSION {
+        // Everything is read from the checked content, so nothing after it is accepted either.
+        r.bytes = vidloc_data::integrity::unseal(bytes, path)?;
     }
     let camera = DepthCamera {
         fx: r.f64()?,
@@ -151,8 +175,18 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
         cx: r.f64()?,
         cy: r.f64()?,
     };
+    let image_size = if version == VERSION {
+        let size = (r.u32()?, r.u32()?);
+        if size.0 == 0 || size.1 == 0 || size.0 > 65535 || size.1 > 65535 {
+            return Err(r.corrupt(format!("training image size {}×{}", size.0, size.1)));
+        }
+        Some(size)
+    } else {
+        None
+    };
     let info = TrainingInfo {
         camera,
+        image_size,
         max_depth: r.u32()?,
         frames_per_tree: r.u32()?,
         pixels_per_frame: r.u32()?,
@@ -212,10 +246,10 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
         }
         trees.push(Tree::from_parts(nodes, leaves).map_err(|e| r.corrupt(format!("tree {t}: {e}")))?);
     }
-    if r.pos != bytes.len() {
+    if r.pos != r.bytes.len() {
         return Err(r.corrupt(format!(
             "{} unexpected bytes after the last tree",
-            bytes.len() - r.pos
+            r.bytes.len() - r.pos
         )));
     }
     Ok(Forest { trees, info })

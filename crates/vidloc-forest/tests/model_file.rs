@@ -4,7 +4,8 @@ mod common;
 
 use std::path::Path;
 
-use vidloc_forest::model_io::{self, MAGIC, VERSION};
+use vidloc_data::integrity::{SEAL_BYTES, seal};
+use vidloc_forest::model_io::{self, VERSION, VERSION_UNSEALED};
 use vidloc_forest::{Forest, ForestConfig, ForestError, TreeConfig};
 
 fn small_forest() -> Forest {
@@ -23,6 +24,17 @@ fn small_forest() -> Forest {
     };
     Forest::train(frames.as_slice(), common::camera(), &config).unwrap()
 }
+
+/// `bytes` (a sealed model, edited) sealed again, so the edit reaches the structural checks.
+fn resealed(bytes: &[u8]) -> Vec<u8> {
+    let mut content = bytes[..bytes.len() - SEAL_BYTES].to_vec();
+    seal(&mut content);
+    content
+}
+
+/// Header bytes before the first tree's first node: 8 magic + 4 version + 32 camera + 8 image
+/// size + 16 info + 8 seed + 8 time + 4 tree count + 4 nodes.
+const ROOT: usize = 8 + 4 + 32 + 8 + 16 + 8 + 8 + 4 + 4;
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
     let p = dir.join(name);
@@ -56,15 +68,68 @@ fn truncated_file_is_a_clear_error_at_every_length() {
         let path = write(dir.path(), "cut.forest", &bytes[..len]);
         let err = model_io::load(&path).unwrap_err();
         let msg = err.to_string();
-        match (len < MAGIC.len(), &err) {
-            (true, ForestError::BadMagic { .. }) | (false, ForestError::Truncated { .. }) => {}
+        match (len, &err) {
+            (0..8, ForestError::BadMagic { .. }) | (8..12, ForestError::Truncated { .. }) => {}
+            (12.., _) if msg.contains("checksum mismatch") => {}
             _ => panic!("length {len}: unexpected error {err:?}"),
         }
         assert!(msg.contains(&*path.to_string_lossy()), "{msg}");
-        if len >= MAGIC.len() {
-            assert!(msg.contains("truncated"), "{msg}");
-        }
     }
+    // A truncation that also carries a valid checksum is caught by the structural checks.
+    let cut = resealed(&bytes[..bytes.len() - 40]);
+    let path = write(dir.path(), "cut.forest", &cut);
+    let err = model_io::load(&path).unwrap_err();
+    assert!(matches!(err, ForestError::Truncated { .. }), "{err:?}");
+}
+
+#[test]
+fn a_byte_flip_anywhere_is_a_checksum_error_naming_the_file() {
+    let bytes = model_io::to_bytes(&small_forest());
+    let dir = tempfile::tempdir().unwrap();
+    let mut flips = 0;
+    for at in (0..bytes.len()).step_by(1024).chain([bytes.len() - 1]) {
+        let mut damaged = bytes.clone();
+        damaged[at] ^= 0x10;
+        let path = write(dir.path(), "flip.forest", &damaged);
+        let msg = model_io::load(&path).unwrap_err().to_string();
+        assert!(msg.contains("flip.forest"), "{msg}");
+        // The magic and the version are checked before the checksum (other one-line errors).
+        if at >= 12 {
+            assert!(msg.contains("checksum mismatch"), "byte {at}: {msg}");
+        }
+        flips += 1;
+    }
+    assert!(flips >= 3, "{} bytes", bytes.len());
+}
+
+#[test]
+fn the_training_image_size_is_recorded_and_other_frame_sizes_are_refused() {
+    let forest = small_forest();
+    let (w, h) = forest.info.image_size.expect("recorded");
+    let frames = common::training_frames(1, 5);
+    let image = &frames[0].image;
+    assert_eq!((w as usize, h as usize), (image.width(), image.height()));
+    let back = model_io::from_bytes(&model_io::to_bytes(&forest), Path::new("m")).unwrap();
+    assert_eq!(back.info.image_size, Some((w, h)));
+    assert!(forest.check_frame_size(w as usize, h as usize).is_ok());
+    let msg = forest
+        .check_frame_size(2 * w as usize, h as usize)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains(&format!("{w}×{h}")), "{msg}");
+}
+
+#[test]
+fn a_version_1_model_without_checksum_or_image_size_still_loads() {
+    let forest = small_forest();
+    let bytes = model_io::to_bytes(&forest);
+    let mut v1 = bytes[..bytes.len() - SEAL_BYTES].to_vec();
+    v1.drain(44..52);
+    v1[8..12].copy_from_slice(&VERSION_UNSEALED.to_le_bytes());
+    let dir = tempfile::tempdir().unwrap();
+    let back = model_io::load(&write(dir.path(), "old.forest", &v1)).unwrap();
+    assert_eq!(back.info.image_size, None);
+    assert_eq!(back.trees, forest.trees);
 }
 
 #[test]
@@ -101,22 +166,28 @@ fn trailing_bytes_and_bad_structure_are_corrupt() {
     let mut bytes = model_io::to_bytes(&forest);
     bytes.push(0);
     let path = write(dir.path(), "trailing.forest", &bytes);
+    let msg = model_io::load(&path).unwrap_err().to_string();
+    assert!(msg.contains("checksum mismatch"), "{msg}");
+    // Bytes after the last tree under a valid checksum: corrupt.
+    let mut content = model_io::to_bytes(&forest);
+    content.truncate(content.len() - SEAL_BYTES);
+    content.push(0);
+    seal(&mut content);
+    let path = write(dir.path(), "trailing.forest", &content);
     assert!(matches!(model_io::load(&path), Err(ForestError::Corrupt { .. })));
 
     // The first node of the first tree is the root split: point its left child back at itself.
-    // Header: 8 magic + 4 version + 32 camera + 16 info + 8 seed + 8 time + 4 tree count + 4 nodes.
     let mut bytes = model_io::to_bytes(&forest);
-    let root = 8 + 4 + 32 + 16 + 8 + 8 + 4 + 4;
-    assert!(bytes[root] == 1 || bytes[root] == 2, "root is a split");
-    let left = root + 3 + 5 * 4;
+    assert!(bytes[ROOT] == 1 || bytes[ROOT] == 2, "root is a split");
+    let left = ROOT + 3 + 5 * 4;
     bytes[left..left + 4].copy_from_slice(&0u32.to_le_bytes());
-    let path = write(dir.path(), "cycle.forest", &bytes);
+    let path = write(dir.path(), "cycle.forest", &resealed(&bytes));
     let msg = model_io::load(&path).unwrap_err().to_string();
     assert!(msg.contains("cycle.forest") && msg.contains("corrupt"), "{msg}");
 
     let mut bytes = model_io::to_bytes(&forest);
-    bytes[root] = 9;
-    let path = write(dir.path(), "tag.forest", &bytes);
+    bytes[ROOT] = 9;
+    let path = write(dir.path(), "tag.forest", &resealed(&bytes));
     let msg = model_io::load(&path).unwrap_err().to_string();
     assert!(msg.contains("unknown node tag 9"), "{msg}");
 }

@@ -101,6 +101,10 @@ pub struct Stats {
     pub inputs: u64,
     /// Inputs the parser accepted.
     pub accepted: u64,
+    /// Accepted inputs that differ from the seed they were mutated from. For the targets whose
+    /// files carry a checksum (`checkpoint-model`, `forest-model`) every one is a damaged file
+    /// that loaded silently, so there it must be 0.
+    pub accepted_mutations: u64,
     /// Inputs that made the parser panic, with the first such input and its message.
     pub panics: u64,
     /// The first panicking input.
@@ -297,8 +301,13 @@ impl Context {
                 let device = vidloc_nn::Device::flex();
                 let network =
                     vidloc_nn::model::Network::new(&config.model, config.data.input.channels(), &device);
-                let path = ctx.dir.path().join("seed.bpk");
+                // Saved as a checkpoint's model with its manifest, as training writes it: each
+                // input then replaces the model file under that manifest.
+                let path = vidloc_nn::checkpoint::model_file(ctx.dir.path());
                 vidloc_nn::checkpoint::save_network(&path, &network).map_err(std::io::Error::other)?;
+                vidloc_data::integrity::Manifest::of(ctx.dir.path(), &["model.bpk"])
+                    .and_then(|m| m.write(ctx.dir.path(), vidloc_data::atomic::Commit::Atomic))
+                    .map_err(std::io::Error::other)?;
                 ctx.model_bytes = Some(std::fs::read(&path)?);
                 ctx.network = Some(network);
             }
@@ -339,6 +348,9 @@ fn forest_model_bytes() -> Vec<u8> {
     for x in [585.0f64, 585.0, 320.0, 240.0] {
         b.extend_from_slice(&x.to_le_bytes());
     }
+    for x in [640u32, 480] {
+        b.extend_from_slice(&x.to_le_bytes());
+    }
     for x in [4u32, 10, 100, 16] {
         b.extend_from_slice(&x.to_le_bytes());
     }
@@ -360,6 +372,7 @@ fn forest_model_bytes() -> Vec<u8> {
         f32s(&mut b, &pos);
         f32s(&mut b, &[1.0]);
     }
+    vidloc_data::integrity::seal(&mut b);
     b
 }
 
@@ -515,7 +528,12 @@ pub fn run_until(
         };
         stats.inputs += 1;
         match catch_unwind(AssertUnwindSafe(|| feed(target, &input, &ctx))) {
-            Ok(Ok(true)) => stats.accepted += 1,
+            Ok(Ok(true)) => {
+                stats.accepted += 1;
+                if input != *base {
+                    stats.accepted_mutations += 1;
+                }
+            }
             Ok(Ok(false)) => {}
             Ok(Err(e)) => {
                 std::panic::set_hook(hook);
@@ -557,6 +575,14 @@ mod tests {
             };
             let stats = run(target, inputs, 1, |_| {}).unwrap();
             assert_eq!(stats.panics, 0, "{}: {:?}", target.name(), stats.first_panic);
+            if matches!(target, Target::CheckpointModel | Target::ForestModel) {
+                assert_eq!(
+                    stats.accepted_mutations,
+                    0,
+                    "{}: a damaged file loaded",
+                    target.name()
+                );
+            }
             assert!(
                 stats.accepted >= 1,
                 "{}: the seed inputs must parse",

@@ -37,10 +37,11 @@ fn main() -> ExitCode {
             Ok(s) => {
                 eprint!("\r");
                 println!(
-                    "{}: {} inputs, {} accepted, {} panics ({:.1} s)",
+                    "{}: {} inputs, {} accepted ({} of them mutated), {} panics ({:.1} s)",
                     t.name(),
                     s.inputs,
                     s.accepted,
+                    s.accepted_mutations,
                     s.panics,
                     start.elapsed().as_secs_f64()
                 );

@@ -6,20 +6,31 @@
 //!   pose_stats.json      translation mean/std of the frames trained on
 //!   metrics.jsonl        one JSON object per finished epoch
 //!   train.log            human-readable log
-//!   checkpoints/last/    after every epoch: model.bpk, optimizer.bpk, state.json
+//!   lens.json            the training camera's lens, where it is not a pinhole
+//!   checksums.json       sizes and digests of config.toml, pose_stats.json, lens.json
+//!   checkpoints/last/    after every epoch: model.bpk, optimizer.bpk, state.json, checksums.json
 //!   checkpoints/best/    the epoch with the lowest validation median translation error
 //! ```
 //!
-//! A checkpoint is written into `NAME.tmp/`, then the old `NAME/` is renamed to `NAME.old/`,
-//! `NAME.tmp/` to `NAME/`, and `NAME.old/` removed. At every instant either `NAME/` or
-//! `NAME.old/` is a complete checkpoint, and [`existing`] finds it. `state.json` is written last
-//! inside a checkpoint and marks it complete.
+//! A checkpoint is written into `NAME.tmp/`, made durable (one `syncfs`), then the old `NAME/` is
+//! renamed to `NAME.old/`, `NAME.tmp/` to `NAME/`, and `NAME.old/` removed. At every instant
+//! either `NAME/` or `NAME.old/` is a complete checkpoint, and [`existing`] finds it.
+//! `state.json` marks a checkpoint complete.
+//!
+//! **Integrity.** Every file that a later run or prediction loads is listed with its size and
+//! XXH3-128 digest in its directory's `checksums.json` ([`vidloc_data::integrity::Manifest`]), and
+//! each loader here checks its file first: a flipped byte, a truncation or bytes appended are a
+//! "checksum mismatch" error naming the file. A run written before checksums existed (no
+//! `checksums.json`) loads with a warning.
 
 use std::path::{Path, PathBuf};
 
 use burn::module::Module;
 use burn::optim::ModuleOptimizer;
 use serde::{Deserialize, Serialize};
+
+use vidloc_data::atomic::{Commit, sync_staged};
+use vidloc_data::integrity::{Manifest, Verified};
 
 use crate::model::Network;
 
@@ -59,7 +70,13 @@ pub struct CheckpointState {
 pub enum CheckpointError {
     #[error("{path}: {reason}")]
     Io { path: PathBuf, reason: String },
+    /// A file that fails its checksum, or a manifest that cannot be read.
+    #[error(transparent)]
+    Integrity(#[from] vidloc_data::DataError),
 }
+
+/// The run-level files listed in the run's `checksums.json` (those that exist).
+const RUN_FILES: [&str; 3] = [CONFIG_FILE, POSE_STATS_FILE, LENS_FILE];
 
 fn io_error(path: &Path, e: impl std::fmt::Display) -> CheckpointError {
     CheckpointError::Io {
@@ -111,7 +128,10 @@ pub fn save(
         .map_err(|e| io_error(&optim_path, e))?;
     let state_path = tmp.join(STATE_FILE);
     let json = serde_json::to_string_pretty(state).map_err(|e| io_error(&state_path, e))?;
-    std::fs::write(&state_path, json).map_err(|e| io_error(&state_path, e))?;
+    vidloc_data::atomic::write_committed(&state_path, Commit::Staged, |w| w.write_all(json.as_bytes()))
+        .map_err(|e| io_error(&state_path, e))?;
+    Manifest::of(&tmp, &[MODEL_FILE, OPTIMIZER_FILE, STATE_FILE])?.write(&tmp, Commit::Staged)?;
+    sync_staged(&tmp).map_err(|e| io_error(&tmp, e))?;
 
     if target.exists() {
         if old.exists() {
@@ -146,9 +166,51 @@ pub fn state_file(checkpoint_dir: &Path) -> PathBuf {
     checkpoint_dir.join(STATE_FILE)
 }
 
+/// Writes the run directory's `checksums.json` over the run-level files that exist now
+/// ([`RUN_FILES`]); training calls it once they are all written.
+pub fn seal_run(run_dir: &Path) -> Result<(), CheckpointError> {
+    let present: Vec<&str> = RUN_FILES
+        .into_iter()
+        .filter(|name| run_dir.join(name).is_file())
+        .collect();
+    Manifest::of(run_dir, &present)?.write(run_dir, Commit::Atomic)?;
+    Ok(())
+}
+
+/// Checks every file the run directory's `checksums.json` lists (see the module docs); `Ok` with
+/// [`Verified::NoManifest`] for a run written before checksums existed, after printing a warning.
+pub fn verify_run(run_dir: &Path) -> Result<Verified, CheckpointError> {
+    let Some(manifest) = Manifest::read(run_dir)? else {
+        warn_unchecked(run_dir);
+        return Ok(Verified::NoManifest);
+    };
+    for name in manifest.files.keys() {
+        Manifest::verify_file(run_dir, name)?;
+    }
+    Ok(Verified::Checked)
+}
+
+fn warn_unchecked(dir: &Path) {
+    eprintln!(
+        "warning: {}: no checksums.json (written before vidloc checked its files); loaded without an \
+         integrity check",
+        dir.display()
+    );
+}
+
+/// Checks `name` in the checkpoint `dir` against its manifest (a warning where there is none).
+fn verify(dir: &Path, name: &str) -> Result<(), CheckpointError> {
+    if Manifest::verify_file(dir, name)? == Verified::NoManifest && name == STATE_FILE {
+        // Once per checkpoint: every load reads state.json.
+        warn_unchecked(dir);
+    }
+    Ok(())
+}
+
 /// Reads the progress record of the checkpoint in `checkpoint_dir`.
 pub fn read_state(checkpoint_dir: &Path) -> Result<CheckpointState, CheckpointError> {
     let path = checkpoint_dir.join(STATE_FILE);
+    verify(checkpoint_dir, STATE_FILE)?;
     let text = std::fs::read_to_string(&path).map_err(|e| io_error(&path, e))?;
     serde_json::from_str(&text).map_err(|e| io_error(&path, e))
 }
@@ -156,6 +218,7 @@ pub fn read_state(checkpoint_dir: &Path) -> Result<CheckpointState, CheckpointEr
 /// Loads the weights of the checkpoint in `checkpoint_dir` into `network` (same architecture).
 pub fn load_network(checkpoint_dir: &Path, network: Network) -> Result<Network, CheckpointError> {
     let path = checkpoint_dir.join(MODEL_FILE);
+    verify(checkpoint_dir, MODEL_FILE)?;
     network.try_load_file(&path).map_err(|e| {
         io_error(
             &path,
@@ -170,5 +233,6 @@ pub fn load_optimizer(
     optimizer: ModuleOptimizer,
 ) -> Result<ModuleOptimizer, CheckpointError> {
     let path = checkpoint_dir.join(OPTIMIZER_FILE);
+    verify(checkpoint_dir, OPTIMIZER_FILE)?;
     optimizer.load(&path).map_err(|e| io_error(&path, e))
 }

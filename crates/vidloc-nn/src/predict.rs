@@ -132,6 +132,7 @@ impl TrainedModel {
     /// Loads a run directory written by `vidloc train`: `config.toml`, `pose_stats.json` and the
     /// `best` checkpoint (the `last` one if no validation ever ran).
     pub fn load(run_dir: &Path, device: &Device) -> Result<TrainedModel, PredictError> {
+        checkpoint::verify_run(run_dir)?;
         let config = TrainConfig::load(&run_dir.join(checkpoint::CONFIG_FILE), &[])?;
         let stats_path = run_dir.join(checkpoint::POSE_STATS_FILE);
         let stats = PoseStats::load(&stats_path)?;

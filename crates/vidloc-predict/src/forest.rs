@@ -85,6 +85,9 @@ impl Localizer for ForestLocalizer<'_> {
             )));
         };
         let image = rgbd_image(depth, rgb)?;
+        self.forest
+            .check_frame_size(image.width(), image.height())
+            .map_err(|e| PredictError::Usage(format!("{name} (frame {index}): {e}")))?;
         let number = self.numbers.as_ref().and_then(|n| n.get(index).copied());
         let seed = frame_seed(self.options.seed, 0, number.unwrap_or(index));
         let result = self

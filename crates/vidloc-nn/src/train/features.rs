@@ -29,8 +29,9 @@ use std::path::{Path, PathBuf};
 use burn::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, content_hash};
+use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, Lookup, content_hash};
 use vidloc_data::image::View;
+use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
 use vidloc_data::{DataError, Dataset, Split};
 
 use crate::backbone::Backbone;
@@ -170,8 +171,8 @@ impl FeatureCache {
     }
 }
 
-/// Bumped whenever the feature file format or the key changes.
-const FEATURE_FORMAT: u32 = 1;
+/// Bumped whenever the feature file format or the key changes (2: the content digest).
+const FEATURE_FORMAT: u32 = 2;
 
 /// What identifies a feature cache on disk (see the module documentation).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -196,6 +197,8 @@ struct FeatureHeader {
     key: FeatureKey,
     dim: usize,
     frames: usize,
+    /// Digest of the `.f32` file ([`vidloc_data::integrity`]).
+    content: Digest,
 }
 
 impl FeatureKey {
@@ -206,20 +209,36 @@ impl FeatureKey {
 }
 
 impl FeatureCache {
-    fn read(key: &FeatureKey, data_path: &Path, json_path: &Path) -> Option<FeatureCache> {
-        let header: FeatureHeader = serde_json::from_str(&std::fs::read_to_string(json_path).ok()?).ok()?;
+    fn read(key: &FeatureKey, data_path: &Path, json_path: &Path) -> Lookup<FeatureCache> {
+        let (Ok(text), true) = (std::fs::read_to_string(json_path), data_path.is_file()) else {
+            return Lookup::Absent;
+        };
+        let header: FeatureHeader = match serde_json::from_str(&text) {
+            Ok(h) => h,
+            Err(e) => {
+                return Lookup::Damaged(format!("{}: unreadable cache header ({e})", json_path.display()));
+            }
+        };
         if header.key != *key {
-            return None;
+            return Lookup::Absent;
         }
-        let bytes = std::fs::read(data_path).ok()?;
-        if bytes.len() != header.dim * header.frames * key.views * 4 {
-            return None;
+        let Ok(bytes) = std::fs::read(data_path) else {
+            return Lookup::Absent;
+        };
+        let expected = header.dim * header.frames * key.views * 4;
+        if bytes.len() != expected || Digest::of(&bytes) != header.content {
+            let detail = format!(
+                "{} bytes read, {expected} written with {ALGORITHM} {}",
+                bytes.len(),
+                header.content
+            );
+            return Lookup::Damaged(mismatch(data_path, detail).to_string());
         }
         let values = bytes
             .chunks_exact(4)
             .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
             .collect();
-        Some(FeatureCache {
+        Lookup::Found(FeatureCache {
             dim: header.dim,
             frames: header.frames,
             views: key.views,
@@ -234,6 +253,7 @@ impl FeatureCache {
             key: key.clone(),
             dim: self.dim,
             frames: self.frames,
+            content: Digest::of(&bytes),
         };
         let json =
             serde_json::to_string_pretty(&header).map_err(|e| DataError::file(json_path, e.to_string()))?;
@@ -294,15 +314,17 @@ pub fn training_features(
     let stem = key.file_stem();
     let data_path = cache_dir.join(format!("{stem}.f32"));
     let json_path = cache_dir.join(format!("{stem}.json"));
-    if let Some(cache) = FeatureCache::read(&key, &data_path, &json_path) {
-        return Ok((cache, CacheStatus::Loaded, data_path));
-    }
+    let damaged = match FeatureCache::read(&key, &data_path, &json_path) {
+        Lookup::Found(cache) => return Ok((cache, CacheStatus::Loaded, data_path)),
+        Lookup::Absent => None,
+        Lookup::Damaged(reason) => Some(reason),
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     rng.set_stream(2);
     let cache = FeatureCache::compute(&backbone, &data.store, &views, &mut rng, device);
     std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
     cache.write(&key, &data_path, &json_path)?;
-    Ok((cache, CacheStatus::Built, data_path))
+    Ok((cache, CacheStatus::after_lookup(damaged), data_path))
 }
 
 /// The training loss of `network`'s head on a batch of features (dropout on, also on the

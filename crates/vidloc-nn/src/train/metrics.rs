@@ -84,6 +84,14 @@ impl RunLog {
     }
 
     /// Logs one line. A log that cannot be written is reported once on stderr, never fatal.
+    /// A line the user must see even with progress off (a warning): logged, and on stderr.
+    pub fn warning(&self, message: &str) {
+        self.line(message);
+        if !self.echo {
+            eprintln!("{message}");
+        }
+    }
+
     pub fn line(&self, message: &str) {
         let line = format!("[{:8.1}s] {message}", self.start.elapsed().as_secs_f64());
         if self.echo {

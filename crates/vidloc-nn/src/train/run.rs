@@ -118,6 +118,9 @@ pub fn train(
     // a directory whose run never finished an epoch (a failed start: bad data, a typo in the
     // config) is trained into afresh too; only a run with checkpoints is protected.
     let resume_from = if options.resume && config_path.exists() {
+        if has_checkpoint {
+            checkpoint::verify_run(run_dir)?;
+        }
         let stored = TrainConfig::load(&config_path, &[])?;
         if stored != config {
             return Err(run_error(
@@ -165,6 +168,7 @@ pub fn train(
     let data = samples::prepare(&config, &dataset, &cache_dir, saved_stats)?;
     if saved_stats.is_none() {
         data.normalizer.stats.save(&stats_path)?;
+        checkpoint::seal_run(run_dir)?;
     }
     log.line(&format!(
         "dataset {} ({}): training on {} ({} samples of {} frames), validating on {}; frames {}",
@@ -179,7 +183,7 @@ pub fn train(
         },
         data.validation.description,
         match data.cache_status {
-            CacheStatus::Built => "decoded and cached",
+            CacheStatus::Built | CacheStatus::Rebuilt(_) => "decoded and cached",
             CacheStatus::Loaded => "read from the cache",
         }
     ));
@@ -193,17 +197,18 @@ pub fn train(
         (vidloc_data::LengthUnit::Metres, None) => "positions in metres".to_string(),
     });
     for note in &data.notes {
-        log.line(note);
-        if !options.progress && note.starts_with("warning:") {
-            eprintln!("{note}");
+        if note.starts_with("warning:") {
+            log.warning(note);
+        } else {
+            log.line(note);
         }
     }
     if let Some(warning) = &data.validation.warning {
         // On stderr even with progress off: the user must see that the test split selects.
-        log.line(warning);
-        if !options.progress {
-            eprintln!("{warning}");
-        }
+        log.warning(warning);
+    }
+    if let CacheStatus::Rebuilt(reason) = &data.cache_status {
+        log.warning(&format!("warning: {reason}; the frame cache was rebuilt"));
     }
 
     let train_device = device.clone().autodiff();
@@ -252,8 +257,13 @@ pub fn train(
         let (cache, status, file) =
             features::training_features(&network, &data, &config, &dataset, &source, &cache_dir, device)?;
         let (mean, std) = cache.scale_summary();
+        if let CacheStatus::Rebuilt(reason) = &status {
+            log.warning(&format!("warning: {reason}; the feature cache was rebuilt"));
+        }
         let origin = match status {
-            CacheStatus::Built => format!("computed in {:.1} s", started.elapsed().as_secs_f64()),
+            CacheStatus::Built | CacheStatus::Rebuilt(_) => {
+                format!("computed in {:.1} s", started.elapsed().as_secs_f64())
+            }
             CacheStatus::Loaded => "read from the feature cache".to_string(),
         };
         log.line(&format!(
