@@ -2,7 +2,11 @@
 //!
 //! Everything is rendered into a sibling directory `<out>.tmp-XXXXXX` that is renamed to `<out>`
 //! only once every frame, both split files and `scene.json` are written: an interrupted run
-//! leaves at most a `.tmp-` directory, never something that looks like a finished dataset.
+//! leaves at most a `.tmp-` directory, never something that looks like a finished dataset. The
+//! next run into the same `<out>` removes such leftovers (and a `<out>.old-XXXXXX` left by a kill
+//! during publishing): while writing, a run holds an exclusive lock on `.<out>.lock` beside
+//! `<out>` (removed when it ends), so a run that gets the lock knows every staging directory of
+//! `<out>` is a leftover, and two runs never write one output at once.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -179,8 +183,36 @@ pub(crate) fn check_destination(out: &Path, force: bool) -> Result<(), SynthErro
     Ok(())
 }
 
-/// A fresh staging directory `<out>.tmp-XXXXXX` beside `out`.
-pub(crate) fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
+/// A staging directory of one output, and the lock that reserves the output while it is written.
+pub(crate) struct Staging {
+    dir: tempfile::TempDir,
+    lock: OutputLock,
+}
+
+impl Staging {
+    pub(crate) fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+/// The held lock file `.<out>.lock`, removed when the run ends (published or failed).
+struct OutputLock {
+    path: PathBuf,
+    _file: std::fs::File,
+}
+
+impl Drop for OutputLock {
+    fn drop(&mut self) {
+        // Removed while still held; a run that opened it just before sees an unlinked file and
+        // still excludes nobody but itself (at worst two runs racing for one output at the same
+        // instant skip each other's leftovers).
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// A fresh staging directory `<out>.tmp-XXXXXX` beside `out`, after taking `out`'s lock and
+/// removing the staging leftovers of killed runs (see the module docs).
+pub(crate) fn staging_dir(out: &Path) -> Result<Staging, SynthError> {
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -191,11 +223,56 @@ pub(crate) fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
         .ok_or_else(|| SynthError::output(out, "output path has no directory name"))?
         .to_string_lossy()
         .into_owned();
-    tempfile::Builder::new()
+    let lock_path = parent.join(format!(".{name}.lock"));
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .map_err(|e| SynthError::io(&lock_path, e))?;
+    match lock.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(SynthError::output(
+                out,
+                "another vidloc synth is writing this output now",
+            ));
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(SynthError::io(&lock_path, e)),
+    }
+    remove_leftovers(&parent, &name)?;
+    let dir = tempfile::Builder::new()
         .prefix(&format!("{name}.tmp-"))
         .rand_bytes(6)
         .tempdir_in(&parent)
-        .map_err(|e| SynthError::io(&parent, e))
+        .map_err(|e| SynthError::io(&parent, e))?;
+    Ok(Staging {
+        dir,
+        lock: OutputLock {
+            path: lock_path,
+            _file: lock,
+        },
+    })
+}
+
+/// Removes `<name>.tmp-XXXXXX` and `<name>.old-XXXXXX` directories in `parent` (the caller holds
+/// the output's lock, so no run is using them).
+fn remove_leftovers(parent: &Path, name: &str) -> Result<(), SynthError> {
+    let entries = std::fs::read_dir(parent).map_err(|e| SynthError::io(parent, e))?;
+    for entry in entries.flatten() {
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        let leftover = [".tmp-", ".old-"].iter().any(|tag| {
+            file_name
+                .strip_prefix(name)
+                .and_then(|rest| rest.strip_prefix(tag))
+                .is_some_and(|suffix| suffix.len() == 6 && suffix.bytes().all(|b| b.is_ascii_alphanumeric()))
+        });
+        if leftover && entry.file_type().is_ok_and(|t| t.is_dir()) {
+            let path = entry.path();
+            std::fs::remove_dir_all(&path).map_err(|e| SynthError::io(&path, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Moves the finished staging directory to `out`, replacing an empty directory, or (with `force`,
@@ -203,7 +280,8 @@ pub(crate) fn staging_dir(out: &Path) -> Result<tempfile::TempDir, SynthError> {
 /// aside (to a sibling `<out>.old-XXXXXX`) and deleted only after the new one is in place, so a
 /// kill at any moment leaves under `out` either the old scene or the new one, never a half-deleted
 /// one.
-pub(crate) fn publish(tmp: tempfile::TempDir, out: &Path, force: bool) -> Result<(), SynthError> {
+pub(crate) fn publish(staging: Staging, out: &Path, force: bool) -> Result<(), SynthError> {
+    let Staging { dir: tmp, lock } = staging;
     let aside = if out.exists() {
         check_destination(out, force)?;
         let parent = out
@@ -234,5 +312,6 @@ pub(crate) fn publish(tmp: tempfile::TempDir, out: &Path, force: bool) -> Result
         let path = aside.path().to_path_buf();
         aside.close().map_err(|e| SynthError::io(&path, e))?;
     }
+    drop(lock);
     Ok(())
 }

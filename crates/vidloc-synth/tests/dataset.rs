@@ -266,3 +266,32 @@ fn presets_parse_by_name() {
     let err = "stairs".parse::<Preset>().unwrap_err();
     assert!(err.contains("room, aliased"), "{err}");
 }
+
+#[test]
+fn the_next_run_removes_the_staging_leftovers_of_killed_runs_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scene");
+    // What a run killed while rendering, and one killed while publishing, leave behind.
+    for leftover in ["scene.tmp-a1B2c3", "scene.old-Zz9y8x"] {
+        std::fs::create_dir_all(dir.path().join(leftover).join("seq-01")).unwrap();
+    }
+    // Siblings that only look similar stay.
+    for other in ["scene.tmp-keep", "scenery.tmp-a1B2c3", "other.tmp-a1B2c3"] {
+        std::fs::create_dir_all(dir.path().join(other)).unwrap();
+    }
+    render_scene(Preset::Room, &small(1), &out, &|| {}).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "other.tmp-a1B2c3",
+            "scene",
+            "scene.tmp-keep",
+            "scenery.tmp-a1B2c3"
+        ]
+    );
+}
