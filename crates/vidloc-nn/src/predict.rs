@@ -35,7 +35,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use burn::module::Module;
 use burn::prelude::*;
@@ -109,6 +109,10 @@ pub struct TrainedModel {
     /// Backbone features of the sequences seen so far: an evaluation asks for the same test
     /// sequence once per method, window length and MC-dropout run, and the CNN is deterministic.
     features: Mutex<HashMap<FeatureKey, Arc<Vec<f32>>>>,
+    /// Streaming VidLoc: the recurrent weights as the LSTM stepper reads them, copied once on
+    /// first use and shared by every [`Relocalizer`] of the model (a copy per relocalizer cost
+    /// each `vidloc serve` session 2 MB at hidden size 256).
+    stepper: OnceLock<Arc<crate::lstm::LstmStepper>>,
 }
 
 /// A sequence's identity for the feature cache: its name and every frame's image files, each with
@@ -174,6 +178,19 @@ impl TrainedModel {
             device: device.clone(),
             lens: None,
             features: Mutex::new(HashMap::new()),
+            stepper: OnceLock::new(),
+        }
+    }
+
+    /// The shared LSTM stepper of a VidLoc model (`None` for PoseNet).
+    fn lstm_stepper(&self) -> Option<Arc<crate::lstm::LstmStepper>> {
+        match &self.network {
+            Network::VidLoc(net) => Some(
+                self.stepper
+                    .get_or_init(|| Arc::new(net.head.lstm().stepper()))
+                    .clone(),
+            ),
+            Network::PoseNet(_) => None,
         }
     }
 

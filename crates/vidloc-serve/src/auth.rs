@@ -7,7 +7,8 @@ use axum::http::{StatusCode, header};
 use axum::middleware::Next;
 use axum::response::Response;
 
-use crate::{ApiError, AppState, count};
+use crate::errors::{ApiError, count};
+use crate::routes::AppState;
 
 /// Whether two tokens are equal, in time that depends only on their lengths (no early exit on
 /// the first differing byte, so response times do not reveal how much of a guess was right).
@@ -36,11 +37,11 @@ pub(crate) async fn require_token(
     match given {
         Some(g) if tokens_equal(g.trim().as_bytes(), token.as_bytes()) => next.run(request).await,
         Some(_) => count(
-            &state,
+            &state.metrics,
             Err(ApiError::new(StatusCode::UNAUTHORIZED, "wrong bearer token")),
         ),
         None => count(
-            &state,
+            &state.metrics,
             Err(ApiError::new(
                 StatusCode::UNAUTHORIZED,
                 "missing bearer token (Authorization: Bearer …)",

@@ -19,6 +19,15 @@ pub struct Metrics {
     pub rejected: AtomicU64,
     /// Live sessions (set by the worker).
     pub sessions: AtomicU64,
+    /// The memory budget of request bodies and decoded frames, bytes.
+    pub memory_budget_bytes: AtomicU64,
+    /// Bytes of the budget reserved now, and the most ever reserved at once.
+    pub memory_in_use_bytes: AtomicU64,
+    pub memory_peak_bytes: AtomicU64,
+    /// Requests refused with 503 because the memory budget was spent (counted in `rejected` too).
+    pub budget_refusals: AtomicU64,
+    /// Connections closed by the idle timeout.
+    pub idle_closed: AtomicU64,
     /// Frame-request latency: counts per bucket (non-cumulative), then the sum in microseconds.
     buckets: [AtomicU64; LATENCY_BUCKETS_S.len() + 1],
     latency_sum_us: AtomicU64,
@@ -62,6 +71,36 @@ impl Metrics {
             get(&self.rejected),
         );
         counter("vidloc_sessions", "Live sessions.", "gauge", get(&self.sessions));
+        counter(
+            "vidloc_memory_budget_bytes",
+            "Bytes that request bodies and decoded frames may hold at once (--memory-budget).",
+            "gauge",
+            get(&self.memory_budget_bytes),
+        );
+        counter(
+            "vidloc_memory_in_use_bytes",
+            "Bytes of the memory budget reserved by requests in flight.",
+            "gauge",
+            get(&self.memory_in_use_bytes),
+        );
+        counter(
+            "vidloc_memory_peak_bytes",
+            "The most bytes of the memory budget ever reserved at once.",
+            "gauge",
+            get(&self.memory_peak_bytes),
+        );
+        counter(
+            "vidloc_memory_refusals_total",
+            "Requests refused with 503 because the memory budget was spent.",
+            "counter",
+            get(&self.budget_refusals),
+        );
+        counter(
+            "vidloc_idle_closed_total",
+            "Connections closed by the idle timeout.",
+            "counter",
+            get(&self.idle_closed),
+        );
         let name = "vidloc_frame_latency_seconds";
         let _ = writeln!(
             s,

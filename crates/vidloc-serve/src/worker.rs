@@ -1,19 +1,21 @@
-//! The inference worker: one thread that owns the model and every session's [`Relocalizer`],
-//! fed by a **bounded** queue. HTTP handlers never touch the network; they enqueue a job with
-//! `try_send` (a full queue is the 503 of the service) and await the reply. One worker keeps
-//! the CPU to one frame at a time (the backend parallelises inside each op) and needs neither
-//! the model nor the relocalizers to be shareable between threads.
+//! The inference worker: one thread that owns the model and every session ([`Sessions`]), fed
+//! by a **bounded** queue. HTTP handlers never touch the model; they decode the frame on the
+//! decoding pool ([`crate::decode`]), enqueue a job with `try_send` (a full queue is the 503 of
+//! the service) and await the reply. One worker keeps the CPU to one frame at a time (the
+//! backend parallelises inside each op) and needs neither the model nor the relocalizers to be
+//! shareable between threads; only decoded frames reach it, so no image can hold it for long.
 
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot};
-use vidloc_data::image::rgb_from_bytes;
+use vidloc_data::lens::CameraLens;
 use vidloc_nn::predict::{Estimate, InputFrame, PredictError, Relocalizer, StreamOptions, TrainedModel};
 
+use crate::decode::Decoded;
 use crate::metrics::Metrics;
+use crate::sessions::Sessions;
 
 /// Opaque session id (32 hex digits).
 pub type SessionId = String;
@@ -23,9 +25,9 @@ pub type SessionId = String;
 pub enum JobError {
     /// No such session (never created, deleted or expired): 404.
     UnknownSession(SessionId),
-    /// The body is no decodable PNG/JPEG: 400.
-    BadImage(String),
-    /// A decodable image the model cannot use (size changed mid-session, too small): 422.
+    /// A timestamp that is not finite, negative, or before the session's last one: 400.
+    BadTimestamp(String),
+    /// A decodable image the model cannot use (size changed mid-session, no depth): 422.
     Unusable(String),
     /// The session limit is reached: 503.
     TooManySessions(usize),
@@ -46,7 +48,8 @@ pub enum Job {
     },
     Frame {
         session: SessionId,
-        image: Vec<u8>,
+        /// The decoded frame, with its memory reservation (returned once it is pushed).
+        frame: Decoded,
         timestamp: Option<f64>,
         reply: oneshot::Sender<Result<FrameReply, JobError>>,
     },
@@ -58,11 +61,6 @@ pub enum Job {
     Expire,
 }
 
-struct Session {
-    relocalizer: Relocalizer,
-    last_used: Instant,
-}
-
 /// Settings of the worker.
 #[derive(Debug, Clone, Copy)]
 pub struct WorkerConfig {
@@ -72,36 +70,58 @@ pub struct WorkerConfig {
     pub queue_capacity: usize,
 }
 
-/// Starts the worker thread; `load` runs on it and builds the model. Returns the job queue, or
-/// the loading error.
+/// What the handlers need to know of the loaded model.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    /// The network's input, width × height (smaller frames are refused).
+    pub input_size: (u32, u32),
+    /// The window in use (VidLoc; the run's clip length unless configured).
+    pub window: usize,
+    /// The training camera's lens, where it is not a pinhole.
+    pub lens: Option<CameraLens>,
+}
+
+/// Starts the worker thread; `load` runs on it and builds the model, and the stream options are
+/// checked against it (a lag that does not fit the window is an error here, before serving).
+/// Returns the job queue and the model's facts, or the error.
 pub fn start(
     load: Box<dyn FnOnce() -> Result<TrainedModel, PredictError> + Send>,
     config: WorkerConfig,
     metrics: Arc<Metrics>,
-) -> Result<mpsc::Sender<Job>, PredictError> {
+) -> Result<(mpsc::Sender<Job>, ModelInfo), PredictError> {
     let (tx, mut rx) = mpsc::channel::<Job>(config.queue_capacity.max(1));
-    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), PredictError>>();
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<ModelInfo, PredictError>>();
     std::thread::Builder::new()
         .name("vidloc-serve-worker".into())
         .spawn(move || {
-            let model = match load() {
-                Ok(m) => {
-                    let _ = ready_tx.send(Ok(()));
-                    Arc::new(m)
+            let loaded = load().map(Arc::new).and_then(|model| {
+                let probe = Relocalizer::streaming(model.clone(), config.stream)?;
+                let [width, height] = model.config().data.crop;
+                let info = ModelInfo {
+                    input_size: (width, height),
+                    window: probe.window(),
+                    lens: model.lens().copied(),
+                };
+                Ok((model, info))
+            });
+            let model = match loaded {
+                Ok((model, info)) => {
+                    let _ = ready_tx.send(Ok(info));
+                    model
                 }
                 Err(e) => {
                     let _ = ready_tx.send(Err(e));
                     return;
                 }
             };
-            let mut sessions: HashMap<SessionId, Session> = HashMap::new();
+            let mut sessions = Sessions::new(model, config.stream, config.session_ttl, config.max_sessions);
             while let Some(job) = rx.blocking_recv() {
-                handle(job, &model, &config, &mut sessions, &metrics);
+                handle(job, &mut sessions, &metrics);
             }
         })
         .map_err(|e| PredictError::Usage(format!("cannot start the worker thread: {e}")))?;
     match ready_rx.recv() {
-        Ok(Ok(())) => Ok(tx),
+        Ok(Ok(info)) => Ok((tx, info)),
         Ok(Err(e)) => Err(e),
         Err(_) => Err(PredictError::Usage(
             "the worker thread died while loading the model".into(),
@@ -109,67 +129,37 @@ pub fn start(
     }
 }
 
-fn handle(
-    job: Job,
-    model: &Arc<TrainedModel>,
-    config: &WorkerConfig,
-    sessions: &mut HashMap<SessionId, Session>,
-    metrics: &Metrics,
-) {
+fn handle(job: Job, sessions: &mut Sessions, metrics: &Metrics) {
     // The gauge is set before a reply goes out, so a client that saw its answer sees the count.
-    let gauge = |sessions: &HashMap<SessionId, Session>| {
+    let gauge = |sessions: &Sessions| {
         metrics.sessions.store(sessions.len() as u64, Ordering::Relaxed);
     };
     match job {
         Job::Create { reply } => {
-            let result = if sessions.len() >= config.max_sessions {
-                Err(JobError::TooManySessions(config.max_sessions))
-            } else {
-                match Relocalizer::streaming(model.clone(), config.stream) {
-                    Ok(relocalizer) => {
-                        let id = format!("{:032x}", rand::random::<u128>());
-                        sessions.insert(
-                            id.clone(),
-                            Session {
-                                relocalizer,
-                                last_used: Instant::now(),
-                            },
-                        );
-                        Ok(id)
-                    }
-                    Err(e) => Err(JobError::Unusable(e.to_string())),
-                }
-            };
+            let result = sessions.create();
             gauge(sessions);
             let _ = reply.send(result);
         }
         Job::Frame {
             session,
-            image,
+            frame: Decoded { rgb, _reservation },
             timestamp,
             reply,
         } => {
             let result = (|| {
-                let s = sessions
-                    .get_mut(&session)
-                    .ok_or_else(|| JobError::UnknownSession(session.clone()))?;
-                s.last_used = Instant::now();
-                let rgb = rgb_from_bytes(&image).map_err(JobError::BadImage)?;
-                // Frames of the training data's camera are undistorted as its frames were.
-                let rgb = match model.lens() {
-                    Some(lens) => lens.undistort_rgb_if_fits(rgb),
-                    None => rgb,
-                };
+                let s = sessions.get(&session)?;
+                let timestamp = s.next_timestamp(timestamp)?;
                 let index = s.relocalizer.frames_pushed();
                 let frame = InputFrame {
                     rgb: Some(rgb),
                     depth: None,
-                    timestamp: timestamp.unwrap_or(index as f64 / 30.0),
+                    timestamp,
                 };
                 let estimate = s
                     .relocalizer
                     .push(&frame)
                     .map_err(|e| JobError::Unusable(e.to_string()))?;
+                s.accepted(timestamp);
                 Ok(FrameReply {
                     frame_index: index,
                     estimate,
@@ -178,19 +168,16 @@ fn handle(
             let _ = reply.send(result);
         }
         Job::Delete { session, reply } => {
-            let result = match sessions.remove(&session) {
-                None => Err(JobError::UnknownSession(session)),
-                Some(mut s) => s
-                    .relocalizer
+            let result = sessions.remove(&session).and_then(|mut s| {
+                s.relocalizer
                     .finish()
-                    .map_err(|e| JobError::Unusable(e.to_string())),
-            };
+                    .map_err(|e| JobError::Unusable(e.to_string()))
+            });
             gauge(sessions);
             let _ = reply.send(result);
         }
         Job::Expire => {
-            let ttl = config.session_ttl;
-            sessions.retain(|_, s| s.last_used.elapsed() <= ttl);
+            sessions.expire();
             gauge(sessions);
         }
     }

@@ -3,144 +3,12 @@
 //! their 4xx while the server keeps serving, the token check, idle expiry, and a bounded load
 //! test (8 concurrent sessions × 200 frames) that must lose no frame.
 
-use std::io::{Read, Write};
-use std::net::{SocketAddr, TcpStream};
+mod common;
+
 use std::time::{Duration, Instant};
 
-use burn::prelude::Device;
-use vidloc_data::PoseStats;
-use vidloc_nn::config::{ModelKind, TrainConfig};
-use vidloc_nn::model::{Network, PoseNormalizer};
-use vidloc_nn::predict::{StreamOptions, TrainedModel};
-use vidloc_serve::{ServeConfig, serve, tokens_equal};
-
-fn model() -> TrainedModel {
-    let mut config = TrainConfig::default();
-    config.model.kind = ModelKind::VidLoc;
-    config.model.hidden_size = 16;
-    config.data.resize = 24;
-    config.data.crop = [32, 24];
-    config.clip.length = 8;
-    let device = Device::flex();
-    device.seed(5);
-    let network = Network::new(&config.model, config.data.input.channels(), &device);
-    let stats = PoseStats {
-        mean: [0.0; 3],
-        std: [1.0; 3],
-    };
-    TrainedModel::from_parts(network, PoseNormalizer { stats }, config, 1000.0, &device)
-}
-
-struct TestServer {
-    addr: SocketAddr,
-    stop: Option<tokio::sync::oneshot::Sender<()>>,
-    thread: Option<std::thread::JoinHandle<()>>,
-}
-
-impl Drop for TestServer {
-    fn drop(&mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        self.thread.take().unwrap().join().unwrap();
-    }
-}
-
-fn start(config: ServeConfig) -> TestServer {
-    let (addr_tx, addr_rx) = std::sync::mpsc::channel();
-    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
-    let thread = std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_multi_thread()
-            .worker_threads(2)
-            .enable_all()
-            .build()
-            .unwrap();
-        rt.block_on(async move {
-            let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-            addr_tx.send(listener.local_addr().unwrap()).unwrap();
-            serve(listener, config, Box::new(|| Ok(model())), async move {
-                let _ = stop_rx.await;
-            })
-            .await
-            .unwrap();
-        });
-    });
-    TestServer {
-        addr: addr_rx.recv().unwrap(),
-        stop: Some(stop_tx),
-        thread: Some(thread),
-    }
-}
-
-struct Reply {
-    status: u16,
-    headers: String,
-    body: String,
-}
-
-/// One HTTP/1.1 request on a fresh connection.
-fn request(addr: SocketAddr, method: &str, path: &str, headers: &[(&str, &str)], body: &[u8]) -> Reply {
-    let mut stream = TcpStream::connect(addr).unwrap();
-    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
-    let mut head = format!(
-        "{method} {path} HTTP/1.1\r\nHost: test\r\nConnection: close\r\nContent-Length: {}\r\n",
-        body.len()
-    );
-    for (k, v) in headers {
-        head += &format!("{k}: {v}\r\n");
-    }
-    head += "\r\n";
-    stream.write_all(head.as_bytes()).unwrap();
-    // The server may answer (and stop reading) before a refused body is all sent.
-    let _ = stream.write_all(body);
-    let mut raw = Vec::new();
-    let _ = stream.read_to_end(&mut raw);
-    let text = String::from_utf8_lossy(&raw).into_owned();
-    let (head, body) = text
-        .split_once("\r\n\r\n")
-        .unwrap_or_else(|| panic!("no response: {text:?}"));
-    let status = head.split_whitespace().nth(1).unwrap().parse().unwrap();
-    Reply {
-        status,
-        headers: head.to_ascii_lowercase(),
-        body: body.to_string(),
-    }
-}
-
-fn png(width: u32, height: u32, seed: u32) -> Vec<u8> {
-    let img = image::RgbImage::from_fn(width, height, |x, y| {
-        let v = (x * 7 + y * 13 + seed * 31) % 256;
-        image::Rgb([v as u8, (v * 3 % 256) as u8, (255 - v) as u8])
-    });
-    let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png).unwrap();
-    out.into_inner()
-}
-
-fn jpeg(width: u32, height: u32) -> Vec<u8> {
-    let img = image::RgbImage::from_fn(width, height, |x, y| image::Rgb([x as u8 * 5, y as u8 * 7, 90]));
-    let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Jpeg).unwrap();
-    out.into_inner()
-}
-
-fn json(reply: &Reply) -> serde_json::Value {
-    serde_json::from_str(&reply.body).unwrap_or_else(|e| panic!("{e}: {:?}", reply.body))
-}
-
-fn create(addr: SocketAddr, auth: &[(&str, &str)]) -> String {
-    let r = request(addr, "POST", "/v1/sessions", auth, b"");
-    assert_eq!(r.status, 201, "{}", r.body);
-    json(&r)["session"].as_str().unwrap().to_string()
-}
-
-fn lagged(lag: usize) -> ServeConfig {
-    ServeConfig {
-        stream: StreamOptions {
-            lag,
-            ..StreamOptions::default()
-        },
-        ..ServeConfig::default()
-    }
-}
+use common::{create, jpeg, json, lagged, png, request, start};
+use vidloc_serve::{ServeConfig, tokens_equal};
 
 #[test]
 fn a_session_runs_end_to_end() {
@@ -246,9 +114,9 @@ fn bad_inputs_get_their_4xx_and_the_server_keeps_serving() {
         (
             "other size",
             frames.clone(),
-            png(20, 16, 2),
+            png(48, 36, 2),
             422,
-            "is 20x16 but the stream started with 40x30",
+            "is 48x36 but the stream started with 40x30",
         ),
         (
             "bad timestamp",

@@ -1,6 +1,8 @@
 //! `vidloc serve`: a long-running relocalization service over HTTP (see `vidloc_serve` for the
-//! API). This file parses arguments, reads the token, binds and wires SIGINT/SIGTERM to a
-//! graceful shutdown.
+//! API). This file parses arguments, reads the token, loads the model and checks the settings
+//! against it *before* binding (a bad `--window`, `--lag` or run is one error line, exit 2,
+//! and no port is ever opened), then binds, says so, and wires SIGINT/SIGTERM to a graceful
+//! shutdown with a deadline.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -10,7 +12,7 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::Args;
 use vidloc_nn::predict::{StreamOptions, TrainedModel};
-use vidloc_serve::{ServeConfig, serve};
+use vidloc_serve::{Limits, ServeConfig, Service, Timeouts};
 
 use super::device::DeviceArgs;
 
@@ -29,9 +31,31 @@ pub struct ServeArgs {
     /// Seconds after which an idle session is dropped.
     #[arg(long, default_value_t = 300.0)]
     session_ttl: f64,
-    /// Largest accepted request body, bytes.
+    /// Largest accepted request body, bytes (refused from Content-Length before reading: 413).
     #[arg(long, default_value_t = 8 << 20)]
     max_body: usize,
+    /// Bytes that request bodies and decoded frames may hold at once, all requests together
+    /// (over it: 503 with Retry-After).
+    #[arg(long, default_value_t = Limits::default().memory_budget_bytes)]
+    memory_budget: usize,
+    /// Largest accepted image, pixels (width × height from its header, before decoding: 413).
+    #[arg(long, default_value_t = Limits::default().max_pixels)]
+    max_pixels: u64,
+    /// Images decoded at once (beside the inference worker, never on it).
+    #[arg(long, default_value_t = Limits::default().decode_threads)]
+    decode_threads: usize,
+    /// Seconds a request head may take to arrive (the connection is closed after).
+    #[arg(long, default_value_t = Timeouts::default().header.as_secs_f64())]
+    header_timeout: f64,
+    /// Seconds a request body may take to arrive after its head (408 after).
+    #[arg(long, default_value_t = Timeouts::default().body.as_secs_f64())]
+    body_timeout: f64,
+    /// Seconds after which a connection with no request in flight and nothing received is closed.
+    #[arg(long, default_value_t = Timeouts::default().idle.as_secs_f64())]
+    idle_timeout: f64,
+    /// Seconds the requests in flight get after SIGINT/SIGTERM; then the rest are closed.
+    #[arg(long, default_value_t = Timeouts::default().shutdown.as_secs_f64())]
+    shutdown_timeout: f64,
     /// Requests waiting for inference before new ones are refused with 503.
     #[arg(long, default_value_t = 64)]
     queue: usize,
@@ -58,13 +82,10 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
             Some(text.trim().to_string())
         }
     };
-    if !args.session_ttl.is_finite() || args.session_ttl <= 0.0 {
-        anyhow::bail!("--session-ttl must be a positive number of seconds");
-    }
     let config = ServeConfig {
         listen: args.listen,
         token,
-        session_ttl: Duration::from_secs_f64(args.session_ttl),
+        session_ttl: seconds("--session-ttl", args.session_ttl)?,
         max_body_bytes: args.max_body,
         queue_capacity: args.queue,
         max_sessions: args.max_sessions,
@@ -73,26 +94,52 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
             window: args.window,
             ..StreamOptions::default()
         },
+        limits: Limits {
+            memory_budget_bytes: args.memory_budget,
+            max_pixels: args.max_pixels,
+            decode_threads: args.decode_threads,
+            ..Limits::default()
+        },
+        timeouts: Timeouts {
+            header: seconds("--header-timeout", args.header_timeout)?,
+            body: seconds("--body-timeout", args.body_timeout)?,
+            idle: seconds("--idle-timeout", args.idle_timeout)?,
+            shutdown: seconds("--shutdown-timeout", args.shutdown_timeout)?,
+        },
     };
     config.validate()?;
     let device = args.device.select()?.device;
     let run = args.run.clone();
     let load = Box::new(move || TrainedModel::load(&run, &device));
+    let listen = config.listen;
+    let service = Service::start(config, load).with_context(|| format!("serving {}", args.run.display()))?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .context("starting the async runtime")?;
     runtime.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(config.listen)
+        let listener = tokio::net::TcpListener::bind(listen)
             .await
-            .with_context(|| format!("listening on {}", config.listen))?;
-        eprintln!("serving {} on http://{}", args.run.display(), config.listen);
-        serve(listener, config, load, shutdown_signal())
+            .with_context(|| format!("listening on {listen}"))?;
+        let addr = listener.local_addr().unwrap_or(listen);
+        eprintln!("serving {} on http://{addr}", args.run.display());
+        service
+            .run(listener, shutdown_signal())
             .await
             .with_context(|| format!("serving {}", args.run.display()))
     })?;
+    // Blocked decodes must not hold the exit (they are bounded, but need not be waited for).
+    runtime.shutdown_timeout(Duration::from_millis(100));
     eprintln!("stopped");
     Ok(ExitCode::SUCCESS)
+}
+
+/// A positive, finite number of seconds given to `flag`.
+fn seconds(flag: &str, value: f64) -> anyhow::Result<Duration> {
+    if !value.is_finite() || value <= 0.0 {
+        anyhow::bail!("{flag} must be a positive number of seconds (got {value})");
+    }
+    Ok(Duration::from_secs_f64(value))
 }
 
 /// Completes on SIGINT or SIGTERM.
@@ -116,5 +163,5 @@ async fn shutdown_signal() {
     {
         let _ = interrupt.await;
     }
-    eprintln!("shutting down: answering the requests in flight");
+    eprintln!("shutting down: answering the requests in flight (up to --shutdown-timeout)");
 }

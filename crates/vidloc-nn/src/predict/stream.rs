@@ -158,8 +158,9 @@ pub struct Relocalizer {
     window: usize,
     skip: usize,
     view: View,
-    /// Streaming VidLoc: the LSTM recurrences on cached projections.
-    stepper: Option<LstmStepper>,
+    /// Streaming VidLoc: the LSTM recurrences on cached projections (shared by the model's
+    /// relocalizers).
+    stepper: Option<Arc<LstmStepper>>,
     /// Stored frame size, fixed by the first frame, with that frame's pixel size.
     spec: Option<(StoreSpec, (u32, u32))>,
     /// The most recent frames (streaming: at most `window · skip`; offline: all), oldest first.
@@ -202,10 +203,7 @@ impl Relocalizer {
             )));
         }
         let view = pipeline::eval_view(&model.config);
-        let stepper = match &model.network {
-            Network::VidLoc(net) if !offline => Some(net.head.lstm().stepper()),
-            _ => None,
-        };
+        let stepper = if offline { None } else { model.lstm_stepper() };
         Ok(Relocalizer {
             model,
             options,
@@ -278,6 +276,12 @@ impl Relocalizer {
         }
         if self.offline {
             return Ok(None);
+        }
+        if self.cache.capacity() <= self.window * self.skip {
+            // Sized by the window on the first frame (not before: an idle relocalizer holds
+            // nothing), so that the ring never regrows.
+            self.cache
+                .reserve_exact(self.window * self.skip + 1 - self.cache.len());
         }
         while self.cache.len() > self.window * self.skip {
             self.cache.pop_front();

@@ -1,0 +1,128 @@
+//! The live sessions, owned by the worker thread: one relocalizer per camera stream, the idle
+//! TTL and the rules a stream's frames follow (timestamps finite, ≥ 0 and non-decreasing).
+//!
+//! An empty session costs a few hundred bytes: the relocalizer shares the model's LSTM stepper
+//! and allocates its feature ring (window × `8H` floats) on the first frame — it used to copy
+//! the recurrent weights per session (2.4 MB each, 621 MB at the default limit of 256).
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use vidloc_nn::predict::{Relocalizer, StreamOptions, TrainedModel};
+
+use crate::worker::{JobError, SessionId};
+
+/// One camera stream.
+pub(crate) struct Session {
+    pub(crate) relocalizer: Relocalizer,
+    last_used: Instant,
+    /// Timestamp of the last frame, seconds.
+    last_timestamp: Option<f64>,
+}
+
+impl Session {
+    /// The timestamp of the next frame: `given` if finite, ≥ 0 and not before the last frame's;
+    /// without one, frame index / 30 s (never before the last frame's).
+    pub(crate) fn next_timestamp(&self, given: Option<f64>) -> Result<f64, JobError> {
+        let last = self.last_timestamp.unwrap_or(0.0);
+        match given {
+            None => Ok((self.relocalizer.frames_pushed() as f64 / 30.0).max(last)),
+            Some(t) => {
+                check_timestamp(t)?;
+                if t < last {
+                    return Err(JobError::BadTimestamp(format!(
+                        "timestamp {t} is before the session's last frame ({last}): timestamps must not decrease"
+                    )));
+                }
+                Ok(t)
+            }
+        }
+    }
+
+    /// Records a frame accepted at `timestamp`.
+    pub(crate) fn accepted(&mut self, timestamp: f64) {
+        self.last_timestamp = Some(timestamp);
+    }
+}
+
+/// A timestamp is a finite, non-negative number of seconds.
+pub(crate) fn check_timestamp(t: f64) -> Result<(), JobError> {
+    if !t.is_finite() || t < 0.0 {
+        return Err(JobError::BadTimestamp(format!(
+            "timestamp {t} must be a finite number of seconds ≥ 0"
+        )));
+    }
+    Ok(())
+}
+
+/// The sessions by id.
+pub(crate) struct Sessions {
+    by_id: HashMap<SessionId, Session>,
+    model: Arc<TrainedModel>,
+    stream: StreamOptions,
+    ttl: Duration,
+    max: usize,
+}
+
+impl Sessions {
+    pub(crate) fn new(
+        model: Arc<TrainedModel>,
+        stream: StreamOptions,
+        ttl: Duration,
+        max: usize,
+    ) -> Sessions {
+        Sessions {
+            by_id: HashMap::new(),
+            model,
+            stream,
+            ttl,
+            max,
+        }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.by_id.len()
+    }
+
+    /// Opens a session; its id is 32 random hex digits.
+    pub(crate) fn create(&mut self) -> Result<SessionId, JobError> {
+        if self.by_id.len() >= self.max {
+            return Err(JobError::TooManySessions(self.max));
+        }
+        let relocalizer = Relocalizer::streaming(self.model.clone(), self.stream)
+            .map_err(|e| JobError::Unusable(e.to_string()))?;
+        let id = format!("{:032x}", rand::random::<u128>());
+        self.by_id.insert(
+            id.clone(),
+            Session {
+                relocalizer,
+                last_used: Instant::now(),
+                last_timestamp: None,
+            },
+        );
+        Ok(id)
+    }
+
+    /// The session, marked as used now.
+    pub(crate) fn get(&mut self, id: &str) -> Result<&mut Session, JobError> {
+        let s = self
+            .by_id
+            .get_mut(id)
+            .ok_or_else(|| JobError::UnknownSession(id.to_string()))?;
+        s.last_used = Instant::now();
+        Ok(s)
+    }
+
+    pub(crate) fn remove(&mut self, id: &str) -> Result<Session, JobError> {
+        self.by_id
+            .remove(id)
+            .ok_or_else(|| JobError::UnknownSession(id.to_string()))
+    }
+
+    /// Drops the sessions idle for longer than the TTL.
+    pub(crate) fn expire(&mut self) {
+        let ttl = self.ttl;
+        self.by_id.retain(|_, s| s.last_used.elapsed() <= ttl);
+    }
+}
