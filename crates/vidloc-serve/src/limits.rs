@@ -56,12 +56,22 @@ impl MemoryBudget {
     }
 
     /// Reserves `bytes` now, or refuses with 503 (the budget is not waited for: a waiting
-    /// request would hold its connection, and the client is better told to retry).
+    /// request would hold its connection, and the client is better told to retry); 413 when
+    /// `bytes` is more than the whole budget, which no retry can change.
     pub(crate) fn reserve(&self, bytes: usize, what: &str) -> Result<Reservation, ApiError> {
         let units = bytes.div_ceil(UNIT).max(1);
+        if units > self.units {
+            return Err(ApiError::new(
+                StatusCode::PAYLOAD_TOO_LARGE,
+                format!(
+                    "{what} needs {bytes} bytes, more than the whole memory budget of {} bytes \
+                     (--memory-budget)",
+                    self.units * UNIT
+                ),
+            ));
+        }
         let permit = u32::try_from(units)
             .ok()
-            .filter(|&u| (u as usize) <= self.units)
             .and_then(|u| self.permits.clone().try_acquire_many_owned(u).ok())
             .ok_or_else(|| {
                 self.metrics.budget_refusals.fetch_add(1, Ordering::Relaxed);

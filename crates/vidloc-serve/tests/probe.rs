@@ -12,6 +12,9 @@
 //!   bomb is refused, and the session's frames are answered throughout (latency quantiles
 //!   printed).
 //!
+//! - **sessions**: the memory of 256 sessions at the default hidden size (256), empty and after
+//!   a frame each (`#[ignore]` only: RSS deltas need a process of their own).
+//!
 //! The RSS is this test process's (client threads included: they share one copy of each body).
 
 mod common;
@@ -23,7 +26,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use common::{
-    closed_within, create, grey_png, metric, noise_png, parse_reply, png, quantile, request, rss_kib, start,
+    closed_within, create, grey_png, metric, model_with_hidden, noise_png, parse_reply, png, quantile,
+    request, rss_kib, start, start_with,
 };
 use vidloc_serve::{Limits, ServeConfig, Timeouts};
 
@@ -124,7 +128,7 @@ fn bodies(n: usize, size: usize, budget: usize, rss_bound_mib: u64) {
 
 #[test]
 fn smoke_concurrent_bodies_stay_within_the_budget() {
-    bodies(24, 256 << 10, 2 << 20, 4096);
+    bodies(32, 256 << 10, 2 << 20, 4096);
 }
 
 #[test]
@@ -271,4 +275,44 @@ fn smoke_bombs_are_refused_while_a_session_streams() {
 #[ignore = "full-size probe: scripts/serve-probe.sh"]
 fn probe_4_bombs_against_a_normal_session() {
     bombs(4, 25);
+}
+
+#[test]
+#[ignore = "full-size probe: scripts/serve-probe.sh"]
+fn probe_memory_of_256_sessions() {
+    let n = 256;
+    let server = start_with(
+        ServeConfig {
+            max_sessions: n,
+            ..ServeConfig::default()
+        },
+        || model_with_hidden(256),
+    );
+    let addr = server.addr;
+    // One session and frame first, so that one-off allocations are not counted per session.
+    let first = create(addr, &[]);
+    let frame = png(40, 30, 0);
+    assert_eq!(
+        request(addr, "POST", &format!("/v1/sessions/{first}/frames"), &[], &frame).status,
+        200
+    );
+    let (base, _) = rss_kib();
+    let ids: Vec<String> = (1..n).map(|_| create(addr, &[])).collect();
+    let (empty, _) = rss_kib();
+    for id in &ids {
+        let r = request(addr, "POST", &format!("/v1/sessions/{id}/frames"), &[], &frame);
+        assert_eq!(r.status, 200, "{}", r.body);
+    }
+    let (fed, _) = rss_kib();
+    let per = |kib: u64| kib.saturating_sub(base) as f64 / (n - 1) as f64;
+    eprintln!(
+        "sessions: {} more at hidden size 256: RSS +{} KiB empty ({:.1} KiB each), +{} KiB after a frame \
+         each ({:.1} KiB each)",
+        n - 1,
+        empty.saturating_sub(base),
+        per(empty),
+        fed.saturating_sub(base),
+        per(fed)
+    );
+    assert!(per(empty) < 100.0, "an empty session costs {:.1} KiB", per(empty));
 }

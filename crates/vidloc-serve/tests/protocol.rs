@@ -345,3 +345,23 @@ fn shutdown_closes_a_partial_request_at_the_deadline() {
     assert!(closed_within(&mut partial, Duration::from_secs(1)));
     assert!(closed_within(&mut half, Duration::from_secs(1)));
 }
+
+#[test]
+fn a_frame_larger_than_the_whole_memory_budget_is_413_not_503() {
+    let server = start(ServeConfig {
+        max_body_bytes: 32 << 10,
+        limits: Limits {
+            memory_budget_bytes: 64 << 10,
+            ..Limits::default()
+        },
+        ..ServeConfig::default()
+    });
+    let id = create(server.addr, &[]);
+    let frames = format!("/v1/sessions/{id}/frames");
+    let r = request(server.addr, "POST", &frames, &[], &grey_png(200, 150));
+    assert_error(&r, 413, "more than the whole memory budget", "200x150 in 64 KiB");
+    assert_eq!(
+        request(server.addr, "POST", &frames, &[], &png(40, 30, 0)).status,
+        200
+    );
+}

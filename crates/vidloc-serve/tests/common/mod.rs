@@ -15,9 +15,14 @@ use vidloc_nn::predict::{StreamOptions, TrainedModel};
 use vidloc_serve::{ServeConfig, serve};
 
 pub fn model() -> TrainedModel {
+    model_with_hidden(16)
+}
+
+/// The test model with BiLSTM hidden size `hidden` per direction (the default config has 256).
+pub fn model_with_hidden(hidden: usize) -> TrainedModel {
     let mut config = TrainConfig::default();
     config.model.kind = ModelKind::VidLoc;
-    config.model.hidden_size = 16;
+    config.model.hidden_size = hidden;
     config.data.resize = 24;
     config.data.crop = [32, 24];
     config.clip.length = 8;
@@ -47,6 +52,11 @@ impl Drop for TestServer {
 }
 
 pub fn start(config: ServeConfig) -> TestServer {
+    start_with(config, model)
+}
+
+/// A server of the model `make` builds (on the worker thread).
+pub fn start_with(config: ServeConfig, make: fn() -> TrainedModel) -> TestServer {
     let (addr_tx, addr_rx) = std::sync::mpsc::channel();
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     let thread = std::thread::spawn(move || {
@@ -58,7 +68,7 @@ pub fn start(config: ServeConfig) -> TestServer {
         rt.block_on(async move {
             let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
             addr_tx.send(listener.local_addr().unwrap()).unwrap();
-            serve(listener, config, Box::new(|| Ok(model())), async move {
+            serve(listener, config, Box::new(move || Ok(make())), async move {
                 let _ = stop_rx.await;
             })
             .await
