@@ -60,6 +60,9 @@ fn every_error_status_has_a_json_body() {
     assert!(metric(addr, "vidloc_client_errors_total") >= 4.0);
 }
 
+/// What is sent (name, path, headers, body) and the expected status and message.
+type Case<'a> = (&'a str, String, Vec<(&'a str, &'a str)>, Vec<u8>, u16, &'a str);
+
 #[test]
 fn frames_are_checked_before_they_reach_the_model() {
     let server = start(ServeConfig::default());
@@ -77,7 +80,7 @@ fn frames_are_checked_before_they_reach_the_model() {
         assert_eq!(r.status, 200, "{media}: {}", r.body);
     }
     let long_id = "f".repeat(4000);
-    let cases: Vec<(&str, String, Vec<(&str, &str)>, Vec<u8>, u16, &str)> = vec![
+    let cases: Vec<Case> = vec![
         (
             "text/plain",
             frames.clone(),

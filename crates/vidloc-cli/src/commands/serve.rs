@@ -112,7 +112,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     let run = args.run.clone();
     let load = Box::new(move || TrainedModel::load(&run, &device));
     let listen = config.listen;
-    let service = Service::start(config, load).with_context(|| format!("serving {}", args.run.display()))?;
+    let service =
+        Service::start(config, load).with_context(|| format!("cannot serve {}", args.run.display()))?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
