@@ -13,7 +13,8 @@ ulimit -n 16384 2>/dev/null || ulimit -n "$(ulimit -Hn)"
 echo "# $(uptime); ulimit -n $(ulimit -n)"
 cargo test --release -q -p vidloc-serve --test probe --no-run
 for probe in probe_150_concurrent_8_mib_bodies probe_3000_slow_connections \
-             probe_4_bombs_against_a_normal_session probe_memory_of_256_sessions; do
+             probe_4_bombs_against_a_normal_session probe_4_large_frames_against_a_normal_session \
+             probe_memory_of_256_sessions; do
   [[ $probe == *$FILTER* ]] || continue
   status=0
   out=$(cargo test --release -q -p vidloc-serve --test probe -- --ignored --exact "$probe" --nocapture 2>&1) \

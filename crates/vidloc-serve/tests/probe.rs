@@ -222,9 +222,15 @@ fn probe_3000_slow_connections() {
     slow_connections(3000, Timeouts::default());
 }
 
-/// `bombs` clients post `rounds` 20000×20000 PNGs each while a normal session streams.
-fn bombs(bombs: usize, rounds: usize) {
-    let bomb = Arc::new(grey_png(20_000, 20_000));
+/// `bombs` clients post `rounds` PNGs of `side × side` each while a normal session streams
+/// (20000²: refused from the header; 6000²: accepted, decoded on the pool).
+fn bombs(bombs: usize, rounds: usize, side: u32) {
+    let bomb = Arc::new(grey_png(side, side));
+    let expected = if u64::from(side).pow(2) > Limits::default().max_pixels {
+        413
+    } else {
+        200
+    };
     let server = start(ServeConfig::default());
     let addr = server.addr;
     let (rss_before, _) = rss_kib();
@@ -240,24 +246,30 @@ fn bombs(bombs: usize, rounds: usize) {
                     .map(|_| {
                         let t = Instant::now();
                         let r = request(addr, "POST", &format!("/v1/sessions/{id}/frames"), &[], &bomb);
-                        assert_eq!(r.status, 413, "{}", r.body);
-                        t.elapsed().as_secs_f64() * 1e3
+                        // Large accepted frames may also find the budget spent (503).
+                        assert!(r.status == expected || r.status == 503, "{}", r.body);
+                        (r.status, t.elapsed().as_secs_f64() * 1e3)
                     })
-                    .collect::<Vec<f64>>()
+                    .collect::<Vec<(u16, f64)>>()
             })
         })
         .collect();
-    let mut refusals: Vec<f64> = posters.into_iter().flat_map(|p| p.join().unwrap()).collect();
+    let answers: Vec<(u16, f64)> = posters.into_iter().flat_map(|p| p.join().unwrap()).collect();
+    let answered = |status: u16| answers.iter().filter(|a| a.0 == status).count();
+    let mut times: Vec<f64> = answers.iter().filter(|a| a.0 == expected).map(|a| a.1).collect();
     stop.store(true, Ordering::Relaxed);
     let mut latencies = normal.join().unwrap();
     let (rss_after, _) = rss_kib();
     eprintln!(
-        "bombs: {} posts of a {}-byte 20000x20000 PNG, refused in p50 {:.1} ms, max {:.1} ms; RSS growth \
-         {} MiB; the normal session meanwhile: {} frames, p50 {:.1} ms, p99 {:.1} ms",
-        refusals.len(),
+        "bombs: {} posts of a {}-byte {side}x{side} PNG, {} answered {expected} in p50 {:.1} ms, max {:.1} ms \
+         ({} × 503: budget); RSS growth {} MiB; the normal session meanwhile: {} frames, p50 {:.1} ms, \
+         p99 {:.1} ms",
+        answers.len(),
         bomb.len(),
-        quantile(&mut refusals, 0.5),
-        quantile(&mut refusals, 1.0),
+        answered(expected),
+        quantile(&mut times, 0.5),
+        quantile(&mut times, 1.0),
+        answered(503),
         (rss_after.saturating_sub(rss_before)) / 1024,
         latencies.len(),
         quantile(&mut latencies, 0.5),
@@ -268,13 +280,19 @@ fn bombs(bombs: usize, rounds: usize) {
 
 #[test]
 fn smoke_bombs_are_refused_while_a_session_streams() {
-    bombs(2, 2);
+    bombs(2, 2, 20_000);
 }
 
 #[test]
 #[ignore = "full-size probe: scripts/serve-probe.sh"]
 fn probe_4_bombs_against_a_normal_session() {
-    bombs(4, 25);
+    bombs(4, 25, 20_000);
+}
+
+#[test]
+#[ignore = "full-size probe: scripts/serve-probe.sh"]
+fn probe_4_large_frames_against_a_normal_session() {
+    bombs(4, 5, 6_000);
 }
 
 #[test]
