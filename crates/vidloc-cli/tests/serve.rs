@@ -6,35 +6,15 @@
 mod common;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{error_line, s, text, vidloc};
 
-/// A VidLoc run of one epoch (clips of 8) on the tiny room.
-fn tiny_vidloc(dir: &Path) -> PathBuf {
-    let data = common::tiny_room(dir, 7);
-    let cfg = dir.join("vidloc.toml");
-    std::fs::write(
-        &cfg,
-        format!(
-            "seed = 3\n[model]\nkind = \"vidloc\"\nhidden_size = 16\n[data]\npath = \"{}\"\n\
-             resize = 30\ncrop = [40, 30]\n[clip]\nlength = 8\nstride = 8\n[train]\nbatch_size = 4\nepochs = 1\n",
-            s(&data)
-        ),
-    )
-    .unwrap();
-    let run = dir.join("vidloc");
-    let out = vidloc(&["train", "--config", s(&cfg), "--out", s(&run), "--quiet"]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    run
-}
-
 #[test]
 fn configuration_errors_are_one_line_before_listening() {
     let dir = tempfile::tempdir().unwrap();
-    let run = tiny_vidloc(dir.path());
+    let (run, _) = common::tiny_vidloc(dir.path());
     let missing = dir.path().join("no-such-run");
     let cases: [(&str, Vec<&str>, &str); 5] = [
         (
@@ -75,7 +55,7 @@ fn configuration_errors_are_one_line_before_listening() {
 #[test]
 fn sigterm_exits_within_the_deadline_with_a_partial_request_open() {
     let dir = tempfile::tempdir().unwrap();
-    let run = tiny_vidloc(dir.path());
+    let (run, _) = common::tiny_vidloc(dir.path());
     let mut child = Command::new(env!("CARGO_BIN_EXE_vidloc"))
         .args([
             "serve",

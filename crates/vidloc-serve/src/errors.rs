@@ -175,3 +175,18 @@ pub(crate) async fn json_error_bodies(
     }
     fixed
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_echoed_truncated() {
+        assert_eq!(echo("abc"), "abc");
+        let long = "é".repeat(5000);
+        let e = echo(&long);
+        assert!(e.starts_with(&"é".repeat(ECHOED_CHARS)), "{e}");
+        assert!(e.ends_with("… (10000 bytes)"), "{e}");
+        assert!(e.len() < 120);
+    }
+}

@@ -158,3 +158,36 @@ fn too_large(max_bytes: usize, what: &str) -> ApiError {
     )
     .closing()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_budget_refuses_what_does_not_fit_and_takes_back_what_is_returned() {
+        let metrics = Arc::new(Metrics::default());
+        let budget = MemoryBudget::new(10 * UNIT, metrics.clone());
+        let level = || metrics.memory_in_use_bytes.load(Ordering::Relaxed);
+        let a = budget.reserve(6 * UNIT, "a").unwrap();
+        assert_eq!(level(), 6 * UNIT as u64);
+        let refused = budget.reserve(5 * UNIT, "b").unwrap_err();
+        assert_eq!(refused.status, StatusCode::SERVICE_UNAVAILABLE);
+        let b = budget.reserve(4 * UNIT - 100, "c").unwrap();
+        assert_eq!(level(), 10 * UNIT as u64, "rounded up to whole units");
+        drop(a);
+        assert_eq!(level(), 4 * UNIT as u64);
+        drop(b);
+        assert_eq!(level(), 0);
+        assert_eq!(
+            metrics.memory_peak_bytes.load(Ordering::Relaxed),
+            10 * UNIT as u64
+        );
+        assert_eq!(metrics.budget_refusals.load(Ordering::Relaxed), 1);
+        let whole = budget.reserve(11 * UNIT, "d").unwrap_err();
+        assert_eq!(
+            whole.status,
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "more than the whole budget"
+        );
+    }
+}

@@ -56,3 +56,23 @@ pub fn tiny_room(dir: &Path, seed: u64) -> PathBuf {
     vidloc_synth::render_scene(vidloc_synth::Preset::Room, &opts, &data, &|| {}).unwrap();
     data
 }
+
+/// A VidLoc run of one epoch (clips of 8, hidden size 16) on the tiny room of seed 7, in
+/// `dir/vidloc`, and the room.
+pub fn tiny_vidloc(dir: &Path) -> (PathBuf, PathBuf) {
+    let data = tiny_room(dir, 7);
+    let cfg = dir.join("vidloc.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "seed = 3\n[model]\nkind = \"vidloc\"\nhidden_size = 16\ndropout = 0.2\n[data]\npath = \"{}\"\n\
+             resize = 30\ncrop = [40, 30]\n[clip]\nlength = 8\nstride = 8\n[train]\nbatch_size = 4\nepochs = 1\n",
+            s(&data)
+        ),
+    )
+    .unwrap();
+    let run = dir.join("vidloc");
+    let out = vidloc(&["train", "--config", s(&cfg), "--out", s(&run), "--quiet"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    (run, data)
+}
