@@ -368,3 +368,31 @@ fn a_frame_larger_than_the_whole_memory_budget_is_413_not_503() {
         200
     );
 }
+
+#[test]
+fn a_chunked_body_without_content_length_is_read_up_to_the_limit() {
+    let server = start(ServeConfig {
+        max_body_bytes: 64 << 10,
+        ..ServeConfig::default()
+    });
+    let addr = server.addr;
+    let id = create(addr, &[]);
+    let chunked = |body: &[u8]| {
+        let mut req = format!(
+            "POST /v1/sessions/{id}/frames HTTP/1.1\r\nHost: t\r\nConnection: close\r\nTransfer-Encoding: chunked\r\n\r\n"
+        )
+        .into_bytes();
+        for part in body.chunks(1000) {
+            req.extend_from_slice(format!("{:x}\r\n", part.len()).as_bytes());
+            req.extend_from_slice(part);
+            req.extend_from_slice(b"\r\n");
+        }
+        req.extend_from_slice(b"0\r\n\r\n");
+        raw(addr, &req).expect("an answer")
+    };
+    let r = chunked(&png(40, 30, 0));
+    assert_eq!(r.status, 200, "{}", r.body);
+    let r = chunked(&vec![7u8; 100 << 10]);
+    assert_error(&r, 413, "more than declared or allowed", "chunked over the limit");
+    assert_eq!(metric(addr, "vidloc_memory_in_use_bytes"), 0.0);
+}
