@@ -8,7 +8,7 @@
 //! DELETE /v1/sessions/{id}                  → 200 {"session", "estimates": [the last L frames]}
 //! GET    /healthz                           → 200 {"status": "ok"}
 //! GET    /metrics                           → Prometheus text (frames, errors, rejections,
-//!                                             latency histogram, live sessions)
+//!                                             latency histogram, live sessions, memory budget)
 //! ```
 //!
 //! Each session is one camera stream with its own [`vidloc_nn::predict::Relocalizer`] (feature
