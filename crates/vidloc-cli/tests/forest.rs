@@ -154,7 +154,16 @@ fn bad_model_files_are_one_line_errors_naming_the_file() {
     std::fs::write(&cut, &bytes[..bytes.len() - 3]).unwrap();
     let line = error_line(&eval(&cut));
     assert!(
-        line.contains("cut.forest") && line.contains("truncated"),
+        line.contains("cut.forest") && line.contains("checksum mismatch"),
+        "{line}"
+    );
+    // A byte flipped in the trees.
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0x04;
+    std::fs::write(&cut, &flipped).unwrap();
+    let line = error_line(&eval(&cut));
+    assert!(
+        line.contains("cut.forest") && line.contains("checksum mismatch"),
         "{line}"
     );
 

@@ -181,7 +181,10 @@ pub fn seal_run(run_dir: &Path) -> Result<(), CheckpointError> {
 /// [`Verified::NoManifest`] for a run written before checksums existed, after printing a warning.
 pub fn verify_run(run_dir: &Path) -> Result<Verified, CheckpointError> {
     let Some(manifest) = Manifest::read(run_dir)? else {
-        warn_unchecked(run_dir);
+        // Not a run at all: the loader that follows names what is missing.
+        if run_dir.join(CONFIG_FILE).is_file() {
+            warn_unchecked(run_dir);
+        }
         return Ok(Verified::NoManifest);
     };
     for name in manifest.files.keys() {
@@ -200,7 +203,10 @@ fn warn_unchecked(dir: &Path) {
 
 /// Checks `name` in the checkpoint `dir` against its manifest (a warning where there is none).
 fn verify(dir: &Path, name: &str) -> Result<(), CheckpointError> {
-    if Manifest::verify_file(dir, name)? == Verified::NoManifest && name == STATE_FILE {
+    if Manifest::verify_file(dir, name)? == Verified::NoManifest
+        && name == STATE_FILE
+        && dir.join(name).is_file()
+    {
         // Once per checkpoint: every load reads state.json.
         warn_unchecked(dir);
     }
