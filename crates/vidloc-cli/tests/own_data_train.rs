@@ -264,8 +264,24 @@ fn new_frames_of_a_distorted_camera_are_undistorted_like_the_training_frames() {
         of_folder, of_dataset,
         "folder frames undistorted as the dataset's"
     );
-    // Without the recorded lens the folder's frames reach the network distorted.
+    // Without the recorded lens the folder's frames reach the network distorted. (Removing it is
+    // a damaged run until the run's checksums are rewritten.)
     std::fs::remove_file(run.join("lens.json")).unwrap();
+    let refused = vidloc(&[
+        "predict",
+        "--run",
+        s(&run),
+        "--input",
+        s(&raw),
+        "--out",
+        s(&tmp.path().join("x")),
+    ]);
+    assert!(
+        text(&refused.stderr).contains("lens.json"),
+        "{}",
+        text(&refused.stderr)
+    );
+    vidloc_nn::checkpoint::seal_run(&run).unwrap();
     let raw_poses = poses(predict(&run, &raw, &tmp.path().join("pred-raw")));
     assert_ne!(raw_poses, of_dataset);
 }

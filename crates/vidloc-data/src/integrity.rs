@@ -219,6 +219,12 @@ impl Manifest {
                 format!("not listed in {}", dir.join(MANIFEST_FILE).display()),
             )
         })?;
+        if !path.exists() {
+            return Err(mismatch(
+                &path,
+                format!("missing, though {MANIFEST_FILE} lists it"),
+            ));
+        }
         let (digest, bytes) = Digest::of_file(&path)?;
         if bytes != entry.bytes {
             return Err(mismatch(
