@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::lens::{CameraLens, Distortion};
+use crate::names::scene_name;
 use crate::ownsplit::OwnScan;
 use crate::scan::Scan;
 use crate::{
@@ -213,12 +214,4 @@ impl Dataset {
             | Layout::Transforms => 1000.0,
         }
     }
-}
-
-pub(crate) fn scene_name(root: &Path) -> String {
-    let canonical = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
-    canonical
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| root.display().to_string())
 }

@@ -35,6 +35,7 @@ pub mod image;
 pub mod integrity;
 pub mod lens;
 pub mod loadbench;
+mod names;
 pub mod ownsplit;
 pub mod progress;
 pub mod robotcar;

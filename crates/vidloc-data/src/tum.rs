@@ -34,6 +34,7 @@ use rayon::prelude::*;
 use vidloc_geometry::{CamToWorld, Pose, Quat};
 
 use crate::dir_splits;
+use crate::names::{dir_name, scene_name};
 use crate::scan::{Scan, depth_intrinsics};
 use crate::text::{content_lines, parse_all_finite, parse_finite, read_to_string};
 use crate::{DataError, Frame, Intrinsics, Sequence, Split};
@@ -139,7 +140,7 @@ pub fn sequence_camera(root: &Path, dir: &Path) -> Result<(Intrinsics, String), 
             return Ok((read_camera_txt(&candidate)?, candidate.display().to_string()));
         }
     }
-    for name in [dir_name(dir), crate::dataset::scene_name(root)] {
+    for name in [dir_name(dir), scene_name(root)] {
         if let Some((k, label)) = camera_for_name(&name) {
             return Ok((k, format!("{label} colour camera (TUM documentation)")));
         }
@@ -341,12 +342,6 @@ pub fn read_sequence(
         },
         notes,
     ))
-}
-
-fn dir_name(dir: &Path) -> String {
-    dir.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| dir.display().to_string())
 }
 
 /// Reads a TUM root (one sequence directory, or a directory of them).

@@ -8,7 +8,7 @@ use axum::middleware::Next;
 use axum::response::Response;
 
 use crate::errors::{ApiError, count};
-use crate::routes::AppState;
+use crate::state::AppState;
 
 /// Whether two tokens are equal, in time that depends only on their lengths (no early exit on
 /// the first differing byte, so response times do not reveal how much of a guess was right).

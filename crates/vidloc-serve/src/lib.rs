@@ -44,9 +44,11 @@ mod decode;
 mod errors;
 mod limits;
 mod metrics;
+mod middleware;
 mod routes;
 mod server;
 mod sessions;
+mod state;
 mod worker;
 
 use std::future::Future;
@@ -145,7 +147,7 @@ impl Service {
             })
         };
         let limits = config.limits;
-        let state = Arc::new(routes::AppState {
+        let state = Arc::new(state::AppState {
             jobs: self.jobs,
             metrics: self.metrics.clone(),
             token: config.token.clone(),

@@ -20,27 +20,14 @@ use vidloc_nn::predict::Estimate;
 use vidloc_predict::{PoseRecord, UncertaintyRecord};
 
 use crate::auth;
-use crate::config::{Limits, Timeouts};
-use crate::decode::{Decoder, check_media_type};
-use crate::errors::{ApiError, count, echo, head_limits, json_error_bodies};
-use crate::limits::{MemoryBudget, read_body};
-use crate::metrics::Metrics;
+use crate::decode::check_media_type;
+use crate::errors::{ApiError, count, echo};
+use crate::limits::read_body;
+use crate::middleware::{head_limits, json_error_bodies};
+use crate::sessions::JobError;
 use crate::sessions::check_timestamp;
-use crate::worker::{Job, JobError};
-
-/// Shared by the handlers.
-pub(crate) struct AppState {
-    pub(crate) jobs: mpsc::Sender<Job>,
-    pub(crate) metrics: Arc<Metrics>,
-    pub(crate) token: Option<String>,
-    pub(crate) lag: usize,
-    pub(crate) window: Option<usize>,
-    pub(crate) max_body_bytes: usize,
-    pub(crate) limits: Limits,
-    pub(crate) timeouts: Timeouts,
-    pub(crate) budget: MemoryBudget,
-    pub(crate) decoder: Decoder,
-}
+use crate::state::AppState;
+use crate::worker::Job;
 
 /// Sends a job to the worker and waits for its answer; a full queue is a 503.
 async fn run_job<T>(

@@ -11,7 +11,21 @@ use std::time::{Duration, Instant};
 
 use vidloc_nn::predict::{Relocalizer, StreamOptions, TrainedModel};
 
-use crate::worker::{JobError, SessionId};
+/// Opaque session id (32 hex digits).
+pub type SessionId = String;
+
+/// Why a job failed; each maps to one HTTP status.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum JobError {
+    /// No such session (never created, deleted or expired): 404.
+    UnknownSession(SessionId),
+    /// A timestamp that is not finite, negative, or before the session's last one: 400.
+    BadTimestamp(String),
+    /// A decodable image the model cannot use (size changed mid-session, no depth): 422.
+    Unusable(String),
+    /// The session limit is reached: 503.
+    TooManySessions(usize),
+}
 
 /// One camera stream.
 pub(crate) struct Session {
