@@ -26,6 +26,7 @@ pub mod cache;
 pub mod cambridge;
 pub mod clips;
 pub mod colmap;
+pub mod csv_file;
 mod dataset;
 mod dir_splits;
 mod error;

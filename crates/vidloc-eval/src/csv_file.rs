@@ -1,8 +1,9 @@
-//! The one CSV writer of vidloc: the `csv` crate (RFC 4180 quoting: a field with a comma, quote
-//! or line break is quoted, quotes doubled) over the atomic writer. Callers format their numbers
-//! (each file documents its precision) and hand over rows of text fields.
+//! CSV outputs of the evaluation: [`vidloc_data::csv_file`] (the workspace's one CSV writer),
+//! its errors naming the file as [`EvalError`]s.
 
 use std::path::Path;
+
+pub use vidloc_data::csv_file::fixed;
 
 use crate::EvalError;
 use crate::atomic::write_atomic;
@@ -13,32 +14,5 @@ where
     R: IntoIterator<Item = Vec<F>>,
     F: AsRef<[u8]>,
 {
-    write_atomic(path, |w| {
-        let mut out = csv::Writer::from_writer(w);
-        out.write_record(header)?;
-        for row in rows {
-            out.write_record(&row)?;
-        }
-        out.flush()
-    })
-}
-
-/// `v` with `decimals` digits, or an empty field for `None`.
-pub fn fixed(v: Option<f64>, decimals: usize) -> String {
-    v.map(|v| format!("{v:.decimals$}")).unwrap_or_default()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fields_are_quoted_only_when_needed() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("t.csv");
-        let rows = vec![vec!["plain", "a,b", "say \"hi\"", "two\nlines"]];
-        write_csv(&path, &["w", "x", "y", "z"], rows).unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
-        assert_eq!(text, "w,x,y,z\nplain,\"a,b\",\"say \"\"hi\"\"\",\"two\nlines\"\n");
-    }
+    write_atomic(path, |w| vidloc_data::csv_file::write_rows(w, header, rows))
 }

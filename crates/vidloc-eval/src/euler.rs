@@ -1,16 +1,12 @@
-//! Roll, pitch and yaw of an orientation, for plotting the six pose coordinates against time
-//! (the paper's RobotCar figure). Convention: `R = Rz(yaw)·Ry(pitch)·Rx(roll)` (aerospace
-//! Z-Y-X), angles in degrees.
+//! Roll, pitch and yaw of an orientation in degrees, for plotting the six pose coordinates
+//! against time (the paper's RobotCar figure), in [`vidloc_geometry::euler`]'s Z-Y-X convention.
 
 use vidloc_geometry::Quat;
+use vidloc_geometry::euler::quat_to_euler;
 
 /// `[roll, pitch, yaw]` in degrees, roll and yaw in (−180, 180], pitch in [−90, 90].
 pub fn roll_pitch_yaw_deg(q: Quat) -> [f64; 3] {
-    let r = q.to_matrix();
-    let roll = r[2][1].atan2(r[2][2]);
-    let pitch = (-r[2][0]).clamp(-1.0, 1.0).asin();
-    let yaw = r[1][0].atan2(r[0][0]);
-    [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]
+    quat_to_euler(q).map(f64::to_degrees)
 }
 
 /// Remove 360° jumps from a series of angles (degrees), so a curve crossing ±180° stays continuous.

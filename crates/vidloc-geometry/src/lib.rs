@@ -19,6 +19,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod error;
+pub mod euler;
 mod matrix;
 mod mean;
 mod metrics;

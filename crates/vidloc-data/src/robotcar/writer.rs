@@ -7,6 +7,7 @@ use super::euler::xyzrpy_from_se3;
 use super::tables::{INS_COLUMNS, VO_COLUMNS};
 use crate::DataError;
 use crate::atomic::{Commit, write_atomic};
+use crate::csv_file::write_csv;
 use crate::sevenscenes::write_png;
 use vidloc_geometry::Pose;
 
@@ -72,20 +73,30 @@ pub struct InsRow {
 /// Writes `gps/ins.csv` (status `INS_SOLUTION_GOOD`, the given UTM zone).
 pub fn write_ins_csv(path: &Path, rows: &[InsRow], utm_zone: &str) -> Result<(), DataError> {
     debug_assert!(INS_COLUMNS.iter().all(|c| INS_HEADER.split(',').any(|h| h == *c)));
-    write_atomic(path, |w| {
-        writeln!(w, "{INS_HEADER}")?;
-        for r in rows {
-            let [n, e, d, roll, pitch, yaw] = xyzrpy_from_se3(&r.pose);
-            let [lat, lon, alt] = r.lat_lon_alt;
-            let [vn, ve, vd] = r.velocity;
-            writeln!(
-                w,
-                "{},INS_SOLUTION_GOOD,{lat:.9},{lon:.9},{alt:.6},{n:.6},{e:.6},{d:.6},{utm_zone},{vn:.6},{ve:.6},{vd:.6},{roll:.9},{pitch:.9},{yaw:.9}",
-                r.t_us
-            )?;
-        }
-        Ok(())
-    })
+    let header: Vec<&str> = INS_HEADER.split(',').collect();
+    let fields = rows.iter().map(|r| {
+        let [n, e, d, roll, pitch, yaw] = xyzrpy_from_se3(&r.pose);
+        let [lat, lon, alt] = r.lat_lon_alt;
+        let [vn, ve, vd] = r.velocity;
+        vec![
+            r.t_us.to_string(),
+            "INS_SOLUTION_GOOD".into(),
+            format!("{lat:.9}"),
+            format!("{lon:.9}"),
+            format!("{alt:.6}"),
+            format!("{n:.6}"),
+            format!("{e:.6}"),
+            format!("{d:.6}"),
+            utm_zone.into(),
+            format!("{vn:.6}"),
+            format!("{ve:.6}"),
+            format!("{vd:.6}"),
+            format!("{roll:.9}"),
+            format!("{pitch:.9}"),
+            format!("{yaw:.9}"),
+        ]
+    });
+    write_csv(path, &header, fields)
 }
 
 /// One line of `vo/vo.csv`: the pose of the camera at `source_us` in its frame at
@@ -100,16 +111,19 @@ pub struct VoRow {
 /// Writes `vo/vo.csv`.
 pub fn write_vo_csv(path: &Path, rows: &[VoRow]) -> Result<(), DataError> {
     debug_assert_eq!(VO_HEADER.split(',').collect::<Vec<_>>(), VO_COLUMNS);
-    write_atomic(path, |w| {
-        writeln!(w, "{VO_HEADER}")?;
-        for r in rows {
-            let [x, y, z, roll, pitch, yaw] = xyzrpy_from_se3(&r.motion);
-            writeln!(
-                w,
-                "{},{},{x:.9},{y:.9},{z:.9},{roll:.12},{pitch:.12},{yaw:.12}",
-                r.source_us, r.destination_us
-            )?;
-        }
-        Ok(())
-    })
+    let header: Vec<&str> = VO_HEADER.split(',').collect();
+    let fields = rows.iter().map(|r| {
+        let [x, y, z, roll, pitch, yaw] = xyzrpy_from_se3(&r.motion);
+        vec![
+            r.source_us.to_string(),
+            r.destination_us.to_string(),
+            format!("{x:.9}"),
+            format!("{y:.9}"),
+            format!("{z:.9}"),
+            format!("{roll:.12}"),
+            format!("{pitch:.12}"),
+            format!("{yaw:.12}"),
+        ]
+    });
+    write_csv(path, &header, fields)
 }
