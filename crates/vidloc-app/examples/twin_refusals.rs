@@ -3,7 +3,7 @@
 //! the twin rooms (views the other twin shows identically, `vidloc_synth::aliasing::twin_view`),
 //! the frames without an estimate and why, and the answered frames' median translation error
 //! (from the same run's `errors.csv`).
-//! `cargo run --release --workspace --example twin_refusals -- DATA EVAL_DIR [LIST]` (LIST: also
+//! `cargo run --release -p vidloc-app --example twin_refusals -- DATA EVAL_DIR [LIST]` (LIST: also
 //! print every refused non-twin frame).
 
 use std::collections::{BTreeMap, BTreeSet};
