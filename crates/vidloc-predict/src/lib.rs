@@ -23,6 +23,8 @@
 //! ([`vidloc_eval::sequence_result`], [`vidloc_eval::MethodMetrics`],
 //! [`vidloc_eval::write_scene_outputs`]), so the numbers are the same for the same estimates.
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
 mod forest;
 mod growing;
 mod record;

@@ -36,7 +36,10 @@
 //!
 //! Modules: [`config`] settings and their checks, [`limits`] the memory budget and body
 //! reading, [`decode`] the decoding pool, [`sessions`] the streams, [`worker`] inference,
-//! [`routes`] the API, [`server`] connections and timeouts, [`errors`] the JSON errors.
+//! [`routes`] the API (its shared [`state`]), [`server`] connections and timeouts, [`errors`] and
+//! [`middleware`] the JSON errors.
+
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod auth;
 pub mod config;
