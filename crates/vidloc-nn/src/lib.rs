@@ -21,6 +21,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod device;
 mod flex_buffers;
+mod flex_op;
 mod gemm;
 pub mod heads;
 pub mod loss;

@@ -13,20 +13,12 @@
 
 mod kernel;
 
-use std::sync::Arc;
-
-use burn::backend::autodiff::checkpoint::base::Checkpointer;
-use burn::backend::autodiff::checkpoint::strategy::{
-    BalancedCheckpointing, CheckpointStrategy, NoCheckpointing,
-};
-use burn::backend::autodiff::grads::Gradients;
-use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
-use burn::backend::{Autodiff, DispatchKindConversion, DispatchTensor, Flex};
 use burn::nn::PaddingConfig2d;
 use burn::nn::pool::MaxPool2d;
-use burn::tensor::{DType, Tensor};
+use burn::tensor::Tensor;
 
+use crate::flex_op::{self, FlexOp};
 use kernel::Geometry;
 
 /// `pool` applied to `x: [N, C, H, W]` → `[N, C, H_out, W_out]`: the Flex op where it applies,
@@ -39,12 +31,7 @@ pub fn max_pool2d(pool: &MaxPool2d, x: Tensor<4>) -> Tensor<4> {
 }
 
 fn flex_max_pool2d(x: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>> {
-    if x.dtype() != DType::F32 {
-        return None;
-    }
-    plain(x, g)
-        .or_else(|| tracked::<NoCheckpointing>(x, g))
-        .or_else(|| tracked::<BalancedCheckpointing>(x, g))
+    flex_op::apply(&MaxPool(*g), &(x,)).map(|(y, ())| y)
 }
 
 /// The kernel's shapes (output size as burn-flex and PyTorch compute it, ceil mode included),
@@ -96,59 +83,32 @@ fn output_size(input: usize, kernel: usize, pad: usize, stride: usize, ceil_mode
     })
 }
 
-fn plain(x: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>> {
-    let x = x.clone().try_into_primitive::<Flex>().ok()?;
-    Some(Tensor::from_primitive::<Flex>(kernel::forward(&x, g)))
-}
-
-/// `x` on Flex with autodiff (checkpointing strategy `C`): one tracked op.
-fn tracked<C>(x: &Tensor<4>, g: &Geometry) -> Option<Tensor<4>>
-where
-    C: CheckpointStrategy,
-    DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>>,
-{
-    let x = x.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let output = kernel::forward(x.primitive(), g);
-    let output = match MaxPoolBackward
-        .prepare::<C>([x.node()])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(prep) => {
-            let tape = Tape {
-                x: x.primitive().clone(),
-                output: output.clone(),
-                geometry: *g,
-            };
-            prep.finish(Arc::new(tape), output)
-        }
-        OpsKind::UnTracked(prep) => prep.finish(output),
-    };
-    Some(Tensor::from_primitive::<Autodiff<Flex, C>>(output))
-}
+/// The op: [`kernel`]'s passes for one geometry.
+struct MaxPool(Geometry);
 
 /// The forward input and output (shared buffers, not copies).
-#[derive(Debug)]
 struct Tape {
     x: FlexTensor,
     output: FlexTensor,
     geometry: Geometry,
 }
 
-#[derive(Debug)]
-struct MaxPoolBackward;
+impl FlexOp<1> for MaxPool {
+    type Tape = Tape;
+    type Extra = ();
 
-impl Backward<Flex, 1> for MaxPoolBackward {
-    type State = Arc<Tape>;
+    fn forward(&self, [x]: [&FlexTensor; 1], keep_tape: bool) -> (FlexTensor, Option<Tape>, ()) {
+        let output = kernel::forward(x, &self.0);
+        let tape = keep_tape.then(|| Tape {
+            x: x.clone(),
+            output: output.clone(),
+            geometry: self.0,
+        });
+        (output, tape, ())
+    }
 
-    fn backward(self, ops: Ops<Self::State, 1>, grads: &mut Gradients, _checkpointer: &mut Checkpointer) {
-        let [x_node] = ops.parents;
-        let grad_output = grads.consume::<Flex>(&ops.node);
-        if let Some(node) = x_node {
-            let tape = &ops.state;
-            let grad = kernel::backward(&tape.x, &tape.output, &grad_output, &tape.geometry);
-            grads.register::<Flex>(node.id, grad);
-        }
+    fn backward(tape: &Tape, grad_output: &FlexTensor, [x]: [bool; 1]) -> [Option<FlexTensor>; 1] {
+        [x.then(|| kernel::backward(&tape.x, &tape.output, grad_output, &tape.geometry))]
     }
 }
 
