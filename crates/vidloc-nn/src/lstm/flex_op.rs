@@ -1,26 +1,18 @@
 //! Runs the BiLSTM recurrence [`kernel`] as one burn operation on the Flex (CPU) backend, with or
 //! without autodiff.
 //!
-//! Why here and not as a backend extension trait: the kernel only exists for Flex, so instead of
-//! routing through `#[backend_extension]` we downcast the two input tensors with
-//! [`Tensor::try_into_primitive`] (burn's `extension` feature). With autodiff the op is one graph
-//! node whose backward step is [`kernel::backward`]; its gradients flow on to the input
-//! projection (so to the input, input weights and bias) and to the recurrent weights through
-//! burn's ordinary autodiff. Any other device, dtype or a mix of autodiff and plain tensors
-//! returns `None`, and the caller falls back to the tensor-op recurrence.
+//! Why here and not as a backend extension trait: the kernel only exists for Flex, so the op goes
+//! through [`crate::flex_op`] (downcasts with burn's `extension` feature). With autodiff the op
+//! is one graph node whose backward step is [`kernel::backward`]; its gradients flow on to the
+//! input projection (so to the input, input weights and bias) and to the recurrent weights
+//! through burn's ordinary autodiff. Any other device or dtype returns `None`, and the caller
+//! falls back to the tensor-op recurrence.
 
-use std::sync::Arc;
-
-use burn::backend::autodiff::checkpoint::base::Checkpointer;
-use burn::backend::autodiff::checkpoint::strategy::{
-    BalancedCheckpointing, CheckpointStrategy, NoCheckpointing,
-};
-use burn::backend::autodiff::grads::Gradients;
-use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
-use burn::backend::{Autodiff, DispatchKindConversion, DispatchTensor, Flex};
-use burn::tensor::{DType, Tensor};
+use burn::backend::flex::FlexTensor;
+use burn::tensor::Tensor;
 
 use super::kernel::{self, Dims, Tape};
+use crate::flex_op::{self, FlexOp};
 
 /// The recurrence on Flex, or `None` where the kernel does not apply.
 ///
@@ -28,67 +20,33 @@ use super::kernel::{self, Dims, Tape};
 /// - `weights`: `[2, H, 4H]`, recurrent weights
 /// - returns `[B, T, 2H]`
 pub(crate) fn recurrence(projected: &Tensor<3>, weights: &Tensor<3>) -> Option<Tensor<3>> {
-    if projected.dtype() != DType::F32 || weights.dtype() != DType::F32 {
-        return None;
+    let dims = Dims::of_shapes(projected.dims(), weights.dims())?;
+    flex_op::apply(&Recurrence(dims), &(projected, weights)).map(|(y, ())| y)
+}
+
+/// The fused BiLSTM recurrence: parents are `[projected, weights]`.
+struct Recurrence(Dims);
+
+impl FlexOp<2> for Recurrence {
+    type Tape = Tape;
+    type Extra = ();
+
+    fn forward(
+        &self,
+        [projected, weights]: [&FlexTensor; 2],
+        keep_tape: bool,
+    ) -> (FlexTensor, Option<Tape>, ()) {
+        let (output, tape) = kernel::forward(projected, weights, self.0);
+        (output, keep_tape.then_some(tape), ())
     }
-    plain(projected, weights)
-        .or_else(|| with_autodiff::<NoCheckpointing>(projected, weights))
-        .or_else(|| with_autodiff::<BalancedCheckpointing>(projected, weights))
-}
 
-/// Both tensors on plain Flex: the kernel's forward, tape dropped.
-fn plain(projected: &Tensor<3>, weights: &Tensor<3>) -> Option<Tensor<3>> {
-    let projected = projected.clone().try_into_primitive::<Flex>().ok()?;
-    let weights = weights.clone().try_into_primitive::<Flex>().ok()?;
-    let dims = Dims::of(&projected, &weights)?;
-    let (output, _tape) = kernel::forward(&projected, &weights, dims);
-    Some(Tensor::from_primitive::<Flex>(output))
-}
-
-/// Both tensors on Flex with autodiff (checkpointing strategy `C`): one tracked op.
-fn with_autodiff<C>(projected: &Tensor<3>, weights: &Tensor<3>) -> Option<Tensor<3>>
-where
-    C: CheckpointStrategy,
-    DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>>,
-{
-    let projected = projected.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let weights = weights.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let dims = Dims::of(projected.primitive(), weights.primitive())?;
-    let output = match RecurrenceBackward
-        .prepare::<C>([projected.node(), weights.node()])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(prep) => {
-            let (output, tape) = kernel::forward(projected.primitive(), weights.primitive(), dims);
-            prep.finish(Arc::new(tape), output)
-        }
-        OpsKind::UnTracked(prep) => {
-            let (output, _tape) = kernel::forward(projected.primitive(), weights.primitive(), dims);
-            prep.finish(output)
-        }
-    };
-    Some(Tensor::from_primitive::<Autodiff<Flex, C>>(output))
-}
-
-/// The backward step of the fused recurrence: parents are `[projected, weights]`.
-#[derive(Debug)]
-struct RecurrenceBackward;
-
-impl Backward<Flex, 2> for RecurrenceBackward {
-    type State = Arc<Tape>;
-
-    fn backward(self, ops: Ops<Self::State, 2>, grads: &mut Gradients, _checkpointer: &mut Checkpointer) {
-        let [projected_node, weights_node] = ops.parents;
-        let grad_output = grads.consume::<Flex>(&ops.node);
-        let (grad_projected, grad_weights) =
-            kernel::backward(&ops.state, &grad_output, weights_node.is_some());
-        if let Some(node) = projected_node {
-            grads.register::<Flex>(node.id, grad_projected);
-        }
-        if let (Some(node), Some(grad)) = (weights_node, grad_weights) {
-            grads.register::<Flex>(node.id, grad);
-        }
+    fn backward(
+        tape: &Tape,
+        grad_output: &FlexTensor,
+        [projected, weights]: [bool; 2],
+    ) -> [Option<FlexTensor>; 2] {
+        let (grad_projected, grad_weights) = kernel::backward(tape, grad_output, weights);
+        [projected.then_some(grad_projected), grad_weights]
     }
 }
 

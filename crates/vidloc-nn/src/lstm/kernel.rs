@@ -32,12 +32,9 @@ pub(crate) struct Dims {
 impl Dims {
     /// Reads `B, T, H` from `projected` `[B, T, 8H]` and `weights` `[2, H, 4H]`; `None` when the
     /// shapes do not fit together (the caller then takes the tensor-op path, which reports it).
-    pub fn of(projected: &FlexTensor, weights: &FlexTensor) -> Option<Dims> {
-        let p = projected.layout().shape();
-        let w = weights.layout().shape();
-        if p.num_dims() != 3 || w.num_dims() != 3 {
-            return None;
-        }
+    /// The sizes of a recurrence over `projected: [B, T, 8H]` with `weights: [2, H, 4H]`, or
+    /// `None` for shapes that do not fit together.
+    pub fn of_shapes(p: [usize; 3], w: [usize; 3]) -> Option<Dims> {
         let (batch, time, hidden) = (p[0], p[1], w[1]);
         let fits = w[0] == 2 && w[2] == 4 * hidden && p[2] == 8 * hidden && batch * time * hidden > 0;
         fits.then_some(Dims { batch, time, hidden })
