@@ -18,20 +18,13 @@
 
 mod kernel;
 
-use std::sync::Arc;
-
-use burn::backend::autodiff::checkpoint::base::Checkpointer;
-use burn::backend::autodiff::checkpoint::strategy::{
-    BalancedCheckpointing, CheckpointStrategy, NoCheckpointing,
-};
-use burn::backend::autodiff::grads::Gradients;
-use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
+use burn::backend::Flex;
 use burn::backend::flex::FlexTensor;
-use burn::backend::{Autodiff, DispatchKindConversion, DispatchTensor, Flex};
 use burn::nn::BatchNorm;
 use burn::tensor::{DType, Tensor, TensorData};
 
 use crate::flex_buffers::{contiguous, f32s, flex};
+use crate::flex_op::{self, FlexOp};
 pub(crate) use kernel::Clamp;
 use kernel::{Planes, Stats};
 
@@ -46,7 +39,7 @@ pub(crate) fn forward(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Ten
     if !x.device().is_autodiff() {
         eval_plain(bn, x, clamp)
     } else if bn.training.is_enabled() {
-        train::<NoCheckpointing>(bn, x, clamp).or_else(|| train::<BalancedCheckpointing>(bn, x, clamp))
+        train(bn, x, clamp)
     } else {
         None
     }
@@ -89,52 +82,90 @@ fn eval_plain(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>> 
 
 /// Batch statistics on Flex with autodiff (checkpointing strategy `C`): one tracked op, then the
 /// running-statistics update.
-fn train<C>(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>>
-where
-    C: CheckpointStrategy,
-    DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>>,
-{
-    let (gamma_t, beta_t) = (bn.gamma.val(), bn.beta.val());
-    let x_ad = x.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let gamma_ad = gamma_t.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let beta_ad = beta_t.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let (dims, shape) = planes_of(x_ad.primitive())?;
-    let gamma = channel_values(gamma_t, dims)?;
-    let beta = channel_values(beta_t, dims)?;
+fn train(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>> {
+    let (gamma, beta) = (bn.gamma.val(), bn.beta.val());
+    let [batch, channels, h, w] = x.dims();
+    let fits = batch * channels * h * w > 0 && gamma.dims() == [channels] && beta.dims() == [channels];
+    if !fits {
+        return None;
+    }
+    let op = TrainBatchNorm {
+        epsilon: bn.epsilon,
+        clamp,
+    };
+    let (output, (mean, var)) = flex_op::apply_tracked(&op, &(x, &gamma, &beta))?;
+    update_running_stats(bn, x, mean, var);
+    Some(output)
+}
 
-    let input = contiguous(x_ad.primitive());
-    let (mean, var) = kernel::channel_stats(f32s(&input), dims);
-    let (scale, shift) = kernel::affine_coefficients(&gamma, &beta, &mean, &var, bn.epsilon);
-    let output = flex(kernel::apply(f32s(&input), dims, &scale, &shift, clamp), shape);
-    let inv_std = var
-        .iter()
-        .map(|&v| 1.0 / (v + bn.epsilon as f32).sqrt())
-        .collect();
-    let batch_mean = mean.clone();
+/// The train-mode BatchNorm (batch statistics) and clamp: parents are `[x, γ, β]`; the batch
+/// mean and variance come back for the running statistics.
+struct TrainBatchNorm {
+    epsilon: f64,
+    clamp: Clamp,
+}
 
-    let output = match BatchNormBackward
-        .prepare::<C>([x_ad.node(), gamma_ad.node(), beta_ad.node()])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(prep) => {
-            let stats = Stats {
-                mean,
-                inv_std,
+impl FlexOp<3> for TrainBatchNorm {
+    type Tape = Tape;
+    type Extra = (Vec<f32>, Vec<f32>);
+
+    fn forward(
+        &self,
+        [x, gamma, beta]: [&FlexTensor; 3],
+        keep_tape: bool,
+    ) -> (FlexTensor, Option<Tape>, Self::Extra) {
+        let shape = x.layout().shape();
+        let shape = [shape[0], shape[1], shape[2], shape[3]];
+        let dims = Planes {
+            batch: shape[0],
+            channels: shape[1],
+            plane: shape[2] * shape[3],
+        };
+        let gamma = f32s(&contiguous(gamma)).to_vec();
+        let beta = f32s(&contiguous(beta)).to_vec();
+        let input = contiguous(x);
+        let (mean, var) = kernel::channel_stats(f32s(&input), dims);
+        let (scale, shift) = kernel::affine_coefficients(&gamma, &beta, &mean, &var, self.epsilon);
+        let output = flex(
+            kernel::apply(f32s(&input), dims, &scale, &shift, self.clamp),
+            shape,
+        );
+        let tape = keep_tape.then(|| Tape {
+            input,
+            dims,
+            stats: Stats {
+                mean: mean.clone(),
+                inv_std: var
+                    .iter()
+                    .map(|&v| 1.0 / (v + self.epsilon as f32).sqrt())
+                    .collect(),
                 gamma,
                 scale,
                 shift,
-                clamp,
-            };
-            prep.finish(Arc::new(Tape { input, dims, stats }), output)
-        }
-        OpsKind::UnTracked(prep) => prep.finish(output),
-    };
-    update_running_stats(bn, x, batch_mean, var);
-    Some(Tensor::from_primitive::<Autodiff<Flex, C>>(output))
+                clamp: self.clamp,
+            },
+        });
+        (output, tape, (mean, var))
+    }
+
+    fn backward(
+        tape: &Tape,
+        grad_output: &FlexTensor,
+        [x, gamma, beta]: [bool; 3],
+    ) -> [Option<FlexTensor>; 3] {
+        let grad_output = contiguous(grad_output);
+        let channels = tape.dims.channels;
+        let (grad_x, grad_gamma, grad_beta) =
+            kernel::backward(f32s(&tape.input), f32s(&grad_output), tape.dims, &tape.stats, x);
+        let shape = tape.input.layout().shape();
+        [
+            grad_x.map(|g| flex(g, [shape[0], shape[1], shape[2], shape[3]])),
+            gamma.then(|| flex(grad_gamma, [channels])),
+            beta.then(|| flex(grad_beta, [channels])),
+        ]
+    }
 }
 
-/// burn's update: `running ← (1 − momentum)·running + momentum·batch` (biased batch variance).
 fn update_running_stats(bn: &BatchNorm, x: &Tensor<4>, mean: Vec<f32>, var: Vec<f32>) {
     let device = x.device();
     let momentum = bn.momentum;
@@ -179,47 +210,6 @@ struct Tape {
     input: FlexTensor,
     dims: Planes,
     stats: Stats,
-}
-
-impl std::fmt::Debug for Tape {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        // The input is megabytes of floats; the sizes say enough.
-        f.debug_struct("Tape")
-            .field("dims", &self.dims)
-            .finish_non_exhaustive()
-    }
-}
-
-/// The backward step of the fused BatchNorm: parents are `[x, gamma, beta]`.
-#[derive(Debug)]
-struct BatchNormBackward;
-
-impl Backward<Flex, 3> for BatchNormBackward {
-    type State = Arc<Tape>;
-
-    fn backward(self, ops: Ops<Self::State, 3>, grads: &mut Gradients, _checkpointer: &mut Checkpointer) {
-        let [x_node, gamma_node, beta_node] = ops.parents;
-        let grad_output = contiguous(&grads.consume::<Flex>(&ops.node));
-        let tape = &ops.state;
-        let channels = tape.dims.channels;
-        let (grad_x, grad_gamma, grad_beta) = kernel::backward(
-            f32s(&tape.input),
-            f32s(&grad_output),
-            tape.dims,
-            &tape.stats,
-            x_node.is_some(),
-        );
-        if let (Some(node), Some(grad)) = (x_node, grad_x) {
-            let shape = tape.input.layout().shape();
-            grads.register::<Flex>(node.id, flex(grad, [shape[0], shape[1], shape[2], shape[3]]));
-        }
-        if let Some(node) = gamma_node {
-            grads.register::<Flex>(node.id, flex(grad_gamma, [channels]));
-        }
-        if let Some(node) = beta_node {
-            grads.register::<Flex>(node.id, flex(grad_beta, [channels]));
-        }
-    }
 }
 
 #[cfg(test)]

@@ -19,16 +19,8 @@ mod depthwise;
 mod geometry;
 mod kernel;
 
-use std::sync::Arc;
-
-use burn::backend::autodiff::checkpoint::base::Checkpointer;
-use burn::backend::autodiff::checkpoint::strategy::{
-    BalancedCheckpointing, CheckpointStrategy, NoCheckpointing,
-};
-use burn::backend::autodiff::grads::Gradients;
-use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
+use burn::backend::Flex;
 use burn::backend::flex::FlexTensor;
-use burn::backend::{Autodiff, AutodiffBackend, DispatchKindConversion, DispatchTensor, Flex};
 use burn::nn::BatchNorm;
 use burn::tensor::module;
 use burn::tensor::ops::ConvOptions;
@@ -36,6 +28,7 @@ use burn::tensor::{DType, Tensor};
 
 use super::batch_norm;
 use crate::flex_buffers::{contiguous, f32s};
+use crate::flex_op::{self, FlexOp};
 use geometry::{Epilogue, Geometry, Kind, geometry};
 
 /// `x: [N, C_in, H, W]`, `weight: [C_out, C_in / groups, kh, kw]` → `[N, C_out, H_out, W_out]`,
@@ -108,97 +101,53 @@ pub(crate) fn conv_bn_eval(
 
 /// The Flex op, or `None` where it does not apply.
 fn flex_conv2d(x: &Tensor<4>, weight: &Tensor<4>, options: &ConvOptions<2>) -> Option<Tensor<4>> {
-    if x.dtype() != DType::F32 || weight.dtype() != DType::F32 {
-        return None;
-    }
-    let (g, kind) = geometry(x.dims(), weight.dims(), options)?;
-    plain(x, weight, &g, kind)
-        .or_else(|| tracked::<NoCheckpointing>(x, weight, &g, kind))
-        .or_else(|| tracked::<BalancedCheckpointing>(x, weight, &g, kind))
+    let (geometry, kind) = geometry(x.dims(), weight.dims(), options)?;
+    flex_op::apply(&Conv2d { geometry, kind }, &(x, weight)).map(|(y, ())| y)
 }
 
-/// The forward pass of the kernel `kind` names.
-fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry, kind: Kind) -> FlexTensor {
-    match kind {
-        Kind::Dense => kernel::forward(x, weight, g),
-        Kind::Depthwise => depthwise::forward(x, f32s(&contiguous(weight)), g, None),
-    }
-}
-
-/// Both tensors on plain Flex.
-fn plain(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry, kind: Kind) -> Option<Tensor<4>> {
-    let x = x.clone().try_into_primitive::<Flex>().ok()?;
-    let weight = weight.clone().try_into_primitive::<Flex>().ok()?;
-    Some(Tensor::from_primitive::<Flex>(forward(&x, &weight, g, kind)))
-}
-
-/// The weight on Flex with autodiff (checkpointing strategy `C`), the input too or on plain Flex
-/// (a batch fed to a model on the autodiff device without converting it): one tracked op.
-fn tracked<C>(x: &Tensor<4>, weight: &Tensor<4>, g: &Geometry, kind: Kind) -> Option<Tensor<4>>
-where
-    C: CheckpointStrategy,
-    DispatchTensor: DispatchKindConversion<Autodiff<Flex, C>> + DispatchKindConversion<Flex>,
-{
-    let x = match x.clone().try_into_primitive::<Autodiff<Flex, C>>() {
-        Ok(x) => x,
-        Err(_) => Autodiff::<Flex, C>::from_inner(x.clone().try_into_primitive::<Flex>().ok()?),
-    };
-    let weight = weight.clone().try_into_primitive::<Autodiff<Flex, C>>().ok()?;
-    let output = forward(x.primitive(), weight.primitive(), g, kind);
-    let output = match Conv2dBackward
-        .prepare::<C>([x.node(), weight.node()])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(prep) => {
-            let tape = Tape {
-                x: x.primitive().clone(),
-                weight: weight.primitive().clone(),
-                geometry: *g,
-                kind,
-            };
-            prep.finish(Arc::new(tape), output)
-        }
-        OpsKind::UnTracked(prep) => prep.finish(output),
-    };
-    Some(Tensor::from_primitive::<Autodiff<Flex, C>>(output))
-}
-
-/// What the backward step needs: the forward inputs (shared buffers, not copies).
-#[derive(Debug)]
-struct Tape {
-    x: FlexTensor,
-    weight: FlexTensor,
+/// The convolution of one geometry, through the kernel `kind` names: parents are `[x, weight]`.
+#[derive(Debug, Clone, Copy)]
+struct Conv2d {
     geometry: Geometry,
     kind: Kind,
 }
 
-/// The backward step of the convolution: parents are `[x, weight]`.
-#[derive(Debug)]
-struct Conv2dBackward;
+/// What the backward step needs: the forward inputs (shared buffers, not copies).
+struct Tape {
+    x: FlexTensor,
+    weight: FlexTensor,
+    op: Conv2d,
+}
 
-impl Backward<Flex, 2> for Conv2dBackward {
-    type State = Arc<Tape>;
+impl FlexOp<2> for Conv2d {
+    type Tape = Tape;
+    type Extra = ();
 
-    fn backward(self, ops: Ops<Self::State, 2>, grads: &mut Gradients, _checkpointer: &mut Checkpointer) {
-        let [x_node, weight_node] = ops.parents;
-        let grad_output = grads.consume::<Flex>(&ops.node);
-        let tape = &ops.state;
-        let (g, kind) = (&tape.geometry, tape.kind);
-        if let Some(node) = weight_node {
-            let grad = match kind {
-                Kind::Dense => kernel::weight_grad(&tape.x, &grad_output, g),
-                Kind::Depthwise => depthwise::weight_grad(&tape.x, &grad_output, g),
-            };
-            grads.register::<Flex>(node.id, grad);
-        }
-        if let Some(node) = x_node {
-            let grad = match kind {
-                Kind::Dense => kernel::input_grad(&tape.weight, &grad_output, g),
-                Kind::Depthwise => depthwise::input_grad(&tape.weight, &grad_output, g),
-            };
-            grads.register::<Flex>(node.id, grad);
-        }
+    fn forward(&self, [x, weight]: [&FlexTensor; 2], keep_tape: bool) -> (FlexTensor, Option<Tape>, ()) {
+        let g = &self.geometry;
+        let output = match self.kind {
+            Kind::Dense => kernel::forward(x, weight, g),
+            Kind::Depthwise => depthwise::forward(x, f32s(&contiguous(weight)), g, None),
+        };
+        let tape = keep_tape.then(|| Tape {
+            x: x.clone(),
+            weight: weight.clone(),
+            op: *self,
+        });
+        (output, tape, ())
+    }
+
+    fn backward(tape: &Tape, grad_output: &FlexTensor, [x, weight]: [bool; 2]) -> [Option<FlexTensor>; 2] {
+        let g = &tape.op.geometry;
+        let weight_grad = weight.then(|| match tape.op.kind {
+            Kind::Dense => kernel::weight_grad(&tape.x, grad_output, g),
+            Kind::Depthwise => depthwise::weight_grad(&tape.x, grad_output, g),
+        });
+        let input_grad = x.then(|| match tape.op.kind {
+            Kind::Dense => kernel::input_grad(&tape.weight, grad_output, g),
+            Kind::Depthwise => depthwise::input_grad(&tape.weight, grad_output, g),
+        });
+        [input_grad, weight_grad]
     }
 }
 
