@@ -129,3 +129,97 @@ fn another_codec_is_named() {
     );
     assert!(e.contains("H.264 only") && e.contains("ffmpeg"), "{e}");
 }
+
+/// A valid small MP4 (`n` frames of 32×24), its bytes.
+fn valid_mp4(dir: &std::path::Path, n: usize) -> Vec<u8> {
+    let path = dir.join("valid.mp4");
+    let originals: Vec<RgbImage> = (0..n).map(|i| frame(i, 32, 24)).collect();
+    video::write_mp4(&path, &originals, 10.0).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+/// Opens `bytes` as `name` and reads every frame: the first error, as text (None when all read).
+fn open_and_read_all(dir: &std::path::Path, name: &str, bytes: &[u8]) -> Option<String> {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    let source = match video::open_mp4(&path) {
+        Ok(s) => s,
+        Err(e) => return Some(e.to_string()),
+    };
+    for f in source {
+        if let Err(e) = f {
+            return Some(e.to_string());
+        }
+    }
+    None
+}
+
+#[test]
+fn an_empty_or_overflowing_stts_box_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 6);
+    assert_eq!(open_and_read_all(dir.path(), "ok.mp4", &valid), None);
+    let cases = [
+        (
+            "empty-stts.mp4",
+            video::boxes::empty_stts(&valid).unwrap(),
+            "stts has no entries",
+        ),
+        (
+            "overflowing-stts.mp4",
+            video::boxes::overflowing_stts(&valid).unwrap(),
+            "stts gives times for 4294967296 samples, stsz has 6",
+        ),
+    ];
+    for (name, bytes, what) in cases {
+        let e = open_and_read_all(dir.path(), name, &bytes).expect("refused");
+        assert!(e.contains(name) && e.contains(what), "{e}");
+        assert!(!e.contains('\n'), "one line: {e}");
+    }
+}
+
+#[test]
+fn sample_tables_that_disagree_with_the_file_are_refused_before_decoding() {
+    use video::boxes::{find, with_payload};
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 4);
+    let payload = |kind: &[u8; 4]| {
+        let span = find(&valid, kind).unwrap();
+        (valid[span.range.start + 8..span.range.end].to_vec(), span)
+    };
+    // stts covering one sample too many.
+    let stts = video::boxes::with_stts(&valid, &[(5, 9000)]).unwrap();
+    // A chunk offset past the end of the file.
+    let (mut stco, span) = payload(b"stco");
+    let last = stco.len() - 4;
+    stco[last..].copy_from_slice(&(valid.len() as u32 - 2).to_be_bytes());
+    let stco = with_payload(&valid, &span, &stco).unwrap();
+    // No chunk-to-sample entries.
+    let (_, span) = payload(b"stsc");
+    let stsc = with_payload(&valid, &span, &[0, 0, 0, 0, 0, 0, 0, 0]).unwrap();
+    // A constant sample size far larger than the file.
+    let (mut stsz, span) = payload(b"stsz");
+    stsz[4..8].copy_from_slice(&1_000_000u32.to_be_bytes());
+    let stsz = with_payload(&valid, &span, &stsz).unwrap();
+    for (name, bytes, what) in [
+        ("stts.mp4", stts, "stts gives times for 5 samples, stsz has 4"),
+        ("stco.mp4", stco, "lies outside the file"),
+        ("stsc.mp4", stsc, "stsc has no entries"),
+        ("stsz.mp4", stsz, "more bytes than the file"),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, &bytes).unwrap();
+        let e = video::open_mp4(&path).err().expect(name).to_string();
+        assert!(e.contains(name) && e.contains(what), "{e}");
+    }
+}
+
+#[test]
+fn every_truncation_of_a_video_is_an_error_or_fewer_frames_never_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    for cut in (0..valid.len()).step_by(7) {
+        // Whatever the answer, it must come back (a panic fails the test).
+        let _ = open_and_read_all(dir.path(), "cut.mp4", &valid[..cut]);
+    }
+}
