@@ -1,6 +1,15 @@
-//! Decoding image files into plain pixel buffers.
+//! Decoding image files into plain pixel buffers, within a pixel limit.
+//!
+//! Why a limit: a PNG of 20000×20000 grey compresses to 389 KB and decodes to 400 MB (1.6 GB
+//! of resident memory was measured, issue #23). Every decode here reads the image's size from its
+//! header first and refuses one over [`DecodeLimits::max_pixels`] before any pixel buffer is
+//! allocated: 40 megapixels by default, far above any camera frame (a 4K frame is 8.3) and far
+//! below a bomb. Bytes in memory take the limit as an argument ([`rgb_from_bytes_limited`]); file
+//! decoding (datasets, `vidloc predict`) uses the process-wide limit of [`DecodeLimits::for_files`],
+//! which a command sets once at start-up ([`DecodeLimits::set_for_files`]).
 
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use ::image::{DynamicImage, ImageDecoder, ImageReader};
 
@@ -42,6 +51,71 @@ pub struct ImageHeader {
     pub channels: u8,
     /// Bits per channel (8 or 16).
     pub bits_per_channel: u8,
+}
+
+/// How large an image may be decoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DecodeLimits {
+    /// Width × height at most; larger images are refused from their header.
+    pub max_pixels: u64,
+}
+
+impl DecodeLimits {
+    /// The default [`DecodeLimits::max_pixels`]: 40 megapixels.
+    pub const DEFAULT_MAX_PIXELS: u64 = 40_000_000;
+
+    /// The limits file decoding uses in this process (the default until
+    /// [`DecodeLimits::set_for_files`] is called).
+    pub fn for_files() -> DecodeLimits {
+        DecodeLimits {
+            max_pixels: FILE_MAX_PIXELS.load(Ordering::Relaxed),
+        }
+    }
+
+    /// Makes `self` the limits of every later file decode in this process.
+    pub fn set_for_files(self) {
+        FILE_MAX_PIXELS.store(self.max_pixels, Ordering::Relaxed);
+    }
+
+    /// Why an image of `width × height` is refused, if it is.
+    fn refuse(&self, width: u32, height: u32) -> Option<String> {
+        let pixels = u64::from(width) * u64::from(height);
+        (pixels > self.max_pixels).then(|| {
+            format!(
+                "image of {width}x{height} pixels ({:.1} megapixels) is over the decoding limit of {:.1} \
+                 megapixels ({} pixels)",
+                pixels as f64 / 1e6,
+                self.max_pixels as f64 / 1e6,
+                self.max_pixels
+            )
+        })
+    }
+}
+
+impl Default for DecodeLimits {
+    fn default() -> Self {
+        DecodeLimits {
+            max_pixels: DecodeLimits::DEFAULT_MAX_PIXELS,
+        }
+    }
+}
+
+static FILE_MAX_PIXELS: AtomicU64 = AtomicU64::new(DecodeLimits::DEFAULT_MAX_PIXELS);
+
+/// Decodes `reader` (its format known) after checking the header's size against `limits`;
+/// errors are the reasons, for the caller to prefix.
+fn decode_limited<R: std::io::BufRead + std::io::Seek>(
+    reader: ImageReader<R>,
+    limits: DecodeLimits,
+) -> Result<DynamicImage, String> {
+    let decoder = reader
+        .into_decoder()
+        .map_err(|e| format!("cannot decode image: {e}"))?;
+    let (width, height) = decoder.dimensions();
+    if let Some(reason) = limits.refuse(width, height) {
+        return Err(reason);
+    }
+    DynamicImage::from_decoder(decoder).map_err(|e| format!("cannot decode image: {e}"))
 }
 
 fn reader(path: &Path) -> Result<ImageReader<std::io::BufReader<std::fs::File>>, DataError> {
@@ -107,13 +181,13 @@ pub fn verify_image(path: &Path) -> Result<ImageHeader, DataError> {
     image_header(path)
 }
 
+/// Decodes an image file within [`DecodeLimits::for_files`].
 pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
     let bytes = read_complete(path)?;
-    ImageReader::new(std::io::Cursor::new(bytes))
+    let reader = ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
-        .map_err(|e| DataError::io(path, e))?
-        .decode()
-        .map_err(|e| DataError::image(path, format!("cannot decode image: {e}")))
+        .map_err(|e| DataError::io(path, e))?;
+    decode_limited(reader, DecodeLimits::for_files()).map_err(|reason| DataError::image(path, reason))
 }
 
 /// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB. A raw image of a
@@ -168,8 +242,15 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
 }
 
 /// Decodes an encoded colour image held in memory (PNG or JPEG, by its signature) into 8-bit
-/// RGB; the error says why, for the caller to prefix with where the bytes came from.
+/// RGB, within the default [`DecodeLimits`]; the error says why, for the caller to prefix with
+/// where the bytes came from.
 pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, String> {
+    rgb_from_bytes_limited(bytes, DecodeLimits::default())
+}
+
+/// [`rgb_from_bytes`] within `limits`: an image larger than `limits.max_pixels` is refused from
+/// its header, before its pixels are decoded.
+pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbImage, String> {
     if let Some(reason) = incomplete(bytes) {
         return Err(reason.to_string());
     }
@@ -177,9 +258,11 @@ pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, String> {
     if !matches!(format, ::image::ImageFormat::Png | ::image::ImageFormat::Jpeg) {
         return Err(format!("a {format:?} image; expected PNG or JPEG"));
     }
-    let img = ::image::load_from_memory_with_format(bytes, format)
-        .map_err(|e| format!("cannot decode image: {e}"))?
-        .into_rgb8();
+    let img = decode_limited(
+        ImageReader::with_format(std::io::Cursor::new(bytes), format),
+        limits,
+    )?
+    .into_rgb8();
     Ok(RgbImage {
         width: img.width(),
         height: img.height(),
@@ -241,6 +324,91 @@ mod tests {
                 .to_string()
                 .contains("truncated or corrupt PNG")
         );
+    }
+
+    /// CRC-32 of PNG chunks (ISO 3309), bit by bit: the test's only use.
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = !0u32;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 == 1 {
+                    0xEDB8_8320 ^ (crc >> 1)
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+
+    fn chunk(kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
+        let body = [&kind[..], data].concat();
+        [
+            &(data.len() as u32).to_be_bytes()[..],
+            &body,
+            &crc32(&body).to_be_bytes(),
+        ]
+        .concat()
+    }
+
+    /// A PNG whose header declares `width × height` 8-bit grey pixels, with one tiny IDAT (the
+    /// start of a zlib stream of zeros): a decompression bomb's header without its 389 KB.
+    fn bomb(width: u32, height: u32) -> Vec<u8> {
+        let mut ihdr = Vec::new();
+        ihdr.extend_from_slice(&width.to_be_bytes());
+        ihdr.extend_from_slice(&height.to_be_bytes());
+        ihdr.extend_from_slice(&[8, 0, 0, 0, 0]);
+        [
+            &PNG_SIGNATURE[..],
+            &chunk(b"IHDR", &ihdr),
+            &chunk(b"IDAT", &[0x78, 0x9c, 0x63, 0x00, 0x00]),
+            &PNG_IEND,
+        ]
+        .concat()
+    }
+
+    #[test]
+    fn a_decompression_bomb_is_refused_from_its_header() {
+        let bytes = bomb(20_000, 20_000);
+        let started = std::time::Instant::now();
+        let e = rgb_from_bytes(&bytes).unwrap_err();
+        assert!(
+            started.elapsed() < std::time::Duration::from_millis(50),
+            "{:?}",
+            started.elapsed()
+        );
+        assert_eq!(
+            e,
+            "image of 20000x20000 pixels (400.0 megapixels) is over the decoding limit of 40.0 megapixels (40000000 pixels)"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bomb.png");
+        std::fs::write(&path, &bytes).unwrap();
+        let started = std::time::Instant::now();
+        for e in [load_rgb(&path).unwrap_err(), load_depth_m(&path).unwrap_err()] {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("bomb.png: image of 20000x20000") && msg.contains("limit of 40.0"),
+                "{msg}"
+            );
+        }
+        assert!(started.elapsed() < std::time::Duration::from_millis(50));
+    }
+
+    #[test]
+    fn the_limit_is_configurable_and_a_frame_under_it_decodes() {
+        let png = encoded(::image::ImageFormat::Png); // 32×24 = 768 pixels
+        let jpeg = encoded(::image::ImageFormat::Jpeg);
+        for bytes in [&png, &jpeg] {
+            let tight = DecodeLimits { max_pixels: 767 };
+            let e = rgb_from_bytes_limited(bytes, tight).unwrap_err();
+            assert!(e.contains("32x24") && e.contains("(767 pixels)"), "{e}");
+            let exact = DecodeLimits { max_pixels: 768 };
+            assert_eq!(rgb_from_bytes_limited(bytes, exact).unwrap().width, 32);
+            assert_eq!(rgb_from_bytes(bytes).unwrap().height, 24);
+        }
+        assert_eq!(DecodeLimits::for_files(), DecodeLimits::default());
     }
 
     #[test]

@@ -17,8 +17,8 @@ mod preprocess;
 mod tensor;
 
 pub use decode::{
-    DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m, load_depth_scaled, load_rgb,
-    rgb_from_bytes, verify_image,
+    DecodeLimits, DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m,
+    load_depth_scaled, load_rgb, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
 };
 pub use geometry::{
     CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb, resize_shorter_side,
