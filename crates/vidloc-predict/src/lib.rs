@@ -19,10 +19,12 @@
 //! in the pose log, and counts as a failure in the score.
 //!
 //! Both logs grow while the stream runs (each line flushed) under a `.partial` name until the
-//! source ends. The score goes through the same functions as `vidloc eval`
+//! source ends; the outputs of an earlier run into the same directory are removed first, so a
+//! run that fails leaves only `.partial` files, never an older complete log beside them. The score goes through the same functions as `vidloc eval`
 //! ([`vidloc_eval::sequence_result`], [`vidloc_eval::MethodMetrics`],
 //! [`vidloc_eval::write_scene_outputs`]), so the numbers are the same for the same estimates.
 
+mod clear;
 mod forest;
 mod growing;
 mod record;

@@ -113,8 +113,16 @@ pub(crate) trait Localizer {
 }
 
 impl Localizer for Relocalizer {
-    fn push(&mut self, frame: InputFrame, _name: &str) -> Result<Option<Outcome>, PredictError> {
-        Ok(Relocalizer::push(self, &frame)?.as_ref().map(Outcome::of))
+    fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError> {
+        // The relocalizer knows the frame by its index only; the file (or stream frame) is named
+        // here.
+        let estimate = Relocalizer::push(self, &frame).map_err(|e| match e {
+            vidloc_nn::predict::PredictError::Usage(reason) => {
+                PredictError::Usage(format!("{name}: {reason}"))
+            }
+            other => other.into(),
+        })?;
+        Ok(estimate.as_ref().map(Outcome::of))
     }
     fn finish(&mut self) -> Result<Vec<Outcome>, PredictError> {
         Ok(Relocalizer::finish(self)?.iter().map(Outcome::of).collect())
@@ -165,6 +173,7 @@ pub(crate) fn run_source(
 ) -> Result<PredictSummary, PredictError> {
     let sequence = source.sequence.take();
     std::fs::create_dir_all(out).map_err(|e| PredictError::io(out, e))?;
+    crate::clear::remove_old_outputs(out)?;
     let mut poses = GrowingFile::create(&out.join(POSES_FILE))?;
     poses.line(TUM_HEADER)?;
     let mut records = GrowingFile::create(&out.join(FRAMES_FILE))?;

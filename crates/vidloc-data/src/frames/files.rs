@@ -28,6 +28,33 @@ pub fn is_image_file(path: &Path) -> bool {
     matches!(ext.as_deref(), Some("png" | "jpg" | "jpeg"))
 }
 
+/// Whether the file `path` is one PNG or JPEG image — by its extension, or by its first bytes
+/// (a frame saved without an extension) — rather than a list file.
+pub(crate) fn is_single_image(path: &Path) -> bool {
+    if is_image_file(path) {
+        return true;
+    }
+    let mut head = [0u8; 8];
+    let read = std::fs::File::open(path).and_then(|mut f| std::io::Read::read(&mut f, &mut head));
+    match read {
+        Ok(n) => {
+            head[..n].starts_with(&[0x89, b'P', b'N', b'G']) || head[..n].starts_with(&[0xFF, 0xD8, 0xFF])
+        }
+        Err(_) => false,
+    }
+}
+
+/// One image file as the only frame (colour; its time from the options, 0 by default).
+pub(crate) fn single_image_frames(path: &Path, options: &SourceOptions) -> Result<Vec<FileFrame>, DataError> {
+    let timestamp = timestamps_for(1, options)?[0];
+    Ok(vec![FileFrame {
+        color: Some(path.to_path_buf()),
+        depth: None,
+        timestamp,
+        truth: None,
+    }])
+}
+
 const DEPTH_SUFFIXES: [&str; 3] = [".depth", "_depth", "-depth"];
 const COLOR_SUFFIXES: [&str; 6] = [".color", "_color", "-color", ".rgb", "_rgb", "-rgb"];
 

@@ -15,6 +15,7 @@
 //!   `_color`, `-color`, `.rgb`, `_rgb`, `-rgb` or nothing in place of the depth suffix
 //!   (`frame-000001.color.png` + `frame-000001.depth.png`, `0001_rgb.png` + `0001_depth.png`,
 //!   `0001.jpg` + `0001_depth.png`). A depth image without its colour image is an error.
+//! * **An image file** (PNG or JPEG, by extension or by its first bytes): one frame.
 //! * **A video file** (`.mp4`, `.m4v`, `.mov`): its H.264 track, decoded in process
 //!   ([`video`], cargo feature `video`), timestamps from the container.
 //! * **A list file** (any other file): one frame per line, `path` or `timestamp path` (TUM
@@ -103,6 +104,8 @@ pub enum SourceKind {
     Stdin,
     Sequence,
     Folder,
+    /// One PNG or JPEG file: a single frame.
+    Image,
     List,
     Video,
 }
@@ -196,6 +199,17 @@ fn open_as_is(input: &Path, options: &SourceOptions) -> Result<FrameSource, Data
         return Err(DataError::file(
             input,
             "vidloc was built without video support (cargo feature `video` of vidloc-data)",
+        ));
+    }
+    if files::is_single_image(input) {
+        let frames = files::single_image_frames(input, options)?;
+        let description = format!("image {}", input.display());
+        return Ok(files::file_source(
+            SourceKind::Image,
+            description,
+            frames,
+            options,
+            None,
         ));
     }
     let frames = files::list_frames(input, options)?;

@@ -4,9 +4,10 @@
 //! of resident memory was measured, issue #23). Every decode here reads the image's size from its
 //! header first and refuses one over [`DecodeLimits::max_pixels`] before any pixel buffer is
 //! allocated: 40 megapixels by default, far above any camera frame (a 4K frame is 8.3) and far
-//! below a bomb. Bytes in memory take the limit as an argument ([`rgb_from_bytes_limited`]); file
-//! decoding (datasets, `vidloc predict`) uses the process-wide limit of [`DecodeLimits::for_files`],
-//! which a command sets once at start-up ([`DecodeLimits::set_for_files`]).
+//! below a bomb. [`rgb_from_bytes_limited`] takes the limit as an argument (the service's own); file
+//! decoding (datasets, `vidloc predict`) and [`rgb_from_bytes`] use the process-wide limit of
+//! [`DecodeLimits::process`], which a command sets once at start-up
+//! ([`DecodeLimits::set_for_process`]; the default until then).
 
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -64,16 +65,16 @@ impl DecodeLimits {
     /// The default [`DecodeLimits::max_pixels`]: 40 megapixels.
     pub const DEFAULT_MAX_PIXELS: u64 = 40_000_000;
 
-    /// The limits file decoding uses in this process (the default until
-    /// [`DecodeLimits::set_for_files`] is called).
-    pub fn for_files() -> DecodeLimits {
+    /// The limits of file decoding and [`rgb_from_bytes`] in this process (the default until
+    /// [`DecodeLimits::set_for_process`] is called).
+    pub fn process() -> DecodeLimits {
         DecodeLimits {
             max_pixels: FILE_MAX_PIXELS.load(Ordering::Relaxed),
         }
     }
 
-    /// Makes `self` the limits of every later file decode in this process.
-    pub fn set_for_files(self) {
+    /// Makes `self` the limits of every later file decode and [`rgb_from_bytes`] in this process.
+    pub fn set_for_process(self) {
         FILE_MAX_PIXELS.store(self.max_pixels, Ordering::Relaxed);
     }
 
@@ -181,13 +182,13 @@ pub fn verify_image(path: &Path) -> Result<ImageHeader, DataError> {
     image_header(path)
 }
 
-/// Decodes an image file within [`DecodeLimits::for_files`].
+/// Decodes an image file within [`DecodeLimits::process`].
 pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
     let bytes = read_complete(path)?;
     let reader = ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| DataError::io(path, e))?;
-    decode_limited(reader, DecodeLimits::for_files()).map_err(|reason| DataError::image(path, reason))
+    decode_limited(reader, DecodeLimits::process()).map_err(|reason| DataError::image(path, reason))
 }
 
 /// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB. A raw image of a
@@ -242,10 +243,11 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
 }
 
 /// Decodes an encoded colour image held in memory (PNG or JPEG, by its signature) into 8-bit
-/// RGB, within the default [`DecodeLimits`]; the error says why, for the caller to prefix with
+/// RGB, within [`DecodeLimits::process`] (the default, 40 megapixels, unless the process set
+/// another); the error says why, for the caller to prefix with
 /// where the bytes came from.
 pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, String> {
-    rgb_from_bytes_limited(bytes, DecodeLimits::default())
+    rgb_from_bytes_limited(bytes, DecodeLimits::process())
 }
 
 /// [`rgb_from_bytes`] within `limits`: an image larger than `limits.max_pixels` is refused from
@@ -408,7 +410,7 @@ mod tests {
             assert_eq!(rgb_from_bytes_limited(bytes, exact).unwrap().width, 32);
             assert_eq!(rgb_from_bytes(bytes).unwrap().height, 24);
         }
-        assert_eq!(DecodeLimits::for_files(), DecodeLimits::default());
+        assert_eq!(DecodeLimits::process(), DecodeLimits::default());
     }
 
     #[test]

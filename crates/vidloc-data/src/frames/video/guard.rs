@@ -20,6 +20,9 @@ thread_local! {
     static QUIET: Cell<bool> = const { Cell::new(false) };
 }
 
+/// What the error of a caught panic says, for the fuzz harness to count such inputs apart.
+pub const PANICKED: &str = "panicked: ";
+
 fn install_quiet_hook() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -33,7 +36,7 @@ fn install_quiet_hook() {
 }
 
 /// Runs `f` (which calls into the `mp4` crate for `path`); a panic in it is returned as an
-/// error naming the file and `what` panicked, with the panic's message.
+/// error naming the file and `what` panicked, with the panic's message ([`PANICKED`] in it).
 pub(super) fn no_panic<T>(path: &Path, what: &str, f: impl FnOnce() -> T) -> Result<T, DataError> {
     install_quiet_hook();
     let was_quiet = QUIET.with(|q| q.replace(true));
@@ -48,7 +51,7 @@ pub(super) fn no_panic<T>(path: &Path, what: &str, f: impl FnOnce() -> T) -> Res
         DataError::file(
             path,
             format!(
-                "not a readable MP4 file ({what} failed: {})",
+                "not a readable MP4 file ({what} {PANICKED}{})",
                 message.replace('\n', " ")
             ),
         )
@@ -68,7 +71,7 @@ mod tests {
         .to_string();
         assert_eq!(
             e,
-            "clip.mp4: not a readable MP4 file (the parser failed: index out of bounds)"
+            "clip.mp4: not a readable MP4 file (the parser panicked: index out of bounds)"
         );
         assert_eq!(no_panic(Path::new("clip.mp4"), "the parser", || 7).unwrap(), 7);
         assert!(!QUIET.with(Cell::get), "the thread is loud again after the call");

@@ -34,6 +34,7 @@ use crate::DataError;
 use crate::image::RgbImage;
 
 pub use demux::H264Track;
+pub use guard::PANICKED;
 pub use write::write_mp4;
 
 /// What to run instead for a video vidloc cannot decode.
