@@ -223,3 +223,26 @@ fn every_truncation_of_a_video_is_an_error_or_fewer_frames_never_a_panic() {
         let _ = open_and_read_all(dir.path(), "cut.mp4", &valid[..cut]);
     }
 }
+
+#[test]
+fn a_box_of_size_zero_inside_a_container_is_an_error_not_an_endless_loop() {
+    // The mp4 crate's container loop seeks to `box start + size`: with size 0 it re-reads the
+    // same header forever (found by the mp4-container fuzz target).
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    for kind in [b"vmhd", b"dinf", b"stts"] {
+        let span = video::boxes::find(&valid, kind).unwrap();
+        let mut bytes = valid.clone();
+        bytes[span.range.start..span.range.start + 4].copy_from_slice(&[0, 0, 0, 0]);
+        let dir = dir.path().to_path_buf();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(open_and_read_all(&dir, "zero.mp4", &bytes));
+        });
+        let answer = rx
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .expect("the parse ends");
+        let e = answer.expect("refused");
+        assert!(e.contains("zero.mp4") && e.contains("not a readable MP4"), "{e}");
+    }
+}

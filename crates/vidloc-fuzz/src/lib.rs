@@ -11,8 +11,11 @@
 //! (`cameras.txt`, `images.txt`), `transforms.json` (through the dataset scan), the RobotCar tables
 //! (`<camera>.timestamps`, `gps/ins.csv`, `vo/vo.csv`), a checkpoint's `state.json` and
 //! `model.bpk` (loaded into a tiny network), pretrained safetensors weights, and the frame bodies of
-//! `vidloc serve` and `vidloc predict --input -` (one encoded image in memory; a stream of them).
+//! `vidloc serve` and `vidloc predict --input -` (one encoded image in memory; a stream of them),
+//! and MP4 containers ([`mp4`]: H.264 video as `vidloc predict` reads it).
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
+mod mp4;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
@@ -42,11 +45,12 @@ pub enum Target {
     SafetensorsWeights,
     FrameBody,
     FrameStream,
+    Mp4Container,
 }
 
 impl Target {
     /// Every target.
-    pub const ALL: [Target; 19] = [
+    pub const ALL: [Target; 20] = [
         Target::PoseTxt,
         Target::SplitFile,
         Target::TumSequence,
@@ -66,6 +70,7 @@ impl Target {
         Target::SafetensorsWeights,
         Target::FrameBody,
         Target::FrameStream,
+        Target::Mp4Container,
     ];
 
     /// The target's command-line name.
@@ -90,6 +95,7 @@ impl Target {
             Target::SafetensorsWeights => "safetensors-weights",
             Target::FrameBody => "frame-body",
             Target::FrameStream => "frame-stream",
+            Target::Mp4Container => "mp4-container",
         }
     }
 }
@@ -105,6 +111,9 @@ pub struct Stats {
     pub panics: u64,
     /// The first panicking input.
     pub first_panic: Option<(Vec<u8>, String)>,
+    /// `mp4-container`: inputs on which the `mp4` crate panicked and vidloc's boundary turned the
+    /// panic into an error (no panic for the user, but one the validation did not pre-empt).
+    pub caught: u64,
 }
 
 const HOSTILE: &[&str] = &[
@@ -255,6 +264,7 @@ fn seeds(target: Target, ctx: &Context) -> Vec<Vec<u8>> {
             ]
             .concat(),
         ],
+        Target::Mp4Container => mp4::seeds(ctx.dir.path()),
     }
 }
 
@@ -264,6 +274,8 @@ pub struct Context {
     /// The tiny network `checkpoint-model` inputs are loaded into, and its saved weights.
     network: Option<vidloc_nn::model::Network>,
     model_bytes: Option<Vec<u8>>,
+    /// `mp4-container`'s counters.
+    mp4: mp4::Mp4State,
 }
 
 impl Context {
@@ -279,6 +291,7 @@ impl Context {
             dir,
             network: None,
             model_bytes: None,
+            mp4: mp4::Mp4State::default(),
         };
         match target {
             Target::TransformsJson => {
@@ -463,6 +476,7 @@ fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
             vidloc_nn::weights::StateDict::open,
         )?,
         Target::FrameBody => vidloc_data::image::rgb_from_bytes(input).is_ok(),
+        Target::Mp4Container => mp4::feed(dir, input, &ctx.mp4)?,
         Target::FrameStream => {
             // `vidloc predict --input -`: split the stream into images, decode each.
             let mut reader = std::io::Cursor::new(input);
@@ -509,7 +523,9 @@ pub fn run_until(
         }
         let base = &corpus[rng.random_range(0..corpus.len())];
         let input = if i < corpus.len() as u64 {
-            base.clone()
+            corpus[i as usize].clone()
+        } else if target == Target::Mp4Container {
+            mp4::mutate(&mut rng, base)
         } else {
             mutate(&mut rng, base)
         };
@@ -538,6 +554,7 @@ pub fn run_until(
         }
     }
     std::panic::set_hook(hook);
+    stats.caught = ctx.mp4.caught.get();
     Ok(stats)
 }
 
@@ -563,5 +580,16 @@ mod tests {
                 target.name()
             );
         }
+    }
+
+    /// The MP4 smoke run: a few thousand containers, the crafted seeds among them (refused),
+    /// no panic, none caught at the boundary either.
+    #[test]
+    fn smoke_mp4_container() {
+        let stats = run(Target::Mp4Container, 3000, 2, |_| {}).unwrap();
+        assert_eq!(stats.inputs, 3000);
+        assert_eq!(stats.panics, 0, "{:?}", stats.first_panic);
+        assert_eq!(stats.caught, 0, "panics of the mp4 crate caught at the boundary");
+        assert!(stats.accepted >= 1 && stats.accepted < stats.inputs, "{stats:?}");
     }
 }

@@ -36,8 +36,13 @@ fn main() -> ExitCode {
         }) {
             Ok(s) => {
                 eprint!("\r");
+                let caught = if t == Target::Mp4Container {
+                    format!(", {} caught at the mp4 boundary", s.caught)
+                } else {
+                    String::new()
+                };
                 println!(
-                    "{}: {} inputs, {} accepted, {} panics ({:.1} s)",
+                    "{}: {} inputs, {} accepted, {} panics{caught} ({:.1} s)",
                     t.name(),
                     s.inputs,
                     s.accepted,

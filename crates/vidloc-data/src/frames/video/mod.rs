@@ -19,6 +19,7 @@
 
 pub mod boxes;
 mod demux;
+mod forward;
 mod guard;
 mod write;
 
