@@ -439,3 +439,74 @@ fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
         "{line}"
     );
 }
+
+#[test]
+fn hostile_videos_single_images_and_a_failed_run_over_an_old_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let (run, data) = tiny_vidloc(dir.path());
+    let dataset = vidloc_data::Dataset::open(&data).unwrap();
+    let seq = dataset.sequences(vidloc_data::Split::Test).next().unwrap();
+    let out_dir = dir.path().join("out");
+
+    // The two MP4s of issue #23 (empty and overflowing stts): exit 2, one line, no panic.
+    let originals: Vec<_> = seq.frames[..4]
+        .iter()
+        .map(|f| vidloc_data::image::load_rgb(&f.color).unwrap())
+        .collect();
+    let video = dir.path().join("walk.mp4");
+    vidloc_data::frames::video::write_mp4(&video, &originals, 10.0).unwrap();
+    let valid = std::fs::read(&video).unwrap();
+    let boxes = |f: fn(&[u8]) -> Option<Vec<u8>>| f(&valid).unwrap();
+    for (name, bytes) in [
+        (
+            "empty-stts.mp4",
+            boxes(vidloc_data::frames::video::boxes::empty_stts),
+        ),
+        (
+            "overflowing-stts.mp4",
+            boxes(vidloc_data::frames::video::boxes::overflowing_stts),
+        ),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let line = error_line(&predict(&run, s(&path), &out_dir, &[]));
+        assert!(line.contains(name) && line.contains("stts"), "{line}");
+    }
+
+    // One PNG as --input: one frame, one pose.
+    let single = dir.path().join("single");
+    let out = predict(&run, s(&seq.frames[0].color), &single, &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(poses(&single.join("poses.txt")).len(), 1);
+
+    // A frame of another size: the error names its file. Run into the output of the single
+    // image: the old complete log does not stay beside the new partial one.
+    let mixed = dir.path().join("mixed");
+    std::fs::create_dir_all(&mixed).unwrap();
+    std::fs::copy(&seq.frames[0].color, mixed.join("a.png")).unwrap();
+    std::fs::copy(&seq.frames[1].color, mixed.join("b.png")).unwrap();
+    image::RgbImage::new(20, 16).save(mixed.join("c.png")).unwrap();
+    let line = error_line(&predict(&run, s(&mixed), &single, &[]));
+    assert!(
+        line.contains("c.png") && line.contains("20x16 but the stream started with 40x30"),
+        "{line}"
+    );
+    assert!(!single.join("poses.txt").exists(), "the old complete log is gone");
+    assert!(!single.join("frames.jsonl").exists());
+    assert!(
+        single.join("poses.txt.partial").exists(),
+        "the failed run's partial log"
+    );
+
+    // The decoding limit: an image over --max-pixels is refused naming it, its size and the limit.
+    let line = error_line(&predict(
+        &run,
+        s(&seq.frames[0].color),
+        &out_dir,
+        &["--max-pixels", "1000"],
+    ));
+    assert!(
+        line.contains("40x30 pixels") && line.contains("decoding limit") && line.contains("(1000 pixels)"),
+        "{line}"
+    );
+}

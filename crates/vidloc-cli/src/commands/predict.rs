@@ -12,6 +12,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use vidloc_data::frames::{self, SourceOptions};
+use vidloc_data::image::DecodeLimits;
 use vidloc_nn::predict::{StreamOptions, TrainedModel};
 use vidloc_predict::{ForestPredictOptions, FrameRecord, PredictOptions, predict, predict_forest};
 
@@ -29,8 +30,8 @@ pub struct PredictArgs {
     /// the camera it was trained on).
     #[arg(long, value_name = "MODEL")]
     forest: Option<PathBuf>,
-    /// Frames: a folder of images, a list file, a dataset sequence directory, or `-` for
-    /// PNG/JPEG (or `--raw`) frames on standard input.
+    /// Frames: a folder of images, one image, a list file, a dataset sequence directory, an
+    /// H.264 MP4 video, or `-` for PNG/JPEG (or `--raw`) frames on standard input.
     #[arg(long)]
     input: PathBuf,
     /// Output directory (poses.txt, frames.jsonl; metrics.json and score/ with --score).
@@ -61,6 +62,10 @@ pub struct PredictArgs {
     /// Standard input carries raw RGB frames of WxH pixels (e.g. 640x480) instead of PNG/JPEG.
     #[arg(long, value_parser = parse_size, value_name = "WxH")]
     raw: Option<(u32, u32)>,
+    /// Largest image decoded, width × height pixels: larger ones are refused from their header
+    /// (a decompression bomb never allocates its pixels).
+    #[arg(long, default_value_t = DecodeLimits::DEFAULT_MAX_PIXELS, value_parser = clap::value_parser!(u64).range(1..))]
+    max_pixels: u64,
     /// Depth PNG units per metre for folders and lists (1000: millimetres; TUM: 5000).
     #[arg(long, default_value_t = 1000.0)]
     depth_scale: f64,
@@ -98,6 +103,19 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// Run `vidloc predict`.
 pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
+    DecodeLimits {
+        max_pixels: args.max_pixels,
+    }
+    .set_for_process();
+    if let Some((w, h)) = args.raw
+        && u64::from(w) * u64::from(h) > args.max_pixels
+    {
+        anyhow::bail!(
+            "--raw {w}x{h}: frames of {} pixels are over --max-pixels {}",
+            u64::from(w) * u64::from(h),
+            args.max_pixels
+        );
+    }
     // What the source must decode: a forest reads RGB-D, a network its run's input mode.
     let (model, forest) = match (&args.run, &args.forest) {
         (Some(run), _) => {
