@@ -45,7 +45,7 @@ NORMAL=$(ls room/*/*.color.png 2>/dev/null | head -1 || true)
 measure() { # label input
     local status=0
     /usr/bin/time -f "%M %e" -o time.txt "$BIN" predict --run run --input "$2" --out "out-$1" 2> err.txt || status=$?
-    read -r rss secs < time.txt
+    read -r rss secs < <(tail -1 time.txt)
     echo "$1: $(stat -c %s "$2") bytes, exit $status, peak RSS $((rss / 1024)) MiB, ${secs} s; stderr: $(grep -v '^$' err.txt | tail -1)"
 }
 echo "# $(uptime)"
