@@ -84,10 +84,10 @@ mod tests {
         assert_eq!(r.seek(SeekFrom::Start(10)).unwrap(), 10);
         r.read_exact(&mut b).unwrap();
         assert_eq!(b, [10, 11, 12, 13]);
-        assert_eq!(r.seek(SeekFrom::Current(0)).unwrap(), 14);
+        assert_eq!(r.seek(SeekFrom::Current(2)).unwrap(), 16);
         assert!(r.seek(SeekFrom::Start(8)).is_err());
         assert!(r.seek(SeekFrom::Current(-1)).is_err());
         r.read_exact(&mut b).unwrap();
-        assert_eq!(b, [14, 15, 16, 17], "a refused seek moves nothing");
+        assert_eq!(b, [16, 17, 18, 19], "a refused seek moves nothing");
     }
 }
