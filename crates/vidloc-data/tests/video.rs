@@ -246,3 +246,25 @@ fn a_box_of_size_zero_inside_a_container_is_an_error_not_an_endless_loop() {
         assert!(e.contains("zero.mp4") && e.contains("not a readable MP4"), "{e}");
     }
 }
+
+#[test]
+fn the_crafted_files_do_make_the_mp4_crates_own_sample_reader_panic() {
+    // What the tests above guard against is real: mp4 0.14's read_sample unwraps the stts lookup
+    // (track.rs:553). Should a later mp4 release stop panicking, this test says so.
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    for bytes in [
+        video::boxes::empty_stts(&valid).unwrap(),
+        video::boxes::overflowing_stts(&valid).unwrap(),
+    ] {
+        let size = bytes.len() as u64;
+        let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
+        let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            for sample in 1..=3 {
+                let _ = reader.read_sample(1, sample);
+            }
+        }))
+        .is_err();
+        assert!(panicked, "mp4's own reader panics on this file");
+    }
+}
