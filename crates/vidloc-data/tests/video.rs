@@ -268,3 +268,20 @@ fn the_crafted_files_do_make_the_mp4_crates_own_sample_reader_panic() {
         assert!(panicked, "mp4's own reader panics on this file");
     }
 }
+
+#[test]
+fn a_quicktime_meta_box_without_version_and_flags_still_reads() {
+    // iPhone .mov files: `udta/meta` starts directly with its `hdlr` box, which the mp4 crate
+    // reads by seeking 8 bytes back — one of the few backward seeks the reader allows.
+    fn bx(kind: &[u8; 4], payload: &[u8]) -> Vec<u8> {
+        [&((8 + payload.len()) as u32).to_be_bytes()[..], kind, payload].concat()
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    let hdlr = bx(b"hdlr", &[&[0u8; 8][..], b"mdir", &[0u8; 12], b"\0"].concat());
+    let udta = bx(b"udta", &bx(b"meta", &hdlr));
+    let moov = video::boxes::find(&valid, b"moov").unwrap();
+    let payload = [&valid[moov.range.start + 8..moov.range.end], &udta[..]].concat();
+    let bytes = video::boxes::with_payload(&valid, &moov, &payload).unwrap();
+    assert_eq!(open_and_read_all(dir.path(), "iphone.mov", &bytes), None);
+}

@@ -3,8 +3,8 @@
 //!
 //! Why not `mp4::Mp4Reader::read_sample`: it trusts the sample tables and unwraps (an empty or
 //! overflowing `stts` box panics at `track.rs:553`; fragmented files underflow and overflow in
-//! several places). Here the crate only parses the boxes, from a reader that cannot go backwards
-//! ([`super::forward`]: no endless loop on a box of size 0) and behind [`super::guard`] (a panic
+//! several places). Here the crate only parses the boxes, from a reader that goes backwards only
+//! a few times ([`super::seek_budget`]: no endless loop on a box of size 0) and behind [`super::guard`] (a panic
 //! in the parser becomes an error, as a last resort); every sample's file offset, size, presentation time and sync
 //! flag is then resolved from the raw tables with checked arithmetic before any sample is read:
 //! `stsz` non-empty and its bytes no more than the file holds, `stts` (and `ctts`, when present)
@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 use mp4::{MediaType, Mp4Track, TrackType};
 
-use super::forward::ForwardOnly;
+use super::seek_budget::SeekBudget;
 use super::{ffmpeg_hint, guard};
 use crate::DataError;
 
@@ -62,7 +62,7 @@ impl H264Track {
         let size = file.metadata().map_err(|e| DataError::io(path, e))?.len();
         let parse_from = file.try_clone().map_err(|e| DataError::io(path, e))?;
         let header = guard::no_panic(path, "the MP4 box parser", || {
-            parse(path, ForwardOnly::new(parse_from), size)
+            parse(path, SeekBudget::new(parse_from), size)
         })??;
         Ok(H264Track {
             path: path.to_path_buf(),
@@ -120,7 +120,7 @@ impl H264Track {
 }
 
 /// The H.264 track's header and validated samples, from the boxes of a file of `size` bytes.
-fn parse(path: &Path, reader: ForwardOnly, size: u64) -> Result<Header, DataError> {
+fn parse(path: &Path, reader: SeekBudget, size: u64) -> Result<Header, DataError> {
     let bad = |what: String| DataError::file(path, format!("{what}; {}", ffmpeg_hint(path)));
     let reader = mp4::Mp4Reader::read_header(reader, size)
         .map_err(|e| bad(format!("not a readable MP4 file ({e})")))?;

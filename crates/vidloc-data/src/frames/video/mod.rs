@@ -19,8 +19,8 @@
 
 pub mod boxes;
 mod demux;
-mod forward;
 mod guard;
+mod seek_budget;
 mod write;
 
 use std::collections::VecDeque;
