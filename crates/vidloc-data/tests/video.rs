@@ -129,3 +129,159 @@ fn another_codec_is_named() {
     );
     assert!(e.contains("H.264 only") && e.contains("ffmpeg"), "{e}");
 }
+
+/// A valid small MP4 (`n` frames of 32×24), its bytes.
+fn valid_mp4(dir: &std::path::Path, n: usize) -> Vec<u8> {
+    let path = dir.join("valid.mp4");
+    let originals: Vec<RgbImage> = (0..n).map(|i| frame(i, 32, 24)).collect();
+    video::write_mp4(&path, &originals, 10.0).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+/// Opens `bytes` as `name` and reads every frame: the first error, as text (None when all read).
+fn open_and_read_all(dir: &std::path::Path, name: &str, bytes: &[u8]) -> Option<String> {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    let source = match video::open_mp4(&path) {
+        Ok(s) => s,
+        Err(e) => return Some(e.to_string()),
+    };
+    for f in source {
+        if let Err(e) = f {
+            return Some(e.to_string());
+        }
+    }
+    None
+}
+
+#[test]
+fn an_empty_or_overflowing_stts_box_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 6);
+    assert_eq!(open_and_read_all(dir.path(), "ok.mp4", &valid), None);
+    let cases = [
+        (
+            "empty-stts.mp4",
+            video::boxes::empty_stts(&valid).unwrap(),
+            "stts has no entries",
+        ),
+        (
+            "overflowing-stts.mp4",
+            video::boxes::overflowing_stts(&valid).unwrap(),
+            "stts gives times for 4294967296 samples, stsz has 6",
+        ),
+    ];
+    for (name, bytes, what) in cases {
+        let e = open_and_read_all(dir.path(), name, &bytes).expect("refused");
+        assert!(e.contains(name) && e.contains(what), "{e}");
+        assert!(!e.contains('\n'), "one line: {e}");
+    }
+}
+
+#[test]
+fn sample_tables_that_disagree_with_the_file_are_refused_before_decoding() {
+    use video::boxes::{find, with_payload};
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 4);
+    let payload = |kind: &[u8; 4]| {
+        let span = find(&valid, kind).unwrap();
+        (valid[span.range.start + 8..span.range.end].to_vec(), span)
+    };
+    // stts covering one sample too many.
+    let stts = video::boxes::with_stts(&valid, &[(5, 9000)]).unwrap();
+    // A chunk offset past the end of the file.
+    let (mut stco, span) = payload(b"stco");
+    let last = stco.len() - 4;
+    stco[last..].copy_from_slice(&(valid.len() as u32 - 2).to_be_bytes());
+    let stco = with_payload(&valid, &span, &stco).unwrap();
+    // No chunk-to-sample entries.
+    let (_, span) = payload(b"stsc");
+    let stsc = with_payload(&valid, &span, &[0, 0, 0, 0, 0, 0, 0, 0]).unwrap();
+    // A constant sample size far larger than the file.
+    let (mut stsz, span) = payload(b"stsz");
+    stsz[4..8].copy_from_slice(&1_000_000u32.to_be_bytes());
+    let stsz = with_payload(&valid, &span, &stsz).unwrap();
+    for (name, bytes, what) in [
+        ("stts.mp4", stts, "stts gives times for 5 samples, stsz has 4"),
+        ("stco.mp4", stco, "lies outside the file"),
+        ("stsc.mp4", stsc, "stsc has no entries"),
+        ("stsz.mp4", stsz, "more bytes than the file"),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, &bytes).unwrap();
+        let e = video::open_mp4(&path).err().expect(name).to_string();
+        assert!(e.contains(name) && e.contains(what), "{e}");
+    }
+}
+
+#[test]
+fn every_truncation_of_a_video_is_an_error_or_fewer_frames_never_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    for cut in (0..valid.len()).step_by(7) {
+        // Whatever the answer, it must come back (a panic fails the test).
+        let _ = open_and_read_all(dir.path(), "cut.mp4", &valid[..cut]);
+    }
+}
+
+#[test]
+fn a_box_of_size_zero_inside_a_container_is_an_error_not_an_endless_loop() {
+    // The mp4 crate's container loop seeks to `box start + size`: with size 0 it re-reads the
+    // same header forever (found by the mp4-container fuzz target).
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    for kind in [b"vmhd", b"dinf", b"stts"] {
+        let span = video::boxes::find(&valid, kind).unwrap();
+        let mut bytes = valid.clone();
+        bytes[span.range.start..span.range.start + 4].copy_from_slice(&[0, 0, 0, 0]);
+        let dir = dir.path().to_path_buf();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(open_and_read_all(&dir, "zero.mp4", &bytes));
+        });
+        let answer = rx
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .expect("the parse ends");
+        let e = answer.expect("refused");
+        assert!(e.contains("zero.mp4") && e.contains("not a readable MP4"), "{e}");
+    }
+}
+
+#[test]
+fn the_crafted_files_do_make_the_mp4_crates_own_sample_reader_panic() {
+    // What the tests above guard against is real: mp4 0.14's read_sample unwraps the stts lookup
+    // (track.rs:553). Should a later mp4 release stop panicking, this test says so.
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    for bytes in [
+        video::boxes::empty_stts(&valid).unwrap(),
+        video::boxes::overflowing_stts(&valid).unwrap(),
+    ] {
+        let size = bytes.len() as u64;
+        let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
+        let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            for sample in 1..=3 {
+                let _ = reader.read_sample(1, sample);
+            }
+        }))
+        .is_err();
+        assert!(panicked, "mp4's own reader panics on this file");
+    }
+}
+
+#[test]
+fn a_quicktime_meta_box_without_version_and_flags_still_reads() {
+    // iPhone .mov files: `udta/meta` starts directly with its `hdlr` box, which the mp4 crate
+    // reads by seeking 8 bytes back — one of the few backward seeks the reader allows.
+    fn bx(kind: &[u8; 4], payload: &[u8]) -> Vec<u8> {
+        [&((8 + payload.len()) as u32).to_be_bytes()[..], kind, payload].concat()
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let valid = valid_mp4(dir.path(), 3);
+    let hdlr = bx(b"hdlr", &[&[0u8; 8][..], b"mdir", &[0u8; 12], b"\0"].concat());
+    let udta = bx(b"udta", &bx(b"meta", &hdlr));
+    let moov = video::boxes::find(&valid, b"moov").unwrap();
+    let payload = [&valid[moov.range.start + 8..moov.range.end], &udta[..]].concat();
+    let bytes = video::boxes::with_payload(&valid, &moov, &payload).unwrap();
+    assert_eq!(open_and_read_all(dir.path(), "iphone.mov", &bytes), None);
+}

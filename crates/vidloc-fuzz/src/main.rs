@@ -36,8 +36,17 @@ fn main() -> ExitCode {
         }) {
             Ok(s) => {
                 eprint!("\r");
+                let caught = if t == Target::Mp4Container {
+                    format!(", {} caught at the mp4 boundary", s.caught)
+                } else {
+                    String::new()
+                };
                 println!(
+<<<<<<< HEAD
                     "{}: {} inputs, {} accepted ({} of them mutated), {} panics ({:.1} s)",
+=======
+                    "{}: {} inputs, {} accepted, {} panics{caught} ({:.1} s)",
+>>>>>>> rel-video
                     t.name(),
                     s.inputs,
                     s.accepted,
