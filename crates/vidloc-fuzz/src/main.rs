@@ -42,11 +42,7 @@ fn main() -> ExitCode {
                     String::new()
                 };
                 println!(
-<<<<<<< HEAD
-                    "{}: {} inputs, {} accepted ({} of them mutated), {} panics ({:.1} s)",
-=======
-                    "{}: {} inputs, {} accepted, {} panics{caught} ({:.1} s)",
->>>>>>> rel-video
+                    "{}: {} inputs, {} accepted ({} of them mutated), {} panics{caught} ({:.1} s)",
                     t.name(),
                     s.inputs,
                     s.accepted,
