@@ -5,8 +5,8 @@
 //! from the memory budget, and it is decoded on a blocking thread of a pool bounded by
 //! [`crate::Limits::decode_threads`], while the worker keeps running other sessions' frames.
 //!
-//! [`decode_rgb`] is the one place the bytes become pixels (for vidloc-data's pixel-limited
-//! decoder to replace, once it has one).
+//! [`decode_rgb`] is the one place the bytes become pixels, through vidloc-data's pixel-limited
+//! decoder with the service's limit.
 
 use std::io::Cursor;
 use std::sync::Arc;
@@ -15,7 +15,7 @@ use axum::body::Bytes;
 use axum::http::{HeaderMap, StatusCode, header};
 use image::{ImageFormat, ImageReader};
 use tokio::sync::Semaphore;
-use vidloc_data::image::{RgbImage, rgb_from_bytes};
+use vidloc_data::image::{DecodeLimits, RgbImage, rgb_from_bytes_limited};
 use vidloc_data::lens::CameraLens;
 
 use crate::errors::ApiError;
@@ -62,9 +62,10 @@ pub(crate) fn check_media_type(headers: &HeaderMap) -> Result<(), ApiError> {
     }
 }
 
-/// The pixels of an encoded PNG or JPEG (the only decoding call of the service).
-fn decode_rgb(bytes: &[u8]) -> Result<RgbImage, String> {
-    rgb_from_bytes(bytes)
+/// The pixels of an encoded PNG or JPEG (the only decoding call of the service), under the
+/// service's pixel limit (checked again from the header inside the decoder).
+fn decode_rgb(bytes: &[u8], max_pixels: u64) -> Result<RgbImage, String> {
+    rgb_from_bytes_limited(bytes, DecodeLimits { max_pixels })
 }
 
 impl Decoder {
@@ -123,9 +124,9 @@ impl Decoder {
             .acquire()
             .await
             .map_err(|_| ApiError::busy("shutting down"))?;
-        let lens = self.lens;
+        let (lens, max_pixels) = (self.lens, self.max_pixels);
         let rgb = tokio::task::spawn_blocking(move || {
-            let rgb = decode_rgb(&bytes)?;
+            let rgb = decode_rgb(&bytes, max_pixels)?;
             // Frames of the training data's camera are undistorted as its frames were.
             Ok::<_, String>(match lens {
                 Some(lens) => lens.undistort_rgb_if_fits(rgb),
