@@ -26,9 +26,9 @@
 
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
-mod clear;
 mod forest;
 mod growing;
+mod outputs;
 mod record;
 mod run;
 
@@ -36,11 +36,9 @@ use std::path::{Path, PathBuf};
 
 pub use forest::{ForestPredictOptions, predict_forest};
 pub use growing::GrowingFile;
+pub use outputs::{AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, SCORE_DIR, TOP_VIEW_PLOT};
 pub use record::{ComponentRecord, ErrorRecord, FrameRecord, PoseRecord, UncertaintyRecord};
-pub use run::{
-    AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, PredictOptions, PredictSummary, SCORE_DIR,
-    TOP_VIEW_PLOT, method_name, percentile, predict,
-};
+pub use run::{PredictOptions, PredictSummary, method_name, percentile, predict};
 
 /// Why a prediction run failed.
 #[derive(Debug, thiserror::Error)]

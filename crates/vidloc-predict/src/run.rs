@@ -16,20 +16,8 @@ use vidloc_nn::config::ModelKind;
 use vidloc_nn::predict::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel};
 
 use crate::growing::GrowingFile;
+use crate::outputs::{AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, SCORE_DIR, TOP_VIEW_PLOT};
 use crate::{FrameRecord, PredictError, UncertaintyRecord};
-
-/// The TUM pose log, one line per estimated frame.
-pub const POSES_FILE: &str = "poses.txt";
-/// The per-frame records, JSON lines.
-pub const FRAMES_FILE: &str = "frames.jsonl";
-/// With `--score`: the metrics of the sequence, as `vidloc eval` writes them.
-pub const METRICS_FILE: &str = "metrics.json";
-/// With `--score`: `vidloc eval`'s per-scene outputs (pose logs, errors.csv, plots).
-pub const SCORE_DIR: &str = "score";
-/// Without `--score`: the estimated trajectory from above.
-pub const TOP_VIEW_PLOT: &str = "plots/top.png";
-/// Without `--score`: x, y, z, roll, pitch, yaw of the estimates against time.
-pub const AXES_PLOT: &str = "plots/axes.png";
 
 /// How `predict` runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -173,7 +161,7 @@ pub(crate) fn run_source(
 ) -> Result<PredictSummary, PredictError> {
     let sequence = source.sequence.take();
     std::fs::create_dir_all(out).map_err(|e| PredictError::io(out, e))?;
-    crate::clear::remove_old_outputs(out)?;
+    crate::outputs::remove_old_outputs(out)?;
     let mut poses = GrowingFile::create(&out.join(POSES_FILE))?;
     poses.line(TUM_HEADER)?;
     let mut records = GrowingFile::create(&out.join(FRAMES_FILE))?;

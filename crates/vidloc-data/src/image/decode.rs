@@ -14,7 +14,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use ::image::{DynamicImage, ImageDecoder, ImageReader};
 
-use super::bayer::{BayerPattern, load_bayer};
 use crate::DataError;
 
 /// Largest depth sample meaning a reading; 65535 and 0 mean "no reading".
@@ -191,12 +190,9 @@ pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
     decode_limited(reader, DecodeLimits::process()).map_err(|reason| DataError::image(path, reason))
 }
 
-/// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB. A raw image of a
-/// RobotCar camera (recognised by its directory, see [`super::bayer`]) is demosaiced.
-pub fn load_rgb(path: &Path) -> Result<RgbImage, DataError> {
-    if let Some(pattern) = BayerPattern::of_robotcar_path(path) {
-        return load_bayer(path, pattern);
-    }
+/// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB, as it is (a raw
+/// camera mosaic too: [`super::load_rgb`] is the loader that demosaics those).
+pub(super) fn load_plain_rgb(path: &Path) -> Result<RgbImage, DataError> {
     let img = decode(path)?.into_rgb8();
     Ok(RgbImage {
         width: img.width(),
@@ -275,6 +271,7 @@ pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbI
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::load_rgb;
 
     fn encoded(format: ::image::ImageFormat) -> Vec<u8> {
         let img =

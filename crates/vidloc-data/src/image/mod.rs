@@ -10,15 +10,17 @@
 //! * [`Preprocess`]: the whole chain for one frame, used where frames are not cached.
 
 pub mod bayer;
+mod colour;
 mod decode;
 mod geometry;
 mod jitter;
 mod preprocess;
 mod tensor;
 
+pub use colour::load_rgb;
 pub use decode::{
     DecodeLimits, DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m,
-    load_depth_scaled, load_rgb, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
+    load_depth_scaled, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
 };
 pub use geometry::{
     CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb, resize_shorter_side,

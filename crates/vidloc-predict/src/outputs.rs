@@ -1,4 +1,5 @@
-//! Removing an older run's outputs from the output directory before a new run writes there.
+//! The files a prediction run writes into its output directory, and removing an older run's
+//! outputs from it before a new run writes there.
 //!
 //! Why: the logs grow under `.partial` names and are renamed when the source ends
 //! ([`crate::GrowingFile`]), so a run that fails midway leaves only `.partial` files — but an
@@ -9,7 +10,19 @@
 use std::path::Path;
 
 use crate::PredictError;
-use crate::run::{AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, SCORE_DIR, TOP_VIEW_PLOT};
+
+/// The TUM pose log, one line per estimated frame.
+pub const POSES_FILE: &str = "poses.txt";
+/// The per-frame records, JSON lines.
+pub const FRAMES_FILE: &str = "frames.jsonl";
+/// With `--score`: the metrics of the sequence, as `vidloc eval` writes them.
+pub const METRICS_FILE: &str = "metrics.json";
+/// With `--score`: `vidloc eval`'s per-scene outputs (pose logs, errors.csv, plots).
+pub const SCORE_DIR: &str = "score";
+/// Without `--score`: the estimated trajectory from above.
+pub const TOP_VIEW_PLOT: &str = "plots/top.png";
+/// Without `--score`: x, y, z, roll, pitch, yaw of the estimates against time.
+pub const AXES_PLOT: &str = "plots/axes.png";
 
 /// Removes every output of an earlier `predict` into `out` (complete or `.partial`).
 pub(crate) fn remove_old_outputs(out: &Path) -> Result<(), PredictError> {
