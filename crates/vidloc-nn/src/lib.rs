@@ -20,16 +20,12 @@ pub mod bench;
 pub mod checkpoint;
 pub mod config;
 pub mod device;
-mod flex_buffers;
-mod flex_op;
-mod gemm;
 pub mod heads;
 pub mod loss;
 pub mod lstm;
 pub mod model;
 pub mod pipeline;
 pub mod predict;
-mod simd;
 pub mod train;
 pub mod weights;
 

@@ -29,8 +29,6 @@
 //! [`FusedBiLstm::project_frames`] projects each frame once and [`LstmStepper`] runs only the
 //! recurrence steps that one output depends on.
 
-mod flex_op;
-mod kernel;
 pub mod step;
 
 pub use step::LstmStepper;
@@ -144,7 +142,7 @@ impl FusedBiLstm {
     pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
         let projected = self.project(x);
         let weights = self.hidden_weight.val();
-        match flex_op::recurrence(&projected, &weights) {
+        match vidloc_ops::lstm::recurrence(&projected, &weights) {
             Some(output) => output,
             None => self.recurrence_tensor_ops(projected, weights),
         }

@@ -9,8 +9,8 @@ use burn::tensor::activation::{relu, relu6};
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
-use super::batch_norm;
-use super::conv2d::{conv_bn_eval, conv2d};
+use vidloc_ops::batch_norm;
+use vidloc_ops::conv2d::{conv_bn_eval, conv2d};
 
 /// The nonlinearity applied after the BatchNorm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -14,8 +14,8 @@ use burn::tensor::ops::ConvOptions;
 use burn::tensor::{Device, Tensor};
 
 use super::conv_bn::{Activation, ConvBn, ConvBnSpec, global_average_pool};
-use super::conv2d::{conv_bn_eval, conv2d};
-use super::max_pool::max_pool2d;
+use vidloc_ops::conv2d::{conv_bn_eval, conv2d};
+use vidloc_ops::max_pool::max_pool2d;
 
 /// Channel counts of one inception block, in torchvision's argument order:
 /// `(1×1, 3×3 reduce, 3×3, "5×5" reduce, "5×5" (a 3×3 conv), pool projection)`.

@@ -8,15 +8,11 @@
 //! `(x - 127) / 128`); see [`input`]. Pretrained weights are loaded by
 //! [`crate::weights`], which depends on this module (never the other way round).
 
-mod batch_norm;
-mod conv2d;
 mod conv_bn;
 pub mod efficientnet;
 pub mod googlenet;
 pub mod input;
-mod max_pool;
 pub mod small;
-mod window;
 
 use burn::module::Module;
 use burn::tensor::module::adaptive_avg_pool2d;

@@ -20,7 +20,7 @@
 //!   `[H] × [H, 4H]`, no matmul over the window's features.
 //!
 //! Same gate equations as the module's other paths (gate order `i, f, g, o`, `c' = f⊙c + i⊙g`,
-//! `h' = o⊙tanh(c')`); the recurrent product is [`crate::gemm::matmul_into`] on the calling
+//! `h' = o⊙tanh(c')`); the recurrent product is [`vidloc_ops::gemm::matmul_into`] on the calling
 //! thread, the gates use the standard library's `exp`, so results agree with
 //! [`FusedBiLstm::forward`] to float rounding, not bit for bit (a test compares them); they are
 //! deterministic and do not depend on what came before the window.
@@ -28,7 +28,7 @@
 use burn::prelude::*;
 
 use super::FusedBiLstm;
-use crate::gemm::{View, matmul_into};
+use vidloc_ops::gemm::{View, matmul_into};
 
 /// Runs a [`FusedBiLstm`]'s recurrences on cached input projections (see the module docs).
 #[derive(Clone)]

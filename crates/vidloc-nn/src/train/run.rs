@@ -28,11 +28,11 @@ use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceOutput};
 use crate::pipeline;
 use crate::predict::{FrameSource, PredictError, TrainedModel};
-use crate::train::adam::FusedAdam;
 use crate::train::features;
 use crate::train::metrics::{self, EpochMetrics, RunLog};
 use crate::train::samples::{self, EpochData, ValidationSet};
 use crate::weights::load_pretrained;
+use vidloc_ops::adam::FusedAdam;
 
 /// How to run a training.
 #[derive(Debug, Clone)]

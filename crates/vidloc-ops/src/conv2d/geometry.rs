@@ -4,13 +4,13 @@
 
 use burn::tensor::ops::ConvOptions;
 
-use crate::backbone::window::valid_range;
 use crate::simd;
+use crate::window::valid_range;
 
 /// Shapes of one 2-D convolution (dilation 1). A depthwise one ([`Kind::Depthwise`]) has
 /// `in_channels == out_channels`, one `kh × kw` kernel per channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Geometry {
+pub struct Geometry {
     pub batch: usize,
     pub in_channels: usize,
     pub in_h: usize,
@@ -71,7 +71,7 @@ impl Geometry {
 /// What runs on each output channel right after its product, while the block is in cache:
 /// `y = clamp(y·scale[c] + shift[c], low, high)` (an eval-mode BatchNorm and its ReLU / ReLU6).
 #[derive(Clone, Debug)]
-pub(crate) struct Epilogue {
+pub struct Epilogue {
     pub scale: Vec<f32>,
     pub shift: Vec<f32>,
     pub low: f32,
@@ -100,7 +100,7 @@ simd::multiversion! {
 
 /// Which kernel covers a convolution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Kind {
+pub enum Kind {
     /// Groups 1: every output channel reads every input channel ([`super::kernel`]).
     Dense,
     /// Groups `= C_in = C_out`, weight `[C, 1, kh, kw]`: each channel convolved with its own
@@ -112,7 +112,7 @@ pub(crate) enum Kind {
 /// counts, dilation), an empty tensor or a mismatch burn should report.
 ///
 /// - `x`: `[N, C_in, H, W]`; `w`: `[C_out, C_in / groups, kh, kw]`
-pub(crate) fn geometry(x: [usize; 4], w: [usize; 4], options: &ConvOptions<2>) -> Option<(Geometry, Kind)> {
+pub fn geometry(x: [usize; 4], w: [usize; 4], options: &ConvOptions<2>) -> Option<(Geometry, Kind)> {
     let [batch, in_channels, in_h, in_w] = x;
     let [out_channels, w_in, kernel_h, kernel_w] = w;
     let kind = if options.groups == 1 && w_in == in_channels {

@@ -25,14 +25,14 @@ use burn::tensor::{DType, Tensor, TensorData};
 
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::flex_op::{self, FlexOp};
-pub(crate) use kernel::Clamp;
+pub use kernel::Clamp;
 use kernel::{Planes, Stats};
 
 /// `bn` then `clamp(·, low, high)` on Flex, or `None` where the fused op does not apply.
 ///
 /// - `x`: `[N, C, H, W]`, the convolution's output
 /// - returns `[N, C, H, W]`
-pub(crate) fn forward(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>> {
+pub fn forward(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Tensor<4>> {
     if x.dtype() != DType::F32 {
         return None;
     }
@@ -47,7 +47,7 @@ pub(crate) fn forward(bn: &BatchNorm, x: &Tensor<4>, clamp: Clamp) -> Option<Ten
 
 /// Eval-mode BatchNorm as its per-channel affine map `y = x·scale + shift` (running
 /// statistics), for folding into the preceding convolution; `None` for a non-f32 layer.
-pub(crate) fn eval_affine(bn: &BatchNorm) -> Option<(Vec<f32>, Vec<f32>)> {
+pub fn eval_affine(bn: &BatchNorm) -> Option<(Vec<f32>, Vec<f32>)> {
     let values = |t: Tensor<1>| {
         (t.dtype() == DType::F32)
             .then(|| t.into_data().try_to_vec::<f32>().ok())

@@ -26,7 +26,7 @@ use burn::tensor::module;
 use burn::tensor::ops::ConvOptions;
 use burn::tensor::{DType, Tensor};
 
-use super::batch_norm;
+use crate::batch_norm;
 use crate::flex_buffers::{contiguous, f32s};
 use crate::flex_op::{self, FlexOp};
 use geometry::{Epilogue, Geometry, Kind, geometry};
@@ -49,7 +49,7 @@ pub fn conv2d(x: Tensor<4>, weight: Tensor<4>, options: ConvOptions<2>) -> Tenso
 ///
 /// - `x`: `[N, C_in, H, W]`; each weight `[C_out_i, C_in, kh, kw]`
 /// - returns `[N, Σ C_out_i, H_out, W_out]`, or `None` off plain Flex (then run the layers one by one)
-pub(crate) fn conv_bn_eval(
+pub fn conv_bn_eval(
     x: &Tensor<4>,
     layers: &[(Tensor<4>, &BatchNorm)],
     options: &ConvOptions<2>,

@@ -130,13 +130,13 @@ where
 }
 
 /// `x: [N, C_in, H, W]`, `weight: [C_out, C_in, kh, kw]` → `[N, C_out, H_out, W_out]`.
-pub(crate) fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry) -> FlexTensor {
+pub fn forward(x: &FlexTensor, weight: &FlexTensor, g: &Geometry) -> FlexTensor {
     let weight = contiguous(weight);
     forward_values(x, f32s(&weight), g, None)
 }
 
 /// [`forward`] with the weights as values and an optional per-channel [`Epilogue`].
-pub(crate) fn forward_values(
+pub fn forward_values(
     x: &FlexTensor,
     weight: &[f32],
     g: &Geometry,
@@ -196,7 +196,7 @@ fn product_by_row_blocks(
 }
 
 /// `∂L/∂x` `[N, C_in, H, W]` from `grad_output: [N, C_out, H_out, W_out]`.
-pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
+pub fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (weight, grad) = (contiguous(weight), contiguous(grad_output));
     let (w_t, grads) = (View::rows(f32s(&weight), g.out_channels, g.k()).t(), f32s(&grad));
     let (co, p, image) = (g.out_channels, g.out_plane(), g.in_channels * g.in_plane());
@@ -222,7 +222,7 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
 
 /// `∂L/∂W` `[C_out, C_in, kh, kw]` from the input `x` and `grad_output: [N, C_out, H_out, W_out]`:
 /// `Σ_n G[n] × col[n]ᵀ`, accumulated per task and summed once at the end.
-pub(crate) fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
+pub fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (x, grad) = (contiguous(x), contiguous(grad_output));
     let (xs, grads) = (f32s(&x), f32s(&grad));
     let (co, p, size) = (g.out_channels, g.out_plane(), g.out_channels * g.k());

@@ -29,9 +29,9 @@ use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
 use super::geometry::{Epilogue, Geometry};
-use crate::backbone::window::{gather_padded, scatter_add, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::simd;
+use crate::window::{gather_padded, scatter_add, valid_range};
 
 /// Outputs accumulated together in registers: four independent AVX (eight SSE) accumulators,
 /// so the adds of successive taps need not wait on each other (16 gave the AVX2 copy only two
@@ -222,12 +222,7 @@ fn min_planes(g: &Geometry) -> usize {
 
 /// `x: [N, C, H, W]`, `weight: [C, 1, kh, kw]` → `[N, C, H_out, W_out]`, each channel's values
 /// then mapped by the optional per-channel [`Epilogue`] (an eval-mode BatchNorm and its clamp).
-pub(crate) fn forward(
-    x: &FlexTensor,
-    weight: &[f32],
-    g: &Geometry,
-    epilogue: Option<&Epilogue>,
-) -> FlexTensor {
+pub fn forward(x: &FlexTensor, weight: &[f32], g: &Geometry, epilogue: Option<&Epilogue>) -> FlexTensor {
     let x = contiguous(x);
     let xs = f32s(&x);
     let (layout, kk) = (Phases::of(g), g.kernel_h * g.kernel_w);
@@ -283,7 +278,7 @@ fn extend_gradient(
 }
 
 /// `∂L/∂x` `[N, C, H, W]` from the weights `[C, 1, kh, kw]` and `grad_output: [N, C, H_out, W_out]`.
-pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
+pub fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (weight, grad) = (contiguous(weight), contiguous(grad_output));
     let (weight, grads) = (f32s(&weight), f32s(&grad));
     let (layout, kk) = (Phases::of(g), g.kernel_h * g.kernel_w);
@@ -336,7 +331,7 @@ pub(crate) fn input_grad(weight: &FlexTensor, grad_output: &FlexTensor, g: &Geom
 
 /// `∂L/∂W` `[C, 1, kh, kw]` from the input `x: [N, C, H, W]` and `grad_output: [N, C, H_out, W_out]`:
 /// per plane one dot product per tap, then summed over the batch in order.
-pub(crate) fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
+pub fn weight_grad(x: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (x, grad) = (contiguous(x), contiguous(grad_output));
     let (xs, grads) = (f32s(&x), f32s(&grad));
     let (layout, kk) = (Phases::of(g), g.kernel_h * g.kernel_w);

@@ -11,15 +11,17 @@
 use burn::backend::flex::FlexTensor;
 use burn::tensor::Tensor;
 
-use super::kernel::{self, Dims, Tape};
+pub mod kernel;
+
 use crate::flex_op::{self, FlexOp};
+use kernel::{Dims, Tape};
 
 /// The recurrence on Flex, or `None` where the kernel does not apply.
 ///
 /// - `projected`: `[B, T, 8H]`, input projection plus bias (see [`kernel`] for the layout)
 /// - `weights`: `[2, H, 4H]`, recurrent weights
 /// - returns `[B, T, 2H]`
-pub(crate) fn recurrence(projected: &Tensor<3>, weights: &Tensor<3>) -> Option<Tensor<3>> {
+pub fn recurrence(projected: &Tensor<3>, weights: &Tensor<3>) -> Option<Tensor<3>> {
     let dims = Dims::of_shapes(projected.dims(), weights.dims())?;
     flex_op::apply(&Recurrence(dims), &(projected, weights)).map(|(y, ())| y)
 }

@@ -20,7 +20,7 @@
 use rayon::prelude::*;
 
 use super::geometry::Geometry;
-use crate::backbone::window::{gather_padded, scatter_add};
+use crate::window::{gather_padded, scatter_add};
 
 /// Output rows at least this wide are walked row by row, narrower ones by table (see the
 /// module docs for the measurement).

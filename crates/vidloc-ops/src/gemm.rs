@@ -11,7 +11,7 @@ use gemm::Parallelism;
 
 /// A row-major view of a matrix inside a slice: element `(r, c)` at `r·row_stride + c·col_stride`.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct View<'a> {
+pub struct View<'a> {
     pub values: &'a [f32],
     pub rows: usize,
     pub cols: usize,
@@ -58,7 +58,7 @@ impl<'a> View<'a> {
 ///
 /// # Panics
 /// When the shapes disagree or a view reaches outside its slice.
-pub(crate) fn matmul_into(dst: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool, threads: bool) {
+pub fn matmul_into(dst: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool, threads: bool) {
     let (m, k, n) = (a.rows, a.cols, b.cols);
     assert_eq!(b.rows, k, "inner dimensions differ");
     assert_eq!(dst.len(), m * n, "destination size differs from the product");

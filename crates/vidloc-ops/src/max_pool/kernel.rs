@@ -12,12 +12,12 @@
 use burn::backend::flex::FlexTensor;
 use rayon::prelude::*;
 
-use crate::backbone::window::{max_gather, valid_range};
 use crate::flex_buffers::{contiguous, f32s, flex};
+use crate::window::{max_gather, valid_range};
 
 /// Shapes of one max-pool (dilation 1, the same zero-free padding on both sides of each axis).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Geometry {
+pub struct Geometry {
     /// `batch × channels`.
     pub planes: usize,
     pub channels: usize,
@@ -83,7 +83,7 @@ fn pool_plane(src: &[f32], dst: &mut [f32], rows: &mut Vec<f32>, g: &Geometry) {
 }
 
 /// `x: [N, C, H, W]` → `[N, C, H_out, W_out]`.
-pub(crate) fn forward(x: &FlexTensor, g: &Geometry) -> FlexTensor {
+pub fn forward(x: &FlexTensor, g: &Geometry) -> FlexTensor {
     let x = contiguous(x);
     let mut out = vec![0.0f32; g.planes * g.out_plane()];
     out.par_chunks_mut(g.out_plane())
@@ -93,12 +93,7 @@ pub(crate) fn forward(x: &FlexTensor, g: &Geometry) -> FlexTensor {
 }
 
 /// `∂L/∂x` `[N, C, H, W]` from the input, the pooled output and `grad_output`.
-pub(crate) fn backward(
-    x: &FlexTensor,
-    output: &FlexTensor,
-    grad_output: &FlexTensor,
-    g: &Geometry,
-) -> FlexTensor {
+pub fn backward(x: &FlexTensor, output: &FlexTensor, grad_output: &FlexTensor, g: &Geometry) -> FlexTensor {
     let (x, output, grad) = (contiguous(x), contiguous(output), contiguous(grad_output));
     let mut grad_x = vec![0.0f32; g.planes * g.in_plane()];
     let sources = f32s(&x)

@@ -31,7 +31,7 @@ const MIN_TASK: usize = 1 << 14;
 
 /// The sizes of an NCHW tensor as the kernel sees them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Planes {
+pub struct Planes {
     pub batch: usize,
     pub channels: usize,
     /// `H·W`.
@@ -61,7 +61,7 @@ impl Planes {
 }
 
 /// Per-channel mean and biased variance of `x` (`[N, C, H, W]`).
-pub(crate) fn channel_stats(x: &[f32], dims: Planes) -> (Vec<f32>, Vec<f32>) {
+pub fn channel_stats(x: &[f32], dims: Planes) -> (Vec<f32>, Vec<f32>) {
     assert_eq!(x.len(), dims.len());
     let m = dims.per_channel() as f64;
     (0..dims.channels)
@@ -78,7 +78,7 @@ pub(crate) fn channel_stats(x: &[f32], dims: Planes) -> (Vec<f32>, Vec<f32>) {
 }
 
 /// `scale = γ/√(var + ε)` and `shift = β − mean·scale`, per channel.
-pub(crate) fn affine_coefficients(
+pub fn affine_coefficients(
     gamma: &[f32],
     beta: &[f32],
     mean: &[f32],
@@ -100,7 +100,7 @@ pub(crate) fn affine_coefficients(
 }
 
 /// The clamp after the affine map: `(low, high)`; ReLU is `(0, ∞)`, ReLU6 `(0, 6)`, none `(−∞, ∞)`.
-pub(crate) type Clamp = (f32, f32);
+pub type Clamp = (f32, f32);
 
 /// Whether the gradient passes the clamp at output `y` (PyTorch's: not at or beyond a bound).
 #[inline(always)]
@@ -109,7 +109,7 @@ fn passes((low, high): Clamp, y: f32) -> bool {
 }
 
 /// `y = clamp(x·scale + shift, low, high)` per channel.
-pub(crate) fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], (low, high): Clamp) -> Vec<f32> {
+pub fn apply(x: &[f32], dims: Planes, scale: &[f32], shift: &[f32], (low, high): Clamp) -> Vec<f32> {
     assert_eq!(x.len(), dims.len());
     let mut out = vec![0.0f32; x.len()];
     out.par_chunks_mut(dims.plane)
@@ -153,7 +153,7 @@ simd::multiversion! {
 
 /// What the forward pass leaves for [`backward`]: the statistics and the affine map it used.
 #[derive(Debug, Clone)]
-pub(crate) struct Stats {
+pub struct Stats {
     pub mean: Vec<f32>,
     /// `1/√(var + ε)`.
     pub inv_std: Vec<f32>,
@@ -165,7 +165,7 @@ pub(crate) struct Stats {
 
 /// Gradients of a train-mode BatchNorm (+ clamp) with respect to its input `[N, C, H, W]` (when
 /// `want_input`), `γ` and `β` (`[C]` each), given the input `x` and the output gradient `dy`.
-pub(crate) fn backward(
+pub fn backward(
     x: &[f32],
     dy: &[f32],
     dims: Planes,

@@ -23,7 +23,7 @@ use crate::simd;
 
 /// Sizes of one recurrence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Dims {
+pub struct Dims {
     pub batch: usize,
     pub time: usize,
     pub hidden: usize,
@@ -79,7 +79,7 @@ struct DirectionTape {
 
 /// The forward pass's saved values, consumed by [`backward`].
 #[derive(Clone)]
-pub(crate) struct Tape {
+pub struct Tape {
     dims: Dims,
     /// Recurrent weights `[2, H, 4H]`.
     weights: FlexTensor,
@@ -99,7 +99,7 @@ impl std::fmt::Debug for Tape {
 ///
 /// - `projected`: `[B, T, 8H]` f32; `weights`: `[2, H, 4H]` f32 (see the module docs)
 /// - returns the output `[B, T, 2H]` and the tape for [`backward`]
-pub(crate) fn forward(projected: &FlexTensor, weights: &FlexTensor, dims: Dims) -> (FlexTensor, Tape) {
+pub fn forward(projected: &FlexTensor, weights: &FlexTensor, dims: Dims) -> (FlexTensor, Tape) {
     let projected = contiguous(projected);
     let projected = f32s(&projected);
     let weights = weights.to_contiguous();
@@ -137,7 +137,7 @@ pub(crate) fn forward(projected: &FlexTensor, weights: &FlexTensor, dims: Dims) 
 /// - `grad_output`: `[B, T, 2H]`, the gradient of the loss with respect to [`forward`]'s output
 /// - returns the gradients with respect to `projected` `[B, T, 8H]` and, when `want_weights`, to
 ///   `weights` `[2, H, 4H]`
-pub(crate) fn backward(
+pub fn backward(
     tape: &Tape,
     grad_output: &FlexTensor,
     want_weights: bool,

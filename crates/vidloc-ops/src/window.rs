@@ -4,12 +4,7 @@
 use std::ops::Range;
 
 /// Outputs `o` in `0..out_len` with `o·stride + offset` in `0..in_len`, and that first input index.
-pub(crate) fn valid_range(
-    offset: isize,
-    stride: usize,
-    in_len: usize,
-    out_len: usize,
-) -> (Range<usize>, usize) {
+pub fn valid_range(offset: isize, stride: usize, in_len: usize, out_len: usize) -> (Range<usize>, usize) {
     let stride_i = stride as isize;
     // First o with o·stride + offset ≥ 0.
     let first = if offset >= 0 {
@@ -35,7 +30,7 @@ pub(crate) fn valid_range(
 /// loops the compiler vectorises; `perf` showed the generic strided iterator as the hottest
 /// function of the small CNN's training step.
 #[inline(always)]
-pub(crate) fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
+pub fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
     match (stride, dst.split_last_mut()) {
         (_, None) => {}
         (1, _) => dst.copy_from_slice(&src[..dst.len()]),
@@ -63,7 +58,7 @@ pub(crate) fn gather(dst: &mut [f32], src: &[f32], stride: usize) {
 /// One padded row: `dst[cols]` gathered from `src` ([`gather`] with `stride`), every entry
 /// outside `cols` (padding) zero.
 #[inline(always)]
-pub(crate) fn gather_padded(dst: &mut [f32], cols: std::ops::Range<usize>, src: &[f32], stride: usize) {
+pub fn gather_padded(dst: &mut [f32], cols: std::ops::Range<usize>, src: &[f32], stride: usize) {
     let (left, rest) = dst.split_at_mut(cols.start);
     let (middle, right) = rest.split_at_mut(cols.len());
     left.fill(0.0);
@@ -73,7 +68,7 @@ pub(crate) fn gather_padded(dst: &mut [f32], cols: std::ops::Range<usize>, src: 
 
 /// `dst[j·stride] += src[j]` for every `j`: the adjoint of [`gather`].
 #[inline(always)]
-pub(crate) fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {
+pub fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {
     match (stride, src.split_last()) {
         (_, None) => {}
         (1, _) => {
@@ -97,7 +92,7 @@ pub(crate) fn scatter_add(dst: &mut [f32], src: &[f32], stride: usize) {
 
 /// `dst[j] = max(dst[j], src[j·stride])` for every `j` (NaN never wins: `>` is false for it).
 #[inline(always)]
-pub(crate) fn max_gather(dst: &mut [f32], src: &[f32], stride: usize) {
+pub fn max_gather(dst: &mut [f32], src: &[f32], stride: usize) {
     // A select, not a conditional store: it compiles to `maxps` (which also lets NaN lose).
     let keep_max = |d: &mut f32, v: f32| *d = if v > *d { v } else { *d };
     match (stride, dst.split_last_mut()) {

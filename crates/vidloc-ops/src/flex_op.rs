@@ -30,7 +30,7 @@ use burn::tensor::{BackendPrimitive, DType, Float, Tensor};
 type Tracked<C> = <Float as BackendPrimitive<Autodiff<Flex, C>>>::Primitive;
 
 /// A hand-written operation with `N` tensor inputs and one output.
-pub(crate) trait FlexOp<const N: usize>: Send + 'static {
+pub trait FlexOp<const N: usize>: Send + 'static {
     /// What the backward step needs from the forward pass.
     type Tape: Send + Sync + 'static;
     /// What the caller gets besides the output (the BatchNorm's batch statistics; `()` for most).
@@ -49,7 +49,7 @@ pub(crate) trait FlexOp<const N: usize>: Send + 'static {
 }
 
 /// Tensors an op reads: a tuple of f32 tensors of any ranks, as backend primitives.
-pub(crate) trait Inputs<const N: usize> {
+pub trait Inputs<const N: usize> {
     /// Whether every input is f32 (the kernels' dtype).
     fn all_f32(&self) -> bool;
     /// All on plain Flex.
@@ -99,7 +99,7 @@ inputs_for_tuple!(3; A.0, B.1, E.2);
 
 /// `op` on `inputs`: plain Flex, else tracked Flex (no checkpointing, then balanced), else
 /// `None`. The output has rank `D`.
-pub(crate) fn apply<O, I, const N: usize, const D: usize>(op: &O, inputs: &I) -> Option<(Tensor<D>, O::Extra)>
+pub fn apply<O, I, const N: usize, const D: usize>(op: &O, inputs: &I) -> Option<(Tensor<D>, O::Extra)>
 where
     O: FlexOp<N>,
     I: Inputs<N>,
@@ -116,7 +116,7 @@ where
 
 /// [`apply`] without the plain path: for an op whose plain (inference) form is another kernel
 /// (the BatchNorm's running statistics).
-pub(crate) fn apply_tracked<O, I, const N: usize, const D: usize>(
+pub fn apply_tracked<O, I, const N: usize, const D: usize>(
     op: &O,
     inputs: &I,
 ) -> Option<(Tensor<D>, O::Extra)>
