@@ -81,3 +81,30 @@ impl DataError {
         }
     }
 }
+
+/// A name that is not one of the values a setting takes (a split, an input mode, a camera, a
+/// scene): what was given and what would have been accepted.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} '{given}' (expected {expected})")]
+pub struct UnknownName {
+    /// What the name names, e.g. "split".
+    pub what: &'static str,
+    pub given: String,
+    /// The accepted values, in words.
+    pub expected: String,
+}
+
+impl UnknownName {
+    pub fn new(what: &'static str, given: &str, expected: impl Into<String>) -> UnknownName {
+        UnknownName {
+            what,
+            given: given.to_string(),
+            expected: expected.into(),
+        }
+    }
+
+    /// The error for `given` among `names` ("one of: a, b, c").
+    pub fn among(what: &'static str, given: &str, names: &[&str]) -> UnknownName {
+        UnknownName::new(what, given, format!("one of: {}", names.join(", ")))
+    }
+}

@@ -60,11 +60,23 @@ impl fmt::Display for ValidationRule {
     }
 }
 
+/// A `data.validation` value that is not a rule: the text given and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("validation rule '{given}' {problem}")]
+pub struct BadValidationRule {
+    pub given: String,
+    pub problem: String,
+}
+
 impl std::str::FromStr for ValidationRule {
-    type Err = String;
-    fn from_str(s: &str) -> Result<ValidationRule, String> {
+    type Err = BadValidationRule;
+    fn from_str(s: &str) -> Result<ValidationRule, BadValidationRule> {
         let expected =
             "expected \"auto\", \"tail:F\" (0 < F < 1), \"sequence:NAME[,NAME…]\", \"none\" or \"test\"";
+        let bad = |problem: String| BadValidationRule {
+            given: s.to_string(),
+            problem,
+        };
         match s.trim() {
             "auto" => Ok(ValidationRule::Auto),
             "none" => Ok(ValidationRule::None),
@@ -73,36 +85,32 @@ impl std::str::FromStr for ValidationRule {
                 if let Some(names) = other.strip_prefix("sequence:") {
                     let names: Vec<String> = names.split(',').map(|n| n.trim().to_string()).collect();
                     if names.iter().any(String::is_empty) {
-                        return Err(format!(
-                            "validation rule '{s}' has an empty sequence name; {expected}"
-                        ));
+                        return Err(bad(format!("has an empty sequence name; {expected}")));
                     }
                     if let Some(dup) = names
                         .iter()
                         .enumerate()
                         .find_map(|(i, n)| names[..i].contains(n).then_some(n))
                     {
-                        return Err(format!("validation rule '{s}' names '{dup}' twice"));
+                        return Err(bad(format!("names '{dup}' twice")));
                     }
                     return Ok(ValidationRule::Sequences(names));
                 }
                 if let Some(fraction) = other.strip_prefix("tail:") {
                     return match fraction.trim().parse::<f64>() {
                         Ok(f) if f > 0.0 && f < 1.0 => Ok(ValidationRule::Tail(f)),
-                        _ => Err(format!(
-                            "validation rule '{s}': the tail fraction must be a number in (0, 1)"
-                        )),
+                        _ => Err(bad("has a tail fraction that is not a number in (0, 1)".into())),
                     };
                 }
-                Err(format!("unknown validation rule '{s}'; {expected}"))
+                Err(bad(format!("is not a rule; {expected}")))
             }
         }
     }
 }
 
 impl TryFrom<String> for ValidationRule {
-    type Error = String;
-    fn try_from(s: String) -> Result<ValidationRule, String> {
+    type Error = BadValidationRule;
+    fn try_from(s: String) -> Result<ValidationRule, BadValidationRule> {
         s.parse()
     }
 }

@@ -52,6 +52,6 @@ pub mod tum_export;
 mod types;
 
 pub use dataset::{Dataset, DatasetScan, OpenOptions, detect_layout};
-pub use error::DataError;
+pub use error::{DataError, UnknownName};
 pub use stats::PoseStats;
 pub use types::{Frame, Intrinsics, Layout, LengthUnit, Sequence, Split};

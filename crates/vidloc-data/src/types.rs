@@ -32,12 +32,12 @@ impl fmt::Display for Split {
 }
 
 impl std::str::FromStr for Split {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Split, String> {
+    type Err = crate::UnknownName;
+    fn from_str(s: &str) -> Result<Split, crate::UnknownName> {
         match s.to_ascii_lowercase().as_str() {
             "train" => Ok(Split::Train),
             "test" => Ok(Split::Test),
-            other => Err(format!("unknown split '{other}', expected 'train' or 'test'")),
+            other => Err(crate::UnknownName::new("split", other, "'train' or 'test'")),
         }
     }
 }

@@ -116,5 +116,5 @@ fn validation_rules_parse_and_bad_ones_name_the_file_and_line() {
         "{e}"
     );
     let e = rule("last").unwrap_err();
-    assert!(e.contains("unknown validation rule 'last'"), "{e}");
+    assert!(e.contains("validation rule 'last' is not a rule"), "{e}");
 }

@@ -59,14 +59,14 @@ impl fmt::Display for SceneChoice {
 }
 
 impl FromStr for SceneChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<SceneChoice, String> {
+    type Err = vidloc_data::UnknownName;
+    fn from_str(s: &str) -> Result<SceneChoice, vidloc_data::UnknownName> {
         SceneChoice::ALL
             .into_iter()
             .find(|c| c.name() == s)
             .ok_or_else(|| {
                 let names: Vec<&str> = SceneChoice::ALL.iter().map(|c| c.name()).collect();
-                format!("unknown scene '{s}' (expected one of: {})", names.join(", "))
+                vidloc_data::UnknownName::among("scene", s, &names)
             })
     }
 }
@@ -82,6 +82,6 @@ mod tests {
         }
         assert_eq!("street".parse::<SceneChoice>().unwrap(), SceneChoice::Street);
         let e = "forest".parse::<SceneChoice>().unwrap_err();
-        assert!(e.contains("room, aliased, street"), "{e}");
+        assert!(e.to_string().contains("room, aliased, street"), "{e}");
     }
 }

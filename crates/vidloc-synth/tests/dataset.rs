@@ -264,7 +264,7 @@ fn presets_parse_by_name() {
     assert_eq!("aliased".parse::<Preset>().unwrap(), Preset::Aliased);
     assert_eq!("room".parse::<Preset>().unwrap(), Preset::Room);
     let err = "stairs".parse::<Preset>().unwrap_err();
-    assert!(err.contains("room, aliased"), "{err}");
+    assert!(err.to_string().contains("room, aliased"), "{err}");
 }
 
 #[test]

@@ -32,14 +32,10 @@ pub struct DemoArgs {
     seed: u64,
     /// Scenes to run, comma separated: `room`, `aliased` and `street` (the outdoor route in the
     /// RobotCar layout, with the paper's trajectory figures; not run unless named).
-    #[arg(long, value_delimiter = ',', default_value = "room,aliased", value_parser = parse_scene)]
+    #[arg(long, value_delimiter = ',', default_value = "room,aliased")]
     scenes: Vec<SceneChoice>,
     #[command(flatten)]
     device: DeviceArgs,
-}
-
-fn parse_scene(s: &str) -> Result<SceneChoice, String> {
-    s.parse()
 }
 
 /// Run `vidloc demo`.

@@ -19,7 +19,7 @@ pub struct SynthArgs {
     /// weather, written in the Oxford RobotCar layout: Bayer PNGs, stereo.timestamps,
     /// gps/ins.csv, vo/vo.csv; --sequences are traversals, the car covers about 10 m/s ÷ --fps
     /// per frame and a lap is about 300 m).
-    #[arg(long, default_value = "room", value_parser = parse_scene)]
+    #[arg(long, default_value = "room")]
     scene: SceneChoice,
     /// Output dataset directory. It must not exist or be empty, unless --force; it appears only
     /// once complete (frames are rendered into a sibling `<out>.tmp-XXXXXX` first).
@@ -55,10 +55,6 @@ pub struct SynthArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-}
-
-fn parse_scene(s: &str) -> Result<SceneChoice, String> {
-    s.parse()
 }
 
 /// Renders `scene` into `out` with a progress bar on stderr (hidden when `quiet`).

@@ -44,15 +44,13 @@ impl std::fmt::Display for InputMode {
 }
 
 impl std::str::FromStr for InputMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<InputMode, String> {
+    type Err = crate::UnknownName;
+    fn from_str(s: &str) -> Result<InputMode, crate::UnknownName> {
         match s.to_ascii_lowercase().as_str() {
             "rgb" => Ok(InputMode::Rgb),
             "rgbd" | "rgb-d" => Ok(InputMode::Rgbd),
             "depth" | "d" => Ok(InputMode::Depth),
-            other => Err(format!(
-                "unknown input mode '{other}', expected rgb, rgbd or depth"
-            )),
+            other => Err(crate::UnknownName::new("input mode", other, "rgb, rgbd or depth")),
         }
     }
 }

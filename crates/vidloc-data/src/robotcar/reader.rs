@@ -61,15 +61,16 @@ impl RobotCarCamera {
 }
 
 impl std::str::FromStr for RobotCarCamera {
-    type Err = String;
-    fn from_str(s: &str) -> Result<RobotCarCamera, String> {
+    type Err = crate::UnknownName;
+    fn from_str(s: &str) -> Result<RobotCarCamera, crate::UnknownName> {
         RobotCarCamera::ALL
             .into_iter()
             .find(|c| c.image_dir().replace('/', "_") == s || c.image_dir() == s)
             .ok_or_else(|| {
-                format!(
-                    "unknown RobotCar camera '{s}' (expected stereo_centre, stereo_left, stereo_right, \
-                     mono_left, mono_right or mono_rear)"
+                crate::UnknownName::new(
+                    "RobotCar camera",
+                    s,
+                    "stereo_centre, stereo_left, stereo_right, mono_left, mono_right or mono_rear",
                 )
             })
     }
@@ -86,12 +87,12 @@ pub enum PoseSource {
 }
 
 impl std::str::FromStr for PoseSource {
-    type Err = String;
-    fn from_str(s: &str) -> Result<PoseSource, String> {
+    type Err = crate::UnknownName;
+    fn from_str(s: &str) -> Result<PoseSource, crate::UnknownName> {
         match s {
             "ins" => Ok(PoseSource::Ins),
             "vo" => Ok(PoseSource::Vo),
-            other => Err(format!("unknown pose source '{other}' (expected ins or vo)")),
+            other => Err(crate::UnknownName::new("pose source", other, "ins or vo")),
         }
     }
 }

@@ -62,14 +62,11 @@ impl fmt::Display for Preset {
 }
 
 impl FromStr for Preset {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Preset, String> {
+    type Err = vidloc_data::UnknownName;
+    fn from_str(s: &str) -> Result<Preset, vidloc_data::UnknownName> {
         Preset::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| {
             let names: Vec<&str> = Preset::ALL.iter().map(|p| p.name()).collect();
-            format!(
-                "unknown scene preset '{s}' (expected one of: {})",
-                names.join(", ")
-            )
+            vidloc_data::UnknownName::among("scene preset", s, &names)
         })
     }
 }
