@@ -3,29 +3,10 @@
 
 mod common;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
-use common::{error_line, s, text, vidloc};
-
-/// A VidLoc run of one epoch (clips of 8) on the tiny room, and the room.
-fn tiny_vidloc(dir: &Path) -> (PathBuf, PathBuf) {
-    let data = common::tiny_room(dir, 7);
-    let cfg = dir.join("vidloc.toml");
-    std::fs::write(
-        &cfg,
-        format!(
-            "seed = 3\n[model]\nkind = \"vidloc\"\nhidden_size = 16\ndropout = 0.2\n[data]\npath = \"{}\"\n\
-             resize = 30\ncrop = [40, 30]\n[clip]\nlength = 8\nstride = 8\n[train]\nbatch_size = 4\nepochs = 1\n",
-            s(&data)
-        ),
-    )
-    .unwrap();
-    let run = dir.join("vidloc");
-    let out = vidloc(&["train", "--config", s(&cfg), "--out", s(&run), "--quiet"]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    (run, data)
-}
+use common::{error_line, s, text, tiny_vidloc, vidloc};
 
 /// The pose columns (tx … qw) of a TUM log, one entry per estimated frame.
 fn poses(path: &Path) -> Vec<String> {
