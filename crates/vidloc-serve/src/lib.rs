@@ -42,6 +42,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 mod auth;
+mod blocking;
 pub mod config;
 mod decode;
 mod errors;
@@ -77,6 +78,8 @@ pub enum ServeError {
     Config(String),
     #[error("listening on {addr}: {error}")]
     Io { addr: SocketAddr, error: std::io::Error },
+    #[error("starting the async runtime: {0}")]
+    Runtime(std::io::Error),
 }
 
 /// A service with its model loaded and its settings checked, not yet listening.

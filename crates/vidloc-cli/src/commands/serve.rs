@@ -1,8 +1,8 @@
 //! `vidloc serve`: a long-running relocalization service over HTTP (see `vidloc_serve` for the
 //! API). This file parses arguments, reads the token, loads the model and checks the settings
 //! against it *before* binding (a bad `--window`, `--lag` or run is one error line, exit 2,
-//! and no port is ever opened), then binds, says so, and wires SIGINT/SIGTERM to a graceful
-//! shutdown with a deadline.
+//! and no port is ever opened), then serves until SIGINT/SIGTERM
+//! ([`vidloc_serve::Service::run_until_signalled`]).
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -111,26 +111,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     let device = args.device.select()?.device;
     let run = args.run.clone();
     let load = Box::new(move || TrainedModel::load(&run, &device));
-    let listen = config.listen;
     let service =
         Service::start(config, load).with_context(|| format!("cannot serve {}", args.run.display()))?;
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .context("starting the async runtime")?;
-    runtime.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(listen)
-            .await
-            .with_context(|| format!("listening on {listen}"))?;
-        let addr = listener.local_addr().unwrap_or(listen);
-        eprintln!("serving {} on http://{addr}", args.run.display());
-        service
-            .run(listener, shutdown_signal())
-            .await
-            .with_context(|| format!("serving {}", args.run.display()))
-    })?;
-    // Blocked decodes must not hold the exit (they are bounded, but need not be waited for).
-    runtime.shutdown_timeout(Duration::from_millis(100));
+    service
+        .run_until_signalled(|addr| eprintln!("serving {} on http://{addr}", args.run.display()))
+        .with_context(|| format!("serving {}", args.run.display()))?;
     eprintln!("stopped");
     Ok(ExitCode::SUCCESS)
 }
@@ -141,28 +126,4 @@ fn seconds(flag: &str, value: f64) -> anyhow::Result<Duration> {
         anyhow::bail!("{flag} must be a positive number of seconds (got {value})");
     }
     Ok(Duration::from_secs_f64(value))
-}
-
-/// Completes on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let interrupt = tokio::signal::ctrl_c();
-    #[cfg(unix)]
-    {
-        let mut term = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(s) => s,
-            Err(_) => {
-                let _ = interrupt.await;
-                return;
-            }
-        };
-        tokio::select! {
-            _ = interrupt => {}
-            _ = term.recv() => {}
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = interrupt.await;
-    }
-    eprintln!("shutting down: answering the requests in flight (up to --shutdown-timeout)");
 }
