@@ -100,6 +100,37 @@ pub fn sync_staged(dir: &Path) -> std::io::Result<()> {
     }
 }
 
+/// Publishes the finished staging directory `staged` as `target`, the one way vidloc publishes a
+/// directory (synthetic scenes, TUM exports, checkpoints): makes everything under it durable
+/// ([`sync_staged`]); if `target` exists, moves it to `aside` first (a stale `aside` — left by a
+/// kill after the next step — is removed before); renames `staged` to `target`; removes `aside`.
+/// At every instant `target` or `aside` is a complete directory. Without `aside`, `target` must
+/// not exist. If the final rename fails, the old directory is moved back.
+pub fn publish_dir(staged: &Path, target: &Path, aside: Option<&Path>) -> std::io::Result<()> {
+    sync_staged(staged)?;
+    let moved_aside = match aside {
+        Some(aside) if target.exists() => {
+            if aside.exists() {
+                std::fs::remove_dir_all(aside)?;
+            }
+            std::fs::rename(target, aside)?;
+            Some(aside)
+        }
+        _ => None,
+    };
+    if let Err(e) = std::fs::rename(staged, target) {
+        if let Some(aside) = moved_aside {
+            let _ = std::fs::rename(aside, target);
+        }
+        return Err(e);
+    }
+    sync_dir(parent(target))?;
+    if let Some(aside) = aside.filter(|a| a.exists()) {
+        std::fs::remove_dir_all(aside)?;
+    }
+    Ok(())
+}
+
 /// Writes `path` atomically with whatever `fill` writes; parent directories are created.
 pub fn write_with(
     path: &Path,
@@ -229,5 +260,31 @@ mod tests {
         )
         .unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"png");
+    }
+
+    #[test]
+    fn a_published_directory_replaces_the_old_one_and_a_stale_aside_goes() {
+        let root = tempfile::tempdir().unwrap();
+        let (target, aside) = (root.path().join("out"), root.path().join("out.old"));
+        let stage = |text: &str| {
+            let dir = root.path().join("out.tmp");
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(dir.join("f"), text).unwrap();
+            dir
+        };
+        publish_dir(&stage("one"), &target, Some(&aside)).unwrap();
+        // A kill between the two renames of an earlier publish left a complete `aside`.
+        std::fs::create_dir_all(&aside).unwrap();
+        publish_dir(&stage("two"), &target, Some(&aside)).unwrap();
+        assert_eq!(std::fs::read_to_string(target.join("f")).unwrap(), "two");
+        let mut names: Vec<_> = std::fs::read_dir(root.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["out"]);
+        // Without an aside the target must not exist.
+        assert!(publish_dir(&stage("three"), &target, None).is_err());
+        assert_eq!(std::fs::read_to_string(target.join("f")).unwrap(), "two");
     }
 }

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::atomic::{Commit, sync_staged, write_bytes_atomic, write_committed_data};
+use crate::atomic::{Commit, publish_dir, write_bytes_atomic, write_committed_data};
 use crate::image::load_depth_scaled;
 use crate::sevenscenes::{SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, write_depth_png};
 use crate::{DataError, Dataset, Frame, Split};
@@ -100,8 +100,7 @@ pub fn export_tum(dataset: &Dataset, out: &Path) -> Result<TumExport, DataError>
     let text = serde_json::to_string_pretty(&scene).expect("intrinsics serialize") + "\n";
     write_bytes_atomic(&partial.join(SCENE_JSON), text.as_bytes())?;
     // The frames were written plainly into the partial directory (see `export_frame`).
-    sync_staged(&partial).map_err(|e| DataError::io(&partial, e))?;
-    std::fs::rename(&partial, out).map_err(|e| DataError::io(out, e))?;
+    publish_dir(&partial, out, None).map_err(|e| DataError::io(out, e))?;
     Ok(TumExport {
         splits,
         depth_out_of_range,

@@ -29,7 +29,7 @@ use burn::module::Module;
 use burn::optim::ModuleOptimizer;
 use serde::{Deserialize, Serialize};
 
-use vidloc_data::atomic::{Commit, sync_staged};
+use vidloc_data::atomic::{Commit, publish_dir};
 use vidloc_data::integrity::{Manifest, Verified};
 
 use crate::model::Network;
@@ -131,18 +131,7 @@ pub fn save(
     vidloc_data::atomic::write_committed(&state_path, Commit::Staged, |w| w.write_all(json.as_bytes()))
         .map_err(|e| io_error(&state_path, e))?;
     Manifest::of(&tmp, &[MODEL_FILE, OPTIMIZER_FILE, STATE_FILE])?.write(&tmp, Commit::Staged)?;
-    sync_staged(&tmp).map_err(|e| io_error(&tmp, e))?;
-
-    if target.exists() {
-        if old.exists() {
-            std::fs::remove_dir_all(&old).map_err(|e| io_error(&old, e))?;
-        }
-        std::fs::rename(&target, &old).map_err(|e| io_error(&target, e))?;
-    }
-    std::fs::rename(&tmp, &target).map_err(|e| io_error(&tmp, e))?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(|e| io_error(&old, e))?;
-    }
+    publish_dir(&tmp, &target, Some(&old)).map_err(|e| io_error(&target, e))?;
     Ok(())
 }
 

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
-use vidloc_data::atomic::{Commit, sync_staged};
+use vidloc_data::atomic::{Commit, publish_dir};
 use vidloc_data::sevenscenes::{
     SCENE_JSON, TEST_SPLIT, TRAIN_SPLIT, color_file_name, depth_file_name, pose_file_name, sequence_dir_name,
     write_color_png_committed, write_depth_png_mm_committed, write_pose_txt_committed, write_split_file,
@@ -112,7 +112,6 @@ pub fn render_scene(
     let json_path = root.join(SCENE_JSON);
     std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
 
-    sync_staged(root).map_err(|e| SynthError::io(root, e))?;
     publish(tmp, out, opts.force)?;
     Ok(SynthReport {
         out: out.to_path_buf(),
@@ -289,29 +288,21 @@ pub(crate) fn publish(staging: Staging, out: &Path, force: bool) -> Result<(), S
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
         let name = out.file_name().map(|n| n.to_string_lossy()).unwrap_or_default();
-        // An empty directory reserves a unique name; renaming a directory onto an empty one
-        // replaces it.
-        let aside = tempfile::Builder::new()
+        // A unique name for the previous output while it is replaced (a kill leaves it for the
+        // next run's leftover cleaning).
+        let reserved = tempfile::Builder::new()
             .prefix(&format!("{name}.old-"))
             .tempdir_in(parent)
             .map_err(|e| SynthError::io(parent, e))?;
-        std::fs::rename(out, aside.path()).map_err(|e| SynthError::io(out, e))?;
-        Some(aside)
+        Some(reserved.keep())
     } else {
         None
     };
     let staged = tmp.keep();
-    std::fs::rename(&staged, out).map_err(|e| {
+    publish_dir(&staged, out, aside.as_deref()).map_err(|e| {
         let _ = std::fs::remove_dir_all(&staged);
-        if let Some(aside) = &aside {
-            let _ = std::fs::rename(aside.path(), out);
-        }
         SynthError::io(out, e)
     })?;
-    if let Some(aside) = aside {
-        let path = aside.path().to_path_buf();
-        aside.close().map_err(|e| SynthError::io(&path, e))?;
-    }
     drop(lock);
     Ok(())
 }

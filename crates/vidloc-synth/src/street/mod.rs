@@ -32,7 +32,7 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use vidloc_data::atomic::{Commit, sync_staged};
+use vidloc_data::atomic::Commit;
 use vidloc_data::image::bayer::BayerPattern;
 use vidloc_data::robotcar::{
     InsRow, RobotCarCamera, VoRow, camera_axes, image_file_name, write_bayer_png_committed,
@@ -351,7 +351,6 @@ pub fn render_street(
         .map_err(|e| SynthError::output(&json_path, format!("cannot encode: {e}")))?;
     std::fs::write(&json_path, text).map_err(|e| SynthError::io(&json_path, e))?;
 
-    sync_staged(root).map_err(|e| SynthError::io(root, e))?;
     publish(tmp, out, opts.force)?;
     let numbers = |split: Split| -> Vec<u32> {
         (0..plans.len())
