@@ -22,7 +22,7 @@ pub enum AppError {
         path: PathBuf,
         /// Why.
         #[source]
-        source: vidloc_nn::predict::PredictError,
+        source: vidloc_nn::predict::InferenceError,
     },
     /// Training a network failed.
     #[error("training {}", run.display())]

@@ -3,7 +3,7 @@
 //!
 //! ```no_run
 //! # use burn::prelude::Device;
-//! # fn demo(seq: &vidloc_data::Sequence) -> Result<(), vidloc_nn::predict::PredictError> {
+//! # fn demo(seq: &vidloc_data::Sequence) -> Result<(), vidloc_nn::predict::InferenceError> {
 //! use vidloc_nn::predict::TrainedModel;
 //! let model = TrainedModel::load("runs/room".as_ref(), &Device::flex())?;
 //! let poses = model.predict_sequence(seq)?;            // one CamToWorld per frame
@@ -64,7 +64,7 @@ const HEAD_FRAMES_PER_PASS: usize = 2048;
 
 /// Why a prediction failed.
 #[derive(Debug, thiserror::Error)]
-pub enum PredictError {
+pub enum InferenceError {
     #[error(transparent)]
     Config(#[from] ConfigError),
     #[error(transparent)]
@@ -135,14 +135,14 @@ const CACHED_SEQUENCES: usize = 32;
 impl TrainedModel {
     /// Loads a run directory written by `vidloc train`: `config.toml`, `pose_stats.json` and the
     /// `best` checkpoint (the `last` one if no validation ever ran).
-    pub fn load(run_dir: &Path, device: &Device) -> Result<TrainedModel, PredictError> {
+    pub fn load(run_dir: &Path, device: &Device) -> Result<TrainedModel, InferenceError> {
         checkpoint::verify_run(run_dir)?;
         let config = TrainConfig::load(&run_dir.join(checkpoint::CONFIG_FILE), &[])?;
         let stats_path = run_dir.join(checkpoint::POSE_STATS_FILE);
         let stats = PoseStats::load(&stats_path)?;
         let dir = checkpoint::existing(run_dir, checkpoint::BEST)
             .or_else(|| checkpoint::existing(run_dir, checkpoint::LAST))
-            .ok_or_else(|| PredictError::Run {
+            .ok_or_else(|| InferenceError::Run {
                 path: run_dir.to_path_buf(),
                 reason: "no checkpoint (checkpoints/best or checkpoints/last); has training run?".into(),
             })?;
@@ -232,7 +232,7 @@ impl TrainedModel {
     }
 
     /// One pose per frame of `seq` (windows of the run's clip length for VidLoc).
-    pub fn predict_sequence(&self, seq: &Sequence) -> Result<Vec<CamToWorld>, PredictError> {
+    pub fn predict_sequence(&self, seq: &Sequence) -> Result<Vec<CamToWorld>, InferenceError> {
         self.predict_sequence_with_window(seq, self.default_window())
     }
 
@@ -242,7 +242,7 @@ impl TrainedModel {
         &self,
         seq: &Sequence,
         window: usize,
-    ) -> Result<Vec<CamToWorld>, PredictError> {
+    ) -> Result<Vec<CamToWorld>, InferenceError> {
         let features = self.sequence_features(seq)?;
         let outputs = self.head_outputs(&features, seq.frames.len(), window, Stochastic::Off)?;
         Ok(self.average_poses(&outputs))
@@ -256,9 +256,11 @@ impl TrainedModel {
         seq: &Sequence,
         n_samples: usize,
         seed: u64,
-    ) -> Result<Vec<Vec<CamToWorld>>, PredictError> {
+    ) -> Result<Vec<Vec<CamToWorld>>, InferenceError> {
         if n_samples == 0 {
-            return Err(PredictError::Usage("MC dropout needs at least one sample".into()));
+            return Err(InferenceError::Usage(
+                "MC dropout needs at least one sample".into(),
+            ));
         }
         // Dropout sits after the backbone, which is deterministic: it runs once per frame and
         // only the head runs per pass.
@@ -276,7 +278,7 @@ impl TrainedModel {
     }
 
     /// Per-frame mixture parameters in metres (vidloc-mdn runs only).
-    pub fn mixture_sequence(&self, seq: &Sequence) -> Result<Vec<FrameMixture>, PredictError> {
+    pub fn mixture_sequence(&self, seq: &Sequence) -> Result<Vec<FrameMixture>, InferenceError> {
         let features = self.sequence_features(seq)?;
         let outputs = self.head_outputs(
             &features,
@@ -288,7 +290,7 @@ impl TrainedModel {
             .into_iter()
             .map(|frame| match frame.into_iter().next() {
                 Some(WindowOutput::Mixture(m)) => Ok(m),
-                _ => Err(PredictError::Usage(format!(
+                _ => Err(InferenceError::Usage(format!(
                     "the run's model is {:?}, which has no mixture output",
                     self.config.model.kind
                 ))),
@@ -298,7 +300,7 @@ impl TrainedModel {
 
     /// The backbone features of every frame of `seq` (`[frames × dim]` row-major), from the
     /// cache when this model has seen the sequence before.
-    fn sequence_features(&self, seq: &Sequence) -> Result<Arc<Vec<f32>>, PredictError> {
+    fn sequence_features(&self, seq: &Sequence) -> Result<Arc<Vec<f32>>, InferenceError> {
         let key: FeatureKey = (
             seq.name.clone(),
             seq.frames
@@ -327,11 +329,11 @@ impl TrainedModel {
     }
 
     /// The frame source of a sequence, decoding frames from their image files.
-    fn sequence_source<'a>(&'a self, seq: &'a Sequence) -> Result<FrameSource<'a>, PredictError> {
+    fn sequence_source<'a>(&'a self, seq: &'a Sequence) -> Result<FrameSource<'a>, InferenceError> {
         let first = seq
             .frames
             .first()
-            .ok_or_else(|| PredictError::Usage(format!("sequence {} has no frames", seq.name)))?;
+            .ok_or_else(|| InferenceError::Usage(format!("sequence {} has no frames", seq.name)))?;
         let spec = pipeline::store_spec(&self.config, first)?;
         Ok(FrameSource::Files {
             seq,
@@ -348,13 +350,13 @@ impl TrainedModel {
         source: &FrameSource<'_>,
         window: usize,
         mode: Stochastic,
-    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+    ) -> Result<Vec<Vec<WindowOutput>>, InferenceError> {
         let n = source.len();
         if n == 0 {
             return Ok(Vec::new());
         }
         if window == 0 {
-            return Err(PredictError::Usage("window length must be at least 1".into()));
+            return Err(InferenceError::Usage("window length must be at least 1".into()));
         }
         // The CNN sees every frame once; only the head runs per window.
         let features = self.frame_features(source, self.network.backbone())?;
@@ -369,7 +371,7 @@ impl TrainedModel {
         n: usize,
         window: usize,
         mode: Stochastic,
-    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+    ) -> Result<Vec<Vec<WindowOutput>>, InferenceError> {
         match &self.network {
             Network::VidLoc(net) => self.head_windows(net, frame_features, n, window, mode),
             Network::PoseNet(net) => self.posenet_head(net, frame_features, n, mode),
@@ -384,7 +386,7 @@ impl TrainedModel {
         frame_features: &[f32],
         n: usize,
         mode: Stochastic,
-    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+    ) -> Result<Vec<Vec<WindowOutput>>, InferenceError> {
         let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
         if n == 0 {
             return Ok(per_frame);
@@ -422,13 +424,13 @@ impl TrainedModel {
         n: usize,
         window: usize,
         mode: Stochastic,
-    ) -> Result<Vec<Vec<WindowOutput>>, PredictError> {
+    ) -> Result<Vec<Vec<WindowOutput>>, InferenceError> {
         let mut per_frame: Vec<Vec<WindowOutput>> = (0..n).map(|_| Vec::new()).collect();
         if n == 0 {
             return Ok(per_frame);
         }
         if window == 0 {
-            return Err(PredictError::Usage("window length must be at least 1".into()));
+            return Err(InferenceError::Usage("window length must be at least 1".into()));
         }
         let dim = net.backbone.out_dim();
         let skip = self.config.clip.skip.max(1).min(n);
@@ -466,7 +468,7 @@ impl TrainedModel {
     }
 
     /// Frames `frames` of `source` as one input batch `[frames, C, H, W]`.
-    fn images(&self, source: &FrameSource<'_>, frames: &[usize]) -> Result<Tensor<4>, PredictError> {
+    fn images(&self, source: &FrameSource<'_>, frames: &[usize]) -> Result<Tensor<4>, InferenceError> {
         let [width, height] = self.config.data.crop;
         let channels = self.config.data.input.channels();
         let mut pixels = Vec::with_capacity(frames.len() * channels * (width * height) as usize);
@@ -484,7 +486,7 @@ impl TrainedModel {
         &self,
         source: &FrameSource<'_>,
         backbone: &Backbone,
-    ) -> Result<Vec<f32>, PredictError> {
+    ) -> Result<Vec<f32>, InferenceError> {
         let mut values = Vec::with_capacity(source.len() * backbone.out_dim());
         let all: Vec<usize> = (0..source.len()).collect();
         for chunk in all.chunks(FRAMES_PER_PASS) {

@@ -44,7 +44,7 @@ pub use run::{PredictOptions, PredictSummary, method_name, percentile, predict};
 #[derive(Debug, thiserror::Error)]
 pub enum PredictError {
     #[error(transparent)]
-    Model(#[from] vidloc_nn::predict::PredictError),
+    Model(#[from] vidloc_nn::predict::InferenceError),
     #[error(transparent)]
     Data(#[from] vidloc_data::DataError),
     #[error(transparent)]

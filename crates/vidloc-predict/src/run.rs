@@ -105,7 +105,7 @@ impl Localizer for Relocalizer {
         // The relocalizer knows the frame by its index only; the file (or stream frame) is named
         // here.
         let estimate = Relocalizer::push(self, &frame).map_err(|e| match e {
-            vidloc_nn::predict::PredictError::Usage(reason) => {
+            vidloc_nn::predict::InferenceError::Usage(reason) => {
                 PredictError::Usage(format!("{name}: {reason}"))
             }
             other => other.into(),

@@ -62,7 +62,7 @@ use std::time::Duration;
 
 use tokio::net::TcpListener;
 use tokio::sync::mpsc;
-use vidloc_nn::predict::{PredictError, TrainedModel};
+use vidloc_nn::predict::{InferenceError, TrainedModel};
 
 pub use auth::tokens_equal;
 pub use config::{Limits, ServeConfig, Timeouts};
@@ -73,7 +73,7 @@ use worker::{Job, ModelInfo, WorkerConfig};
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
     #[error(transparent)]
-    Model(#[from] PredictError),
+    Model(#[from] InferenceError),
     #[error("{0}")]
     Config(String),
     #[error("listening on {addr}: {error}")]
@@ -96,7 +96,7 @@ impl Service {
     /// configuration error surfaces here, before a port is opened.
     pub fn start(
         config: ServeConfig,
-        load: Box<dyn FnOnce() -> Result<TrainedModel, PredictError> + Send>,
+        load: Box<dyn FnOnce() -> Result<TrainedModel, InferenceError> + Send>,
     ) -> Result<Service, ServeError> {
         config.validate()?;
         let metrics = Arc::new(Metrics::default());
@@ -187,7 +187,7 @@ impl Service {
 pub async fn serve(
     listener: TcpListener,
     config: ServeConfig,
-    load: Box<dyn FnOnce() -> Result<TrainedModel, PredictError> + Send>,
+    load: Box<dyn FnOnce() -> Result<TrainedModel, InferenceError> + Send>,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), ServeError> {
     let service = tokio::task::block_in_place(|| Service::start(config, load))?;

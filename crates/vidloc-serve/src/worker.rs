@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot};
 use vidloc_data::lens::CameraLens;
-use vidloc_nn::predict::{Estimate, InputFrame, PredictError, Relocalizer, StreamOptions, TrainedModel};
+use vidloc_nn::predict::{Estimate, InferenceError, InputFrame, Relocalizer, StreamOptions, TrainedModel};
 
 use crate::decode::Decoded;
 use crate::metrics::Metrics;
@@ -69,12 +69,12 @@ pub struct ModelInfo {
 /// checked against it (a lag that does not fit the window is an error here, before serving).
 /// Returns the job queue and the model's facts, or the error.
 pub fn start(
-    load: Box<dyn FnOnce() -> Result<TrainedModel, PredictError> + Send>,
+    load: Box<dyn FnOnce() -> Result<TrainedModel, InferenceError> + Send>,
     config: WorkerConfig,
     metrics: Arc<Metrics>,
-) -> Result<(mpsc::Sender<Job>, ModelInfo), PredictError> {
+) -> Result<(mpsc::Sender<Job>, ModelInfo), InferenceError> {
     let (tx, mut rx) = mpsc::channel::<Job>(config.queue_capacity.max(1));
-    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<ModelInfo, PredictError>>();
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<ModelInfo, InferenceError>>();
     std::thread::Builder::new()
         .name("vidloc-serve-worker".into())
         .spawn(move || {
@@ -103,11 +103,11 @@ pub fn start(
                 handle(job, &mut sessions, &metrics);
             }
         })
-        .map_err(|e| PredictError::Usage(format!("cannot start the worker thread: {e}")))?;
+        .map_err(|e| InferenceError::Usage(format!("cannot start the worker thread: {e}")))?;
     match ready_rx.recv() {
         Ok(Ok(info)) => Ok((tx, info)),
         Ok(Err(e)) => Err(e),
-        Err(_) => Err(PredictError::Usage(
+        Err(_) => Err(InferenceError::Usage(
             "the worker thread died while loading the model".into(),
         )),
     }

@@ -8,7 +8,7 @@ use super::tables::StampedPose;
 
 /// Why a track has no pose at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-pub enum NoPose {
+pub enum OutsideTrack {
     #[error("the pose track is empty")]
     EmptyTrack,
     #[error("no pose at t = {t_us} µs: the poses cover {first_us} to {last_us} µs")]
@@ -16,12 +16,12 @@ pub enum NoPose {
 }
 
 /// The pose at `t_us`, or why there is none (the time is outside the track).
-pub fn pose_at(track: &[StampedPose], t_us: i64) -> Result<Pose, NoPose> {
+pub fn pose_at(track: &[StampedPose], t_us: i64) -> Result<Pose, OutsideTrack> {
     let (Some(first), Some(last)) = (track.first(), track.last()) else {
-        return Err(NoPose::EmptyTrack);
+        return Err(OutsideTrack::EmptyTrack);
     };
     if t_us < first.t_us || t_us > last.t_us {
-        return Err(NoPose::Outside {
+        return Err(OutsideTrack::Outside {
             t_us,
             first_us: first.t_us,
             last_us: last.t_us,

@@ -50,7 +50,7 @@ mod reader;
 mod tables;
 mod writer;
 
-pub use interpolate::{NoPose, pose_at};
+pub use interpolate::{OutsideTrack, pose_at};
 pub(crate) use reader::scan;
 pub use reader::{
     PoseSource, RobotCarCamera, RobotCarOptions, camera_axes, is_traversal_dir, traversal_subdirs,

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use vidloc_geometry::{CamToWorld, Pose, Quat, Vec3};
 
-use super::interpolate::{NoPose, pose_at};
+use super::interpolate::{OutsideTrack, pose_at};
 use super::tables::{ImageStamp, StampedPose, read_image_timestamps, read_ins, read_vo};
 use crate::dir_splits::{assign_splits, sequence_subdirs};
 use crate::scan::Scan;
@@ -202,7 +202,7 @@ fn build_sequence(
     let axes = Pose::new(camera_axes(), [0.0; 3]);
     let vehicle_to_cam = opts.camera_to_vehicle.compose(&axes);
     // The pose of the RobotCar camera frame at time t, then turned to vidloc axes.
-    let camera_pose: Box<dyn Fn(i64) -> Result<Pose, NoPose> + Sync> = match (&tables.vo, &ins) {
+    let camera_pose: Box<dyn Fn(i64) -> Result<Pose, OutsideTrack> + Sync> = match (&tables.vo, &ins) {
         (None, Some(ins)) => Box::new(move |t| Ok(pose_at(ins, t)?.compose(&vehicle_to_cam))),
         (Some(vo), ins) => {
             let anchor = match ins {

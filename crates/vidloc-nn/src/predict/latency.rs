@@ -18,7 +18,7 @@ use rand::{Rng, SeedableRng};
 use serde::Serialize;
 use vidloc_data::image::{DepthImage, RgbImage};
 
-use super::{InputFrame, PredictError, Relocalizer, StreamOptions, TrainedModel};
+use super::{InferenceError, InputFrame, Relocalizer, StreamOptions, TrainedModel};
 use crate::config::TrainConfig;
 use crate::model::{Network, PoseNormalizer};
 
@@ -98,9 +98,9 @@ pub fn measure(
     model: Arc<TrainedModel>,
     stream: StreamOptions,
     options: &LatencyOptions,
-) -> Result<LatencyReport, PredictError> {
+) -> Result<LatencyReport, InferenceError> {
     if options.frames == 0 {
-        return Err(PredictError::Usage("latency: at least one timed frame".into()));
+        return Err(InferenceError::Usage("latency: at least one timed frame".into()));
     }
     let input = model.config().data.input;
     let skip = model.config().clip.skip.max(1);

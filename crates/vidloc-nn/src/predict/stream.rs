@@ -44,7 +44,7 @@
 //! frame size, as in training), and must carry depth when the run reads depth.
 //!
 //! ```no_run
-//! # fn demo(frames: Vec<vidloc_nn::predict::InputFrame>) -> Result<(), vidloc_nn::predict::PredictError> {
+//! # fn demo(frames: Vec<vidloc_nn::predict::InputFrame>) -> Result<(), vidloc_nn::predict::InferenceError> {
 //! use std::sync::Arc;
 //! use burn::prelude::Device;
 //! use vidloc_nn::predict::{Relocalizer, StreamOptions, TrainedModel};
@@ -73,7 +73,7 @@ use rand::SeedableRng;
 use vidloc_data::image::{DepthImage, RgbImage, StoreSpec, View};
 use vidloc_geometry::CamToWorld;
 
-use super::{FrameMixture, PredictError, TrainedModel, WindowOutput, average, scatter_outputs, to_vec};
+use super::{FrameMixture, InferenceError, TrainedModel, WindowOutput, average, scatter_outputs, to_vec};
 use crate::heads::Stochastic;
 use crate::lstm::LstmStepper;
 use crate::model::{Network, VidLoc, head_readout};
@@ -175,13 +175,16 @@ pub struct Relocalizer {
 
 impl Relocalizer {
     /// A streaming relocalizer: a pose per pushed frame, `options.lag` frames behind.
-    pub fn streaming(model: Arc<TrainedModel>, options: StreamOptions) -> Result<Relocalizer, PredictError> {
+    pub fn streaming(
+        model: Arc<TrainedModel>,
+        options: StreamOptions,
+    ) -> Result<Relocalizer, InferenceError> {
         Relocalizer::new(model, options, false)
     }
 
     /// An offline relocalizer: frames are encoded as they come, all poses come from
     /// [`Relocalizer::finish`] (PoseNet: from [`Relocalizer::push`], as in streaming).
-    pub fn offline(model: Arc<TrainedModel>, options: StreamOptions) -> Result<Relocalizer, PredictError> {
+    pub fn offline(model: Arc<TrainedModel>, options: StreamOptions) -> Result<Relocalizer, InferenceError> {
         Relocalizer::new(model, options, true)
     }
 
@@ -189,14 +192,14 @@ impl Relocalizer {
         model: Arc<TrainedModel>,
         options: StreamOptions,
         offline: bool,
-    ) -> Result<Relocalizer, PredictError> {
+    ) -> Result<Relocalizer, InferenceError> {
         let window = options.window.unwrap_or_else(|| model.default_window());
         if window == 0 {
-            return Err(PredictError::Usage("window length must be at least 1".into()));
+            return Err(InferenceError::Usage("window length must be at least 1".into()));
         }
         let skip = model.config.clip.skip.max(1);
         if model.is_sequence_model() && !offline && options.lag / skip >= window {
-            return Err(PredictError::Usage(format!(
+            return Err(InferenceError::Usage(format!(
                 "lag {} needs a window of more than {} frames at clip.skip {skip} (window is {window})",
                 options.lag,
                 options.lag / skip
@@ -246,7 +249,7 @@ impl Relocalizer {
 
     /// Adds the next frame of the stream; returns the estimate that became due (none during
     /// the first `L` frames of a stream, and none in offline mode for VidLoc).
-    pub fn push(&mut self, frame: &InputFrame) -> Result<Option<Estimate>, PredictError> {
+    pub fn push(&mut self, frame: &InputFrame) -> Result<Option<Estimate>, InferenceError> {
         let features = self.encode(frame)?;
         let head_started = Instant::now();
         let estimate = self.add(features, frame.timestamp);
@@ -255,7 +258,7 @@ impl Relocalizer {
     }
 
     /// Caches the frame just encoded; the estimate that became due.
-    fn add(&mut self, features: Vec<f32>, timestamp: f64) -> Result<Option<Estimate>, PredictError> {
+    fn add(&mut self, features: Vec<f32>, timestamp: f64) -> Result<Option<Estimate>, InferenceError> {
         let values = match (&self.model.network, &self.stepper) {
             (Network::VidLoc(net), Some(_)) => self.project(net, features),
             _ => features,
@@ -296,7 +299,7 @@ impl Relocalizer {
 
     /// Ends the stream: the estimates still due (streaming: the last `L` frames; offline: every
     /// frame), in frame order. The relocalizer then starts a new stream.
-    pub fn finish(&mut self) -> Result<Vec<Estimate>, PredictError> {
+    pub fn finish(&mut self) -> Result<Vec<Estimate>, InferenceError> {
         let out = if !self.model.is_sequence_model() {
             Vec::new()
         } else if self.offline {
@@ -315,7 +318,7 @@ impl Relocalizer {
     }
 
     /// The backbone features of one frame (and the time of its first two stages).
-    fn encode(&mut self, frame: &InputFrame) -> Result<Vec<f32>, PredictError> {
+    fn encode(&mut self, frame: &InputFrame) -> Result<Vec<f32>, InferenceError> {
         let started = Instant::now();
         let mode = self.model.config.data.input;
         let index = self.pushed;
@@ -323,21 +326,21 @@ impl Relocalizer {
             (true, Some(rgb), _) => (rgb.width, rgb.height),
             (false, _, Some(depth)) => (depth.width, depth.height),
             _ => {
-                return Err(PredictError::Usage(format!(
+                return Err(InferenceError::Usage(format!(
                     "frame {index} has no {} image, which the run's input mode {mode} needs",
                     if mode.uses_color() { "colour" } else { "depth" }
                 )));
             }
         };
         if mode.uses_depth() && frame.depth.is_none() {
-            return Err(PredictError::Usage(format!(
+            return Err(InferenceError::Usage(format!(
                 "frame {index} has no depth image, which the run's input mode {mode} needs"
             )));
         }
         let spec = match self.spec {
             Some((spec, first)) if first == size => spec,
             Some((_, first)) => {
-                return Err(PredictError::Usage(format!(
+                return Err(InferenceError::Usage(format!(
                     "frame {index} is {}x{} but the stream started with {}x{} frames",
                     size.0, size.1, first.0, first.1
                 )));
@@ -386,7 +389,7 @@ impl Relocalizer {
     }
 
     /// PoseNet's estimate of the frame just pushed (the cache holds only it).
-    fn posenet_estimate(&self, frame: usize) -> Result<Estimate, PredictError> {
+    fn posenet_estimate(&self, frame: usize) -> Result<Estimate, InferenceError> {
         let Network::PoseNet(net) = &self.model.network else {
             unreachable!("called for PoseNet runs only")
         };
@@ -424,7 +427,7 @@ impl Relocalizer {
 
     /// VidLoc's estimate of frame `due` from the window ending at the newest frame `≤ last` of
     /// `due`'s spacing.
-    fn sequence_estimate(&self, due: usize, last: usize) -> Result<Estimate, PredictError> {
+    fn sequence_estimate(&self, due: usize, last: usize) -> Result<Estimate, InferenceError> {
         let Network::VidLoc(net) = &self.model.network else {
             unreachable!("called for VidLoc runs only")
         };
@@ -492,7 +495,7 @@ impl Relocalizer {
     }
 
     /// Every cached frame's estimate by the offline protocol.
-    fn offline_estimates(&self) -> Result<Vec<Estimate>, PredictError> {
+    fn offline_estimates(&self) -> Result<Vec<Estimate>, InferenceError> {
         let Network::VidLoc(net) = &self.model.network else {
             unreachable!("called for VidLoc runs only")
         };

@@ -27,7 +27,7 @@ use crate::heads::Stochastic;
 use crate::loss::{LossWeights, mixture_nll, pose_loss};
 use crate::model::{Network, SequenceOutput};
 use crate::pipeline;
-use crate::predict::{FrameSource, PredictError, TrainedModel};
+use crate::predict::{FrameSource, InferenceError, TrainedModel};
 use crate::train::features;
 use crate::train::metrics::{self, EpochMetrics, RunLog};
 use crate::train::samples::{self, EpochData, ValidationSet};
@@ -58,7 +58,7 @@ pub enum TrainError {
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
-    Predict(#[from] PredictError),
+    Predict(#[from] InferenceError),
     #[error("{path}: {reason}")]
     Run { path: PathBuf, reason: String },
     #[error("pretrained weights: {0}")]
