@@ -1,6 +1,10 @@
 //! `vidloc forest eval` as one call: localize a split with a trained SCoRe Forest and write the
 //! shared evaluation outputs, the forest's per-frame records and its `metrics.json`. The demo
 //! turns the forest's estimates into a method result through the same [`forest_method_result`].
+//! With a [`TemporalConfig`] the frames keep their distinct hypotheses and the temporal model
+//! chooses per sequence ([`temporal`]): the method is then `SCoRe Forest + temporal`.
+
+pub mod temporal;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -9,16 +13,18 @@ use serde::Serialize;
 use vidloc_data::{Dataset, Split};
 use vidloc_eval::csv_file::write_csv;
 use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::protocol::names::SCORE_FOREST;
+use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
 use vidloc_eval::{
     EvalError, MethodMetrics, MethodResult, method_result, write_scene_outputs, write_string_atomic,
 };
+use vidloc_forest::dataset::temporal::{localize_split_temporal, training_motion_prior};
 use vidloc_forest::dataset::{SequenceEstimates, localize_split, train_on_dataset};
-use vidloc_forest::{ForestConfig, LocalizeConfig, model_io};
+use vidloc_forest::{ForestConfig, LocalizeConfig, TemporalConfig, model_io};
 use vidloc_geometry::median;
 
 use crate::AppError;
 use crate::eval::open_dataset;
+use temporal::{TemporalMetrics, temporal_method_result, write_temporal_frames_csv};
 
 /// Per-frame records of the forest in the output directory.
 pub const FOREST_FRAMES_CSV: &str = "forest_frames.csv";
@@ -27,7 +33,7 @@ pub const METRICS_JSON: &str = "metrics.json";
 
 /// The forest's metrics: the shared per-method metrics (readable by
 /// `vidloc_eval::MetricsFile`) plus what only the forest has.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct ForestMetrics {
     /// Every method's metrics, over all frames (a frame without an estimate is a failure).
     #[serde(flatten)]
@@ -42,6 +48,9 @@ pub struct ForestMetrics {
     pub test_ms_per_frame_mean: f64,
     /// Per-frame image decoding time, milliseconds.
     pub load_ms_per_frame_mean: f64,
+    /// The temporal model's settings and counts (`--temporal` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub temporal: Option<TemporalMetrics>,
 }
 
 /// `metrics.json`: scene → method → metrics, the layout of `vidloc_eval::MetricsFile`.
@@ -83,52 +92,93 @@ pub fn forest_method_result(
 
 /// Localize every frame of `split` of the dataset at `data` with the forest in `model` and write
 /// into `out`: pose logs, `errors.csv` and figures ([`write_scene_outputs`]),
-/// [`FOREST_FRAMES_CSV`] and [`METRICS_JSON`].
+/// [`FOREST_FRAMES_CSV`] and [`METRICS_JSON`]. With `temporal`, the temporal model chooses
+/// among each frame's hypotheses, with the motion prior of the dataset's training walks.
 pub fn evaluate_forest(
     model: &Path,
     data: &Path,
     split: Split,
     config: &LocalizeConfig,
+    temporal: Option<&TemporalConfig>,
     seed: u64,
     out: &Path,
 ) -> Result<ForestEvaluation, AppError> {
     let forest_error = |step| move |source| AppError::Forest { step, source };
     config.validate().map_err(forest_error("localizing with"))?;
+    if let Some(t) = temporal {
+        t.validate().map_err(forest_error("localizing with"))?;
+    }
     let forest = model_io::load(model).map_err(forest_error("loading"))?;
     let dataset = open_dataset(data)?;
-    let estimates =
-        localize_split(&forest, &dataset, split, config, seed).map_err(forest_error("localizing with"))?;
-    if estimates.iter().all(|s| s.frames.is_empty()) {
+    let frames_csv = out.join(FOREST_FRAMES_CSV);
+    // The method, the per-frame (localize, load) times, the temporal metrics, the CSV writer.
+    type Writer<'a> = Box<dyn FnOnce(&Path) -> Result<(), EvalError> + 'a>;
+    let (method, times, temporal_metrics, write_frames): (_, Vec<(f64, f64)>, _, Writer) = match temporal {
+        None => {
+            let estimates = localize_split(&forest, &dataset, split, config, seed)
+                .map_err(forest_error("localizing with"))?;
+            let times = estimates
+                .iter()
+                .flat_map(|s| s.frames.iter().map(|f| (f.localize_ms, f.load_ms)))
+                .collect();
+            let method = forest_method_result(&dataset, split, &estimates)?;
+            (
+                method,
+                times,
+                None,
+                Box::new(move |p| write_frames_csv(p, &estimates)),
+            )
+        }
+        Some(t) => {
+            let prior = training_motion_prior(&dataset).map_err(forest_error("localizing with"))?;
+            let sequences = localize_split_temporal(&forest, &dataset, split, config, t, &prior, seed)
+                .map_err(forest_error("localizing with"))?;
+            let times = sequences
+                .iter()
+                .flat_map(|s| s.frames.iter().map(|f| (f.localize_ms, f.load_ms)))
+                .collect();
+            let method = temporal_method_result(&dataset, split, &sequences)?;
+            let metrics = TemporalMetrics::of(&sequences, t, &prior);
+            (
+                method,
+                times,
+                Some(metrics),
+                Box::new(move |p| write_temporal_frames_csv(p, &sequences)),
+            )
+        }
+    };
+    if times.is_empty() {
         return Err(AppError::Invalid(format!(
             "{}: the {split} split has no frames",
             dataset.root.display()
         )));
     }
-    let method = forest_method_result(&dataset, split, &estimates)?;
     std::fs::create_dir_all(out).map_err(|source| AppError::Io {
         path: out.to_path_buf(),
         source,
     })?;
     write_scene_outputs(out, std::slice::from_ref(&method), &PlotStyle::detect())?;
-    write_frames_csv(&out.join(FOREST_FRAMES_CSV), &estimates)?;
+    write_frames(&frames_csv)?;
 
     let shared = MethodMetrics::of(&method);
-    let per_frame = |f: fn(&vidloc_forest::dataset::FrameEstimate) -> f64| -> Vec<f64> {
-        estimates.iter().flat_map(|s| s.frames.iter().map(f)).collect()
-    };
-    let times = per_frame(|f| f.localize_ms);
-    let loads = per_frame(|f| f.load_ms);
+    let (localize, loads): (Vec<f64>, Vec<f64>) = times.into_iter().unzip();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let metrics = ForestMetrics {
         shared,
         fraction_without_estimate: shared.frames_without_estimate as f64 / shared.frames as f64,
         train_seconds: forest.info.train_seconds,
-        test_ms_per_frame_median: median(&times),
-        test_ms_per_frame_mean: mean(&times),
+        test_ms_per_frame_median: median(&localize),
+        test_ms_per_frame_mean: mean(&localize),
         load_ms_per_frame_mean: mean(&loads),
+        temporal: temporal_metrics,
+    };
+    let name = if temporal.is_some() {
+        SCORE_FOREST_TEMPORAL
+    } else {
+        SCORE_FOREST
     };
     let file = ForestMetricsFile {
-        scenes: BTreeMap::from([(dataset.name.as_str(), BTreeMap::from([(SCORE_FOREST, &metrics)]))]),
+        scenes: BTreeMap::from([(dataset.name.as_str(), BTreeMap::from([(name, &metrics)]))]),
     };
     let metrics_path = out.join(METRICS_JSON);
     let json = serde_json::to_string_pretty(&file).map_err(|source| EvalError::Json {
@@ -177,7 +227,10 @@ impl ForestEvaluation {
             metrics.test_ms_per_frame_median,
             metrics.train_seconds,
             self.out.display()
-        )
+        ) + &metrics
+            .temporal
+            .as_ref()
+            .map_or(String::new(), TemporalMetrics::render)
     }
 }
 

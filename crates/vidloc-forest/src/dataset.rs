@@ -21,6 +21,8 @@ use crate::image::{DepthCamera, RgbdImage};
 use crate::ransac::{NoPose, RansacPose};
 use crate::seed::derived_seed;
 
+pub mod temporal;
+
 /// The depth camera of `dataset` with the image size its intrinsics refer to.
 pub fn depth_intrinsics(dataset: &Dataset) -> Result<Intrinsics, ForestError> {
     dataset
@@ -154,6 +156,43 @@ pub fn localize_split(
     config: &LocalizeConfig,
     seed: u64,
 ) -> Result<Vec<SequenceEstimates>, ForestError> {
+    let sequences = localize_each(forest, dataset, split, seed, |image, camera, seed| {
+        forest.localize(image, camera, config, seed)
+    })?;
+    Ok(sequences
+        .into_iter()
+        .map(|(sequence, frames)| SequenceEstimates {
+            sequence,
+            frames: frames
+                .into_iter()
+                .map(|f| FrameEstimate {
+                    index: f.index,
+                    result: f.result,
+                    load_ms: f.load_ms,
+                    localize_ms: f.localize_ms,
+                })
+                .collect(),
+        })
+        .collect())
+}
+
+/// One frame's outcome of [`localize_each`].
+pub(crate) struct Localized<R> {
+    pub index: usize,
+    pub result: R,
+    pub load_ms: f64,
+    pub localize_ms: f64,
+}
+
+/// `localize(image, camera, seed)` on every frame of `split`, per sequence (name and frames in
+/// order), seeded and timed as [`localize_split`] describes.
+pub(crate) fn localize_each<R: Send>(
+    forest: &Forest,
+    dataset: &Dataset,
+    split: Split,
+    seed: u64,
+    localize: impl Fn(&RgbdImage, &DepthCamera, u64) -> R + Sync,
+) -> Result<Vec<(String, Vec<Localized<R>>)>, ForestError> {
     let intrinsics = depth_intrinsics(dataset)?;
     forest
         .check_frame_size(intrinsics.width as usize, intrinsics.height as usize)
@@ -172,10 +211,10 @@ pub fn localize_split(
                 let t0 = Instant::now();
                 let image = load_rgbd(frame, &intrinsics, units)?;
                 let t1 = Instant::now();
-                let result = forest.localize(&image, &camera, config, frame_seed(seed, s, frame.index));
+                let result = localize(&image, &camera, frame_seed(seed, s, frame.index));
                 let t2 = Instant::now();
                 bar.inc(1);
-                Ok(FrameEstimate {
+                Ok(Localized {
                     index: frame.index,
                     result,
                     load_ms: 1e3 * (t1 - t0).as_secs_f64(),
@@ -183,10 +222,7 @@ pub fn localize_split(
                 })
             })
             .collect::<Result<Vec<_>, ForestError>>()?;
-        out.push(SequenceEstimates {
-            sequence: seq.name.clone(),
-            frames,
-        });
+        out.push((seq.name.clone(), frames));
     }
     bar.finish_and_clear();
     Ok(out)

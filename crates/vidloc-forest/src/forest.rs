@@ -17,7 +17,10 @@ use vidloc_geometry::CamToWorld;
 
 use crate::ForestError;
 use crate::image::{DepthCamera, RgbdImage};
-use crate::ransac::{NoPose, Observations, RansacConfig, RansacPose, preemptive_ransac};
+use crate::ransac::{
+    HypothesesConfig, NoPose, Observations, RansacConfig, RansacHypotheses, RansacPose, preemptive_ransac,
+    preemptive_ransac_hypotheses,
+};
 use crate::refill::refill_leaves;
 use crate::seed::{derived_rng, derived_seed};
 use crate::train::{Sample, TreeConfig, grow_tree};
@@ -297,6 +300,32 @@ impl Forest {
         config: &LocalizeConfig,
         seed: u64,
     ) -> Result<RansacPose, NoPose> {
+        let (obs, mut rng) = self.frame_observations(image, camera, config, seed);
+        preemptive_ransac(&obs, &config.ransac, &mut rng)
+    }
+
+    /// [`Forest::localize`] with the frame's best distinct runners-up (its `best` is the pose
+    /// `localize` gives with the same seed): what the temporal model chooses from.
+    pub fn localize_hypotheses(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        keep: &HypothesesConfig,
+        seed: u64,
+    ) -> RansacHypotheses {
+        let (obs, mut rng) = self.frame_observations(image, camera, config, seed);
+        preemptive_ransac_hypotheses(&obs, &config.ransac, keep, &mut rng)
+    }
+
+    /// The frame's sampled pixels through the forest, and the generator RANSAC continues with.
+    fn frame_observations(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        seed: u64,
+    ) -> (Observations, ChaCha8Rng) {
         let mut rng = derived_rng(seed, &[LOCALIZE]);
         let valid = image.valid_pixels();
         let pixels: Vec<(u16, u16)> = if valid.len() <= config.pixels {
@@ -306,8 +335,7 @@ impl Forest {
             idx.sort_unstable();
             idx.into_iter().map(|i| valid[i]).collect()
         };
-        let obs = self.observations(image, camera, &pixels);
-        preemptive_ransac(&obs, &config.ransac, &mut rng)
+        (self.observations(image, camera, &pixels), rng)
     }
 }
 

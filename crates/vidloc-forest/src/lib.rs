@@ -10,7 +10,10 @@
 //!   in spatial variance of the pixels' scene coordinates ([`train`]), leaves holding mean-shift
 //!   modes ([`meanshift`]) of all training pixels that reach them ([`refill`]);
 //! * [`ransac`]: preemptive RANSAC over the leaf modes, with hypotheses from three
-//!   correspondences solved by [`kabsch`], and an explicit "no estimate" outcome;
+//!   correspondences solved by [`kabsch`], and an explicit "no estimate" outcome, optionally
+//!   with the frame's best distinct runners-up;
+//! * [`temporal`]: one hypothesis per frame of a sequence chosen by a hidden Markov model with a
+//!   motion prior (Viterbi offline, fixed lag streaming), short gaps bridged;
 //! * [`model_io`]: the compact versioned model file;
 //! * [`dataset`]: training and localizing on any RGB-D [`vidloc_data::Dataset`].
 //!
@@ -28,6 +31,7 @@ pub mod model_io;
 pub mod ransac;
 pub mod refill;
 mod seed;
+pub mod temporal;
 pub mod train;
 pub mod tree;
 
@@ -37,6 +41,10 @@ pub use forest::{Forest, ForestConfig, FrameSource, LocalizeConfig, TrainingFram
 pub use image::{DepthCamera, RgbdImage};
 pub use kabsch::kabsch;
 pub use meanshift::{MeanShiftConfig, Mode};
-pub use ransac::{NoPose, Observations, RansacConfig, RansacPose, preemptive_ransac};
+pub use ransac::{
+    HypothesesConfig, NoPose, Observations, RansacConfig, RansacHypotheses, RansacPose, preemptive_ransac,
+    preemptive_ransac_hypotheses,
+};
+pub use temporal::{MotionPrior, TemporalConfig, TemporalEstimate, TemporalSource};
 pub use train::TreeConfig;
 pub use tree::{Node, Tree};

@@ -16,7 +16,9 @@ use vidloc_geometry::{CamToWorld, Pose, Vec3};
 
 use crate::kabsch::kabsch;
 
+pub mod alternatives;
 mod batch;
+pub use alternatives::{HypothesesConfig, RansacHypotheses};
 use batch::Batch;
 
 /// Parameters of preemptive RANSAC.
@@ -208,6 +210,37 @@ pub fn preemptive_ransac(
     config: &RansacConfig,
     rng: &mut ChaCha8Rng,
 ) -> Result<RansacPose, NoPose> {
+    search(obs, config, rng, None).map(|(pose, _)| pose)
+}
+
+/// [`preemptive_ransac`] keeping, besides its pose, the best distinct runners-up (see
+/// [`alternatives`]): the same draws, so `best` is the plain search's outcome, bit for bit.
+pub fn preemptive_ransac_hypotheses(
+    obs: &Observations,
+    config: &RansacConfig,
+    keep: &HypothesesConfig,
+    rng: &mut ChaCha8Rng,
+) -> RansacHypotheses {
+    match search(obs, config, rng, Some(keep)) {
+        Ok((best, alternatives)) => RansacHypotheses {
+            best: Ok(best),
+            alternatives,
+        },
+        Err(e) => RansacHypotheses {
+            best: Err(e),
+            alternatives: Vec::new(),
+        },
+    }
+}
+
+/// The preemptive search; with `keep`, the hypotheses dropped once at most
+/// [`HypothesesConfig::pool`] are left are kept for [`alternatives::select`].
+fn search(
+    obs: &Observations,
+    config: &RansacConfig,
+    rng: &mut ChaCha8Rng,
+    keep: Option<&HypothesesConfig>,
+) -> Result<(RansacPose, Vec<RansacPose>), NoPose> {
     let need = config.min_inliers.max(3);
     if obs.len() < need {
         return Err(NoPose::TooFewObservations {
@@ -223,6 +256,8 @@ pub fn preemptive_ransac(
     }
     let threshold_sq = obs.thresholds_sq(config);
     let batch_size = config.batch_size.clamp(1, obs.len());
+    // Rounds' dropped hypotheses, best first within a round (only with `keep`).
+    let mut dropped: Vec<Vec<Hypothesis>> = Vec::new();
     while hyps.len() > 1 {
         let pixels: Vec<usize> = (0..batch_size).map(|_| rng.random_range(0..obs.len())).collect();
         let batch = Batch::gather(obs, &pixels, &threshold_sq);
@@ -231,20 +266,61 @@ pub fn preemptive_ransac(
         });
         // Stable sort: ties keep sampling order, so the outcome depends only on the seed.
         hyps.sort_by_key(|h| h.outliers);
-        hyps.truncate(hyps.len().div_ceil(2));
+        let survivors = hyps.len().div_ceil(2);
+        match keep {
+            Some(k) if hyps.len() <= k.pool() => dropped.push(hyps.split_off(survivors)),
+            _ => hyps.truncate(survivors),
+        }
         hyps.par_iter_mut().for_each(|h| {
             if let Some(p) = fit_pairs(obs, h.inliers.iter().map(|&(i, c)| (i as usize, c as usize))) {
                 h.pose = p;
             }
         });
     }
-    let mut pose = hyps[0].pose;
-    let mut inliers = all_inliers(obs, &pose, &threshold_sq);
-    for _ in 0..config.refine_iterations {
+    let need = need.max((config.min_inlier_fraction * obs.len() as f64).ceil() as usize);
+    let best = refine(obs, hyps[0].pose, &threshold_sq, config.refine_iterations);
+    let alternatives = match keep {
+        Some(k) => {
+            let pool = dropped.iter().rev().flatten().map(|h| h.pose);
+            alternatives::select(&best.0, pool, k, |pose| {
+                let (pose, inliers) = refine(obs, pose, &threshold_sq, config.refine_iterations);
+                (inliers.len() >= need).then(|| accepted(pose, inliers.len(), obs.len()))
+            })
+        }
+        None => Vec::new(),
+    };
+    let (pose, inliers) = best;
+    if inliers.len() < need {
+        return Err(NoPose::TooFewInliers {
+            found: inliers.len(),
+            need,
+        });
+    }
+    Ok((accepted(pose, inliers.len(), obs.len()), alternatives))
+}
+
+fn accepted(pose: Pose, inliers: usize, observations: usize) -> RansacPose {
+    RansacPose {
+        pose: CamToWorld(pose.canonical()),
+        inliers,
+        observations,
+    }
+}
+
+/// Refit `pose` on the inliers among all pixels until its inlier set stops changing (or stops
+/// growing, or `iterations` refits).
+fn refine(
+    obs: &Observations,
+    mut pose: Pose,
+    threshold_sq: &[f64],
+    iterations: usize,
+) -> (Pose, Vec<(usize, usize)>) {
+    let mut inliers = all_inliers(obs, &pose, threshold_sq);
+    for _ in 0..iterations {
         let Some(refined) = fit_pairs(obs, inliers.iter().copied()) else {
             break;
         };
-        let next = all_inliers(obs, &refined, &threshold_sq);
+        let next = all_inliers(obs, &refined, threshold_sq);
         if next.len() < inliers.len() {
             break;
         }
@@ -255,18 +331,7 @@ pub fn preemptive_ransac(
             break;
         }
     }
-    let need = need.max((config.min_inlier_fraction * obs.len() as f64).ceil() as usize);
-    if inliers.len() < need {
-        return Err(NoPose::TooFewInliers {
-            found: inliers.len(),
-            need,
-        });
-    }
-    Ok(RansacPose {
-        pose: CamToWorld(pose.canonical()),
-        inliers: inliers.len(),
-        observations: obs.len(),
-    })
+    (pose, inliers)
 }
 
 /// Index of the point of `points` closest to `p` (the first of equals), when its squared distance

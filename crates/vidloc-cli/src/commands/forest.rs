@@ -8,7 +8,10 @@ use std::process::ExitCode;
 use clap::{Args, Subcommand, ValueEnum};
 use vidloc_app::forest::{evaluate_forest, train_forest};
 use vidloc_data::Split;
-use vidloc_forest::{FeatureSet, ForestConfig, LocalizeConfig, MeanShiftConfig, RansacConfig, TreeConfig};
+use vidloc_forest::{
+    FeatureSet, ForestConfig, HypothesesConfig, LocalizeConfig, MeanShiftConfig, RansacConfig,
+    TemporalConfig, TreeConfig,
+};
 /// Train and evaluate the SCoRe Forest baseline (scene-coordinate regression forest + preemptive
 /// RANSAC, from RGB-D frames).
 #[derive(Args)]
@@ -109,6 +112,8 @@ struct EvalArgs {
     split: Split,
     #[command(flatten)]
     localize: LocalizeArgs,
+    #[command(flatten)]
+    temporal: TemporalArgs,
     /// Seed of the per-frame pixel and RANSAC draws.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -162,6 +167,64 @@ impl LocalizeArgs {
     }
 }
 
+/// The temporal model over each frame's hypotheses (`vidloc forest eval`, `vidloc predict
+/// --forest`).
+#[derive(Args)]
+pub(super) struct TemporalArgs {
+    /// Keep each frame's best distinct RANSAC hypotheses and choose one per frame of a sequence
+    /// with a motion prior learned from the training walks (the method `SCoRe Forest + temporal`).
+    #[arg(long)]
+    temporal: bool,
+    /// Stream: decide each frame once this many later frames are in (0: forward filter only);
+    /// without it, offline (Viterbi over the whole sequence).
+    #[arg(long, requires = "temporal")]
+    lag: Option<usize>,
+    /// Distinct hypotheses kept per frame.
+    #[arg(long, default_value_t = TemporalConfig::default().hypotheses.count)]
+    temporal_hypotheses: usize,
+    /// Hypotheses closer than this (metres) and …
+    #[arg(long, default_value_t = TemporalConfig::default().hypotheses.min_translation_m)]
+    distinct_m: f64,
+    /// … than this (degrees) are one.
+    #[arg(long, default_value_t = TemporalConfig::default().hypotheses.min_rotation_deg)]
+    distinct_deg: f64,
+    /// Reward of a chosen hypothesis per unit of inlier share.
+    #[arg(long, default_value_t = TemporalConfig::default().observation_weight)]
+    observation_weight: f64,
+    /// Cost of a frame without a choice.
+    #[arg(long, default_value_t = TemporalConfig::default().skip_cost)]
+    skip_cost: f64,
+    /// Choices at most this many frames apart are linked by the motion prior.
+    #[arg(long, default_value_t = TemporalConfig::default().max_gap)]
+    max_gap: usize,
+    /// Gaps of at most this many frames are bridged by interpolation.
+    #[arg(long, default_value_t = TemporalConfig::default().bridge_frames)]
+    bridge_frames: usize,
+}
+
+impl TemporalArgs {
+    /// The temporal settings, checked, when `--temporal`.
+    pub(super) fn config(&self) -> anyhow::Result<Option<TemporalConfig>> {
+        if !self.temporal {
+            return Ok(None);
+        }
+        let config = TemporalConfig {
+            hypotheses: HypothesesConfig {
+                count: self.temporal_hypotheses,
+                min_translation_m: self.distinct_m,
+                min_rotation_deg: self.distinct_deg,
+            },
+            observation_weight: self.observation_weight,
+            skip_cost: self.skip_cost,
+            max_gap: self.max_gap,
+            bridge_frames: self.bridge_frames,
+            lag: self.lag,
+        };
+        config.validate()?;
+        Ok(Some(config))
+    }
+}
+
 /// Run `vidloc forest …`.
 pub fn run(args: ForestArgs) -> anyhow::Result<ExitCode> {
     match args.command {
@@ -202,7 +265,16 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
 
 fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let config = a.localize.config()?;
-    let evaluation = evaluate_forest(&a.model, &a.data, a.split, &config, a.seed, &a.out)?;
+    let temporal = a.temporal.config()?;
+    let evaluation = evaluate_forest(
+        &a.model,
+        &a.data,
+        a.split,
+        &config,
+        temporal.as_ref(),
+        a.seed,
+        &a.out,
+    )?;
     out!("{}", evaluation.render());
     Ok(ExitCode::SUCCESS)
 }

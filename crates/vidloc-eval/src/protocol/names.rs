@@ -11,6 +11,8 @@ use crate::MethodResult;
 
 /// SCoRe Forest column.
 pub const SCORE_FOREST: &str = "SCoRe Forest";
+/// The SCoRe Forest with the temporal model over its hypotheses (not in the paper).
+pub const SCORE_FOREST_TEMPORAL: &str = "SCoRe Forest + temporal";
 /// PoseNet column.
 pub const POSENET: &str = "PoseNet";
 /// Bayesian PoseNet column.
@@ -23,8 +25,9 @@ pub const VIDLOC: &str = "VidLoc";
 pub const VIDLOC_MIXTURE: &str = "VidLoc (mixture)";
 
 /// Table 1's columns, in the paper's order; other names come after them.
-pub const ORDER: [&str; 6] = [
+pub const ORDER: [&str; 7] = [
     SCORE_FOREST,
+    SCORE_FOREST_TEMPORAL,
     POSENET,
     BAYESIAN_POSENET,
     SMOOTHING,

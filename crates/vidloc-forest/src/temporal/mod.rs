@@ -1,0 +1,123 @@
+//! Temporal SCoRe Forest: one pose per frame of a sequence chosen among each frame's RANSAC
+//! hypotheses so that the trajectory is one a camera can walk.
+//!
+//! Why: a single RGB-D frame inside one of two identical rooms is explained equally well by a
+//! pose in either, and the forest picks the wrong twin about half the time; the frames before
+//! and after (entering from a distinctive corridor) say which room it is, as VidLoc's clips do
+//! for the networks. The forest keeps its best distinct hypotheses per frame
+//! ([`crate::ransac::alternatives`]); this module chooses among them:
+//!
+//! * [`motion`]: the prior on the relative pose of two chosen frames, with translation and
+//!   rotation step scales learned from the training walks' ground truth;
+//! * [`lattice`]: the hidden Markov model over the hypotheses (observation: the hypothesis'
+//!   inlier share; transition: the motion prior; a frame may choose none at a fixed cost),
+//!   solved by Viterbi, offline or with a fixed lag for streaming;
+//! * [`bridge`]: frames without a choice get the pose interpolated between their chosen
+//!   neighbours when the gap is short, and no estimate otherwise.
+
+pub mod bridge;
+pub mod lattice;
+pub mod motion;
+
+use vidloc_geometry::CamToWorld;
+
+use crate::ForestError;
+use crate::ransac::{HypothesesConfig, RansacHypotheses};
+pub use bridge::{TemporalEstimate, TemporalSource};
+pub use lattice::Lattice;
+pub use motion::MotionPrior;
+
+/// How the temporal model chooses (data: `vidloc forest eval` options and the demo plan).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TemporalConfig {
+    /// The hypotheses each frame keeps.
+    pub hypotheses: HypothesesConfig,
+    /// Log-likelihood of a chosen hypothesis per unit of inlier share (inliers / pixels).
+    pub observation_weight: f64,
+    /// Cost of a frame without a choice.
+    pub skip_cost: f64,
+    /// Two choices at most this many frames without a choice apart are linked by the motion
+    /// prior; after a longer gap the trajectory starts afresh.
+    pub max_gap: usize,
+    /// Gaps of at most this many frames between two choices are bridged by interpolation (at
+    /// most `max_gap`); frames in longer gaps have no estimate.
+    pub bridge_frames: usize,
+    /// Frames after a frame that a streaming choice waits for (`None`: the whole sequence,
+    /// offline; `Some(0)`: the forward filter only).
+    pub lag: Option<usize>,
+}
+
+impl Default for TemporalConfig {
+    fn default() -> Self {
+        TemporalConfig {
+            hypotheses: HypothesesConfig::default(),
+            observation_weight: 10.0,
+            skip_cost: 2.0,
+            max_gap: 10,
+            bridge_frames: 5,
+            lag: None,
+        }
+    }
+}
+
+impl TemporalConfig {
+    /// Checks what the types cannot express.
+    pub fn validate(&self) -> Result<(), ForestError> {
+        let bad = |m: &str| Err(ForestError::InvalidConfig(m.to_string()));
+        let h = &self.hypotheses;
+        if h.count == 0 {
+            return bad("at least one hypothesis per frame");
+        }
+        if !(h.min_translation_m.is_finite() && h.min_translation_m >= 0.0)
+            || !(h.min_rotation_deg.is_finite() && h.min_rotation_deg >= 0.0)
+        {
+            return bad("the distinct-hypothesis distances must be non-negative numbers");
+        }
+        if !(self.observation_weight.is_finite() && self.observation_weight >= 0.0)
+            || !(self.skip_cost.is_finite() && self.skip_cost >= 0.0)
+        {
+            return bad("the observation weight and skip cost must be non-negative numbers");
+        }
+        if self.bridge_frames > self.max_gap {
+            return bad("bridged gaps must not be longer than the motion prior's maximum gap");
+        }
+        Ok(())
+    }
+}
+
+/// One hypothesis of a frame as the temporal model sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidate {
+    /// Camera-to-world pose.
+    pub pose: CamToWorld,
+    /// Inlier share, in [0, 1].
+    pub score: f64,
+}
+
+/// A frame's accepted hypotheses as candidates.
+pub fn candidates(hypotheses: &RansacHypotheses) -> Vec<Candidate> {
+    hypotheses
+        .accepted()
+        .map(|p| Candidate {
+            pose: p.pose,
+            score: p.inliers as f64 / p.observations.max(1) as f64,
+        })
+        .collect()
+}
+
+/// The temporal choice for every frame of one sequence (`frames[t]`: frame `t`'s candidates),
+/// offline or with `config.lag`.
+pub fn choose_sequence(
+    frames: &[Vec<Candidate>],
+    prior: &MotionPrior,
+    config: &TemporalConfig,
+) -> Vec<TemporalEstimate> {
+    let mut lattice = Lattice::new(prior.clone(), config.clone());
+    for f in frames {
+        lattice.push(f.clone());
+    }
+    match config.lag {
+        None => lattice.offline(),
+        Some(lag) => (0..frames.len()).map(|t| lattice.decide(t, lag)).collect(),
+    }
+}
