@@ -176,6 +176,19 @@ pub fn localize_split(
         .collect())
 }
 
+/// The dataset's depth intrinsics and camera, once the forest is known to take its frame size.
+pub(crate) fn checked_camera(
+    forest: &Forest,
+    dataset: &Dataset,
+) -> Result<(Intrinsics, DepthCamera), ForestError> {
+    let intrinsics = depth_intrinsics(dataset)?;
+    forest
+        .check_frame_size(intrinsics.width as usize, intrinsics.height as usize)
+        .map_err(|e| ForestError::Data(vidloc_data::DataError::file(&dataset.root, e.to_string())))?;
+    let camera = depth_camera(&intrinsics);
+    Ok((intrinsics, camera))
+}
+
 /// One frame's outcome of [`localize_each`].
 pub(crate) struct Localized<R> {
     pub index: usize,
@@ -193,11 +206,7 @@ pub(crate) fn localize_each<R: Send>(
     seed: u64,
     localize: impl Fn(&RgbdImage, &DepthCamera, u64) -> R + Sync,
 ) -> Result<Vec<(String, Vec<Localized<R>>)>, ForestError> {
-    let intrinsics = depth_intrinsics(dataset)?;
-    forest
-        .check_frame_size(intrinsics.width as usize, intrinsics.height as usize)
-        .map_err(|e| ForestError::Data(vidloc_data::DataError::file(&dataset.root, e.to_string())))?;
-    let camera = depth_camera(&intrinsics);
+    let (intrinsics, camera) = checked_camera(forest, dataset)?;
     let units = dataset.depth_units_per_metre();
     let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");
     let mut out = Vec::new();

@@ -13,7 +13,7 @@ use indicatif::ProgressBar;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use vidloc_geometry::CamToWorld;
+use vidloc_geometry::{CamToWorld, Pose};
 
 use crate::ForestError;
 use crate::image::{DepthCamera, RgbdImage};
@@ -304,18 +304,20 @@ impl Forest {
         preemptive_ransac(&obs, &config.ransac, &mut rng)
     }
 
-    /// [`Forest::localize`] with the frame's best distinct runners-up (its `best` is the pose
-    /// `localize` gives with the same seed): what the temporal model chooses from.
+    /// [`Forest::localize`] with the frame's best distinct runners-up and the poses `priors`
+    /// (the previous frame's hypotheses, say) refine to (its `best` is the pose `localize`
+    /// gives with the same seed): what the temporal model chooses from.
     pub fn localize_hypotheses(
         &self,
         image: &RgbdImage,
         camera: &DepthCamera,
         config: &LocalizeConfig,
         keep: &HypothesesConfig,
+        priors: &[Pose],
         seed: u64,
     ) -> RansacHypotheses {
         let (obs, mut rng) = self.frame_observations(image, camera, config, seed);
-        preemptive_ransac_hypotheses(&obs, &config.ransac, keep, &mut rng)
+        preemptive_ransac_hypotheses(&obs, &config.ransac, keep, priors, &mut rng)
     }
 
     /// The frame's sampled pixels through the forest, and the generator RANSAC continues with.

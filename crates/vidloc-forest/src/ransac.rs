@@ -213,24 +213,67 @@ pub fn preemptive_ransac(
     search(obs, config, rng, None).map(|(pose, _)| pose)
 }
 
-/// [`preemptive_ransac`] keeping, besides its pose, the best distinct runners-up (see
-/// [`alternatives`]): the same draws, so `best` is the plain search's outcome, bit for bit.
+/// [`preemptive_ransac`] keeping, besides its pose, the best distinct runners-up and the poses
+/// `priors` (e.g. the previous frame's hypotheses) refine to (see [`alternatives`]): the same
+/// draws, so `best` is the plain search's outcome, bit for bit.
 pub fn preemptive_ransac_hypotheses(
     obs: &Observations,
     config: &RansacConfig,
     keep: &HypothesesConfig,
+    priors: &[Pose],
     rng: &mut ChaCha8Rng,
 ) -> RansacHypotheses {
-    match search(obs, config, rng, Some(keep)) {
-        Ok((best, alternatives)) => RansacHypotheses {
-            best: Ok(best),
-            alternatives,
-        },
-        Err(e) => RansacHypotheses {
-            best: Err(e),
-            alternatives: Vec::new(),
-        },
+    let (best, alternatives) = match search(obs, config, rng, Some(keep)) {
+        Ok((best, alternatives)) => (Ok(best), alternatives),
+        Err(e) => (Err(e), Vec::new()),
+    };
+    let tracked = if priors.is_empty() || obs.len() < config.min_inliers.max(3) {
+        Vec::new()
+    } else {
+        let existing: Vec<Pose> = best.iter().chain(&alternatives).map(|p| p.pose.0).collect();
+        track(obs, config, keep, priors, &existing)
+    };
+    RansacHypotheses {
+        best,
+        alternatives,
+        tracked,
     }
+}
+
+/// Inlier thresholds of the coarse passes of [`track`], as multiples of the configured one.
+const TRACK_SCALES: [f64; 2] = [4.0, 2.0];
+
+/// The accepted poses distinct from `existing` that `priors` refine to: refined first with
+/// inlier thresholds [`TRACK_SCALES`] times the configured one (a prior from the previous frame
+/// is off by the camera's motion), then as the winner is.
+fn track(
+    obs: &Observations,
+    config: &RansacConfig,
+    keep: &HypothesesConfig,
+    priors: &[Pose],
+    existing: &[Pose],
+) -> Vec<RansacPose> {
+    let threshold_sq = obs.thresholds_sq(config);
+    let coarse: Vec<Vec<f64>> = TRACK_SCALES
+        .iter()
+        .map(|s| threshold_sq.iter().map(|t| t * s * s).collect())
+        .collect();
+    let need = acceptance(config, obs.len());
+    alternatives::select(existing, priors.iter().copied(), keep.count, keep, |mut pose| {
+        for thresholds in &coarse {
+            pose = refine(obs, pose, thresholds, config.refine_iterations).0;
+        }
+        let (pose, inliers) = refine(obs, pose, &threshold_sq, config.refine_iterations);
+        (inliers.len() >= need).then(|| accepted(pose, inliers.len(), obs.len()))
+    })
+}
+
+/// Fewest inliers of an accepted pose among `observations` pixels.
+fn acceptance(config: &RansacConfig, observations: usize) -> usize {
+    config
+        .min_inliers
+        .max(3)
+        .max((config.min_inlier_fraction * observations as f64).ceil() as usize)
 }
 
 /// The preemptive search; with `keep`, the hypotheses dropped once at most
@@ -277,12 +320,13 @@ fn search(
             }
         });
     }
-    let need = need.max((config.min_inlier_fraction * obs.len() as f64).ceil() as usize);
+    let need = acceptance(config, obs.len());
     let best = refine(obs, hyps[0].pose, &threshold_sq, config.refine_iterations);
     let alternatives = match keep {
         Some(k) => {
             let pool = dropped.iter().rev().flatten().map(|h| h.pose);
-            alternatives::select(&best.0, pool, k, |pose| {
+            let want = k.count.saturating_sub(1);
+            alternatives::select(&[best.0], pool, want, k, |pose| {
                 let (pose, inliers) = refine(obs, pose, &threshold_sq, config.refine_iterations);
                 (inliers.len() >= need).then(|| accepted(pose, inliers.len(), obs.len()))
             })

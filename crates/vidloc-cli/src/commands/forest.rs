@@ -188,6 +188,10 @@ pub(super) struct TemporalArgs {
     /// … than this (degrees) are one.
     #[arg(long, default_value_t = TemporalConfig::default().hypotheses.min_rotation_deg)]
     distinct_deg: f64,
+    /// Do not refine the previous frame's hypotheses on each frame (frames then run in
+    /// parallel, and a frame's hypotheses are RANSAC's own).
+    #[arg(long)]
+    no_tracking: bool,
     /// Reward of a chosen hypothesis per unit of inlier share.
     #[arg(long, default_value_t = TemporalConfig::default().observation_weight)]
     observation_weight: f64,
@@ -214,6 +218,7 @@ impl TemporalArgs {
                 min_translation_m: self.distinct_m,
                 min_rotation_deg: self.distinct_deg,
             },
+            track: !self.no_tracking,
             observation_weight: self.observation_weight,
             skip_cost: self.skip_cost,
             max_gap: self.max_gap,

@@ -7,13 +7,14 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
 use vidloc_data::{Dataset, Split};
-use vidloc_geometry::CamToWorld;
+use vidloc_geometry::{CamToWorld, Pose};
 
-use super::{Localized, localize_each};
+use super::{Localized, checked_camera, frame_seed, load_rgbd, localize_each};
 use crate::ForestError;
 use crate::forest::{Forest, LocalizeConfig};
-use crate::ransac::RansacHypotheses;
+use crate::ransac::{HypothesesConfig, RansacHypotheses};
 use crate::temporal::{MotionPrior, TemporalConfig, TemporalEstimate, candidates, choose_sequence};
 
 /// One frame of a temporally localized sequence.
@@ -56,7 +57,9 @@ pub fn training_motion_prior(dataset: &Dataset) -> Result<MotionPrior, ForestErr
 }
 
 /// Localize every frame of `split` with its hypotheses and choose per sequence (offline, or
-/// with `temporal.lag`).
+/// with `temporal.lag`). With `temporal.track`, a frame also refines the previous frame's
+/// hypotheses, so a sequence's frames are localized in order (sequences in parallel); without,
+/// frames in parallel, as [`super::localize_split`].
 pub fn localize_split_temporal(
     forest: &Forest,
     dataset: &Dataset,
@@ -67,13 +70,68 @@ pub fn localize_split_temporal(
     seed: u64,
 ) -> Result<Vec<TemporalSequence>, ForestError> {
     temporal.validate()?;
-    let sequences = localize_each(forest, dataset, split, seed, |image, camera, seed| {
-        forest.localize_hypotheses(image, camera, config, &temporal.hypotheses, seed)
-    })?;
+    let keep = &temporal.hypotheses;
+    let sequences = if temporal.track {
+        localize_tracking(forest, dataset, split, config, keep, seed)?
+    } else {
+        localize_each(forest, dataset, split, seed, |image, camera, seed| {
+            forest.localize_hypotheses(image, camera, config, keep, &[], seed)
+        })?
+    };
     Ok(sequences
         .into_iter()
         .map(|(sequence, frames)| choose(sequence, frames, prior, temporal))
         .collect())
+}
+
+/// Every sequence's frames in order, each with the previous frame's accepted hypotheses as
+/// priors; seeds and timings as [`super::localize_split`].
+fn localize_tracking(
+    forest: &Forest,
+    dataset: &Dataset,
+    split: Split,
+    config: &LocalizeConfig,
+    keep: &HypothesesConfig,
+    seed: u64,
+) -> Result<Vec<(String, Vec<Localized<RansacHypotheses>>)>, ForestError> {
+    let (intrinsics, camera) = checked_camera(forest, dataset)?;
+    let units = dataset.depth_units_per_metre();
+    let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");
+    let sequences: Vec<_> = dataset.sequences(split).enumerate().collect();
+    let out = sequences
+        .par_iter()
+        .map(|&(s, seq)| {
+            let mut frames: Vec<Localized<RansacHypotheses>> = Vec::with_capacity(seq.frames.len());
+            for frame in &seq.frames {
+                let t0 = Instant::now();
+                let image = load_rgbd(frame, &intrinsics, units)?;
+                let t1 = Instant::now();
+                let priors: Vec<Pose> = frames
+                    .last()
+                    .map(|f| f.result.accepted().map(|p| p.pose.0).collect())
+                    .unwrap_or_default();
+                let result = forest.localize_hypotheses(
+                    &image,
+                    &camera,
+                    config,
+                    keep,
+                    &priors,
+                    frame_seed(seed, s, frame.index),
+                );
+                let t2 = Instant::now();
+                bar.inc(1);
+                frames.push(Localized {
+                    index: frame.index,
+                    result,
+                    load_ms: 1e3 * (t1 - t0).as_secs_f64(),
+                    localize_ms: 1e3 * (t2 - t1).as_secs_f64(),
+                });
+            }
+            Ok((seq.name.clone(), frames))
+        })
+        .collect::<Result<Vec<_>, ForestError>>()?;
+    bar.finish_and_clear();
+    Ok(out)
 }
 
 fn choose(

@@ -12,6 +12,11 @@
 //! [`HypothesesConfig::min_rotation_deg`] from every pose kept so far is refined on all pixels
 //! as the winner is, and kept when it passes the same acceptance test and is still distinct
 //! after refining. Nothing here draws random numbers, so the winner is the plain search's.
+//!
+//! RANSAC's own pool often lacks the right twin (its leaf modes favour one room, and many
+//! wrong poses score alike at low resolution), although the right pose explains as many pixels:
+//! so a frame of a sequence also refines the previous frame's hypotheses on its own pixels
+//! (coarse to fine, the camera having moved since) and keeps those it accepts, the same way.
 
 use vidloc_geometry::{Pose, rotation_error_deg, translation_error};
 
@@ -59,27 +64,31 @@ pub struct RansacHypotheses {
     /// Accepted hypotheses distinct from `best` (even a rejected one) and from each other, in
     /// the order found (the later RANSAC dropped them, the earlier); at most `count − 1`.
     pub alternatives: Vec<RansacPose>,
+    /// Accepted poses tracked from the previous frame's hypotheses (see [`super::track`]),
+    /// distinct from all the others; at most `count`.
+    pub tracked: Vec<RansacPose>,
 }
 
 impl RansacHypotheses {
-    /// Every accepted hypothesis: the winner (if accepted) first, then the alternatives.
+    /// Every accepted hypothesis: the winner (if accepted) first, then the alternatives, then
+    /// the tracked ones.
     pub fn accepted(&self) -> impl Iterator<Item = &RansacPose> {
-        self.best.iter().chain(&self.alternatives)
+        self.best.iter().chain(&self.alternatives).chain(&self.tracked)
     }
 }
 
-/// Up to `count − 1` hypotheses of `pool` (best first) distinct from `best` and from each other,
+/// Up to `want` hypotheses of `pool` (best first) distinct from `existing` and from each other,
 /// each refined and accepted by `refine` (`None`: rejected).
 pub(super) fn select(
-    best: &Pose,
+    existing: &[Pose],
     pool: impl Iterator<Item = Pose>,
+    want: usize,
     config: &HypothesesConfig,
     mut refine: impl FnMut(Pose) -> Option<RansacPose>,
 ) -> Vec<RansacPose> {
-    let want = config.count.saturating_sub(1);
     let mut kept: Vec<RansacPose> = Vec::with_capacity(want);
     let far = |p: &Pose, kept: &[RansacPose]| {
-        config.distinct(p, best) && kept.iter().all(|k| config.distinct(p, &k.pose.0))
+        existing.iter().all(|e| config.distinct(p, e)) && kept.iter().all(|k| config.distinct(p, &k.pose.0))
     };
     for pose in pool {
         if kept.len() >= want {

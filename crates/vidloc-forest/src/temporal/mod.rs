@@ -32,6 +32,9 @@ pub use motion::MotionPrior;
 pub struct TemporalConfig {
     /// The hypotheses each frame keeps.
     pub hypotheses: HypothesesConfig,
+    /// Whether a frame also refines the previous frame's hypotheses on its pixels and keeps the
+    /// poses it accepts (the frames of a sequence are then localized in order).
+    pub track: bool,
     /// Log-likelihood of a chosen hypothesis per unit of inlier share (inliers / pixels).
     pub observation_weight: f64,
     /// Cost of a frame without a choice.
@@ -51,6 +54,7 @@ impl Default for TemporalConfig {
     fn default() -> Self {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
+            track: true,
             observation_weight: 10.0,
             skip_cost: 2.0,
             max_gap: 10,
