@@ -634,6 +634,96 @@ mod tests {
         assert_eq!(a, b);
     }
 
+    /// Every pixel predicts its world point and the same point in a twin room 8.5 m along x.
+    fn twin_scene(n: usize, seed: u64) -> Observations {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let t = truth();
+        let mut obs = Observations::new();
+        for _ in 0..n {
+            let c = cam_point(&mut rng);
+            let w = t.transform_point(c);
+            let twin = [w[0] + 8.5, w[1], w[2]];
+            obs.push(c, [(w, 1.0), (twin, 1.0)]);
+        }
+        obs
+    }
+
+    fn twin_of(p: &Pose) -> Pose {
+        Pose::new(
+            p.rotation,
+            [p.translation[0] + 8.5, p.translation[1], p.translation[2]],
+        )
+    }
+
+    #[test]
+    fn keeps_the_twin_as_a_distinct_runner_up_and_the_winner_unchanged() {
+        let obs = twin_scene(600, 21);
+        let cfg = RansacConfig::default();
+        let keep = HypothesesConfig::default();
+        let plain = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(4)).unwrap();
+        let all = preemptive_ransac_hypotheses(&obs, &cfg, &keep, &[], &mut ChaCha8Rng::seed_from_u64(4));
+        assert_eq!(all.best, Ok(plain), "the winner is the plain search's");
+        assert!(all.tracked.is_empty());
+        let accepted: Vec<&RansacPose> = all.accepted().collect();
+        assert!(accepted.len() <= keep.count);
+        for (i, a) in accepted.iter().enumerate() {
+            for b in &accepted[i + 1..] {
+                assert!(keep.distinct(&a.pose.0, &b.pose.0), "{a:?} and {b:?} are one");
+            }
+        }
+        // Both rooms are among the hypotheses, each to the centimetre.
+        for room in [truth(), twin_of(&truth())] {
+            let found = accepted
+                .iter()
+                .any(|h| frame_error(&h.pose, &CamToWorld(room)).translation_m < 0.01);
+            assert!(
+                found,
+                "no hypothesis in the room at {:?}: {accepted:?}",
+                room.translation
+            );
+        }
+    }
+
+    #[test]
+    fn a_prior_from_the_previous_frame_is_tracked_into_its_room() {
+        // Only the winner is kept (count 1): the other room comes from the prior, off by the
+        // camera's motion (8 cm, 6°), refined to the centimetre.
+        let obs = twin_scene(600, 22);
+        let cfg = RansacConfig::default();
+        let keep = HypothesesConfig {
+            count: 1,
+            ..HypothesesConfig::default()
+        };
+        let plain = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(5)).unwrap();
+        let near_truth = frame_error(&plain.pose, &CamToWorld(truth())).translation_m < 0.01;
+        let other = if near_truth { twin_of(&truth()) } else { truth() };
+        let turn = Quat::from_axis_angle([0.0, 0.0, 1.0], 6f64.to_radians()).unwrap();
+        let prior = Pose::new(
+            turn * other.rotation,
+            [
+                other.translation[0] + 0.05,
+                other.translation[1] - 0.06,
+                other.translation[2],
+            ],
+        );
+        let all = preemptive_ransac_hypotheses(
+            &obs,
+            &cfg,
+            &keep,
+            &[prior, plain.pose.0],
+            &mut ChaCha8Rng::seed_from_u64(5),
+        );
+        assert_eq!(all.best, Ok(plain));
+        assert!(all.alternatives.is_empty());
+        assert_eq!(
+            all.tracked.len(),
+            1,
+            "the prior on the winner is not kept twice: {all:?}"
+        );
+        let err = frame_error(&all.tracked[0].pose, &CamToWorld(other));
+        assert!(err.translation_m < 0.01 && err.rotation_deg < 0.5, "{err:?}");
+    }
+
     #[test]
     fn pure_noise_gives_no_estimate() {
         let obs = scene(800, 1.0, 0, 6);

@@ -50,7 +50,8 @@ impl HypothesesConfig {
         4 * self.count.max(1)
     }
 
-    fn distinct(&self, a: &Pose, b: &Pose) -> bool {
+    /// Whether `a` and `b` are farther apart than the distinct-hypothesis distances.
+    pub fn distinct(&self, a: &Pose, b: &Pose) -> bool {
         translation_error(a.translation, b.translation) > self.min_translation_m
             || rotation_error_deg(a.rotation, b.rotation) > self.min_rotation_deg
     }
