@@ -102,6 +102,42 @@ fn trains_and_relocalizes_the_synthetic_room() {
     let csv = std::fs::read_to_string(eval_dir.join("errors.csv")).unwrap();
     assert!(csv.starts_with("method,sequence,frame,timestamp,translation_m,rotation_deg,has_estimate\n"));
     assert_eq!(csv.lines().count(), 201);
+
+    // The temporal forest, offline and streaming without lag: the same frames, the new method's
+    // name, its own counts, and on this unambiguous room no worse than the plain forest.
+    for (name, extra) in [("temporal", &[][..]), ("lag0", &["--lag", "0"][..])] {
+        let dir = tmp.path().join(name);
+        let mut args = vec![
+            "forest",
+            "eval",
+            "--model",
+            s(&model),
+            "--data",
+            s(&data),
+            "--out",
+            s(&dir),
+            "--pixels",
+            "1500",
+            "--temporal",
+        ];
+        args.extend_from_slice(extra);
+        let out = vidloc(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        assert!(text(&out.stdout).contains("temporal ("), "{}", text(&out.stdout));
+        let metrics: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+        let t = &metrics["scenes"]["room"]["SCoRe Forest + temporal"];
+        let tnum = |k: &str| t[k].as_f64().unwrap_or_else(|| panic!("{k} in {t}"));
+        assert_eq!(tnum("frames"), 200.0);
+        assert!(tnum("pct_5cm_5deg") >= num("pct_5cm_5deg") - 5.0, "{t} vs {m}");
+        assert!(tnum("median_translation_m") <= num("median_translation_m") + 0.01, "{t} vs {m}");
+        assert_eq!(t["temporal"]["config"]["lag"].as_u64(), extra.get(1).map(|l| l.parse().unwrap()));
+        assert!(t["temporal"]["motion_prior"]["translation_m"].as_f64().unwrap() > 0.0, "{t}");
+        let frames = std::fs::read_to_string(dir.join("forest_frames.csv")).unwrap();
+        assert!(frames.starts_with("sequence,frame,has_estimate,source,hypothesis,hypotheses,"));
+        assert_eq!(frames.lines().count(), 201);
+        assert!(dir.join("poses/score-forest-temporal/seq-04.txt").exists());
+    }
 }
 
 #[test]
