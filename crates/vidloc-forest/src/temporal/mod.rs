@@ -51,14 +51,19 @@ pub struct TemporalConfig {
 }
 
 impl Default for TemporalConfig {
+    /// Chosen on held-out training walks, never on a test split: the demo's aliased scene
+    /// (seed 0) with a forest trained on walks 1–12 and the temporal model evaluated on walks
+    /// 13–16 (observation weight 5/10/20, skip cost 1/2/4, maximum gap 10/50, bridged gaps
+    /// 5/10/20 frames: median on the twin-room frames 8.7 m with gaps of 10 frames, 0.22 m with
+    /// 50, 0.083 m bridging 20).
     fn default() -> Self {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
             track: true,
-            observation_weight: 10.0,
-            skip_cost: 2.0,
-            max_gap: 10,
-            bridge_frames: 5,
+            observation_weight: 20.0,
+            skip_cost: 4.0,
+            max_gap: 50,
+            bridge_frames: 20,
             lag: None,
         }
     }
