@@ -130,9 +130,18 @@ fn trains_and_relocalizes_the_synthetic_room() {
         let tnum = |k: &str| t[k].as_f64().unwrap_or_else(|| panic!("{k} in {t}"));
         assert_eq!(tnum("frames"), 200.0);
         assert!(tnum("pct_5cm_5deg") >= num("pct_5cm_5deg") - 5.0, "{t} vs {m}");
-        assert!(tnum("median_translation_m") <= num("median_translation_m") + 0.01, "{t} vs {m}");
-        assert_eq!(t["temporal"]["config"]["lag"].as_u64(), extra.get(1).map(|l| l.parse().unwrap()));
-        assert!(t["temporal"]["motion_prior"]["translation_m"].as_f64().unwrap() > 0.0, "{t}");
+        assert!(
+            tnum("median_translation_m") <= num("median_translation_m") + 0.01,
+            "{t} vs {m}"
+        );
+        assert_eq!(
+            t["temporal"]["config"]["lag"].as_u64(),
+            extra.get(1).map(|l| l.parse().unwrap())
+        );
+        assert!(
+            t["temporal"]["motion_prior"]["translation_m"].as_f64().unwrap() > 0.0,
+            "{t}"
+        );
         let frames = std::fs::read_to_string(dir.join("forest_frames.csv")).unwrap();
         assert!(frames.starts_with("sequence,frame,has_estimate,source,hypothesis,hypotheses,"));
         assert_eq!(frames.lines().count(), 201);

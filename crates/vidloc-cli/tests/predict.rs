@@ -428,6 +428,65 @@ fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
         assert!(by_folder.join(file).is_file(), "{file}");
     }
 
+    // With --temporal, offline and with a lag of 3, predict scores as `forest eval --temporal`
+    // does (same draws, same tracking, same motion prior from the training walks).
+    for (name, lag) in [("offline", None), ("lag3", Some("3"))] {
+        let eval_dir = dir.path().join(format!("eval-{name}"));
+        let mut args = vec![
+            "forest",
+            "eval",
+            "--model",
+            s(&model),
+            "--data",
+            s(&data),
+            "--out",
+            s(&eval_dir),
+            "--temporal",
+        ];
+        args.extend_from_slice(&LOCALIZE);
+        let mut extra = vec!["--score", "--temporal", "--motion-from", s(&data)];
+        match lag {
+            Some(l) => {
+                args.extend_from_slice(&["--lag", l]);
+                extra.extend_from_slice(&["--lag", l]);
+            }
+            None => extra.push("--offline"),
+        }
+        let out = vidloc(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let eval: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(eval_dir.join("metrics.json")).unwrap()).unwrap();
+        let predicted = dir.path().join(format!("predict-{name}"));
+        let out = forest_predict(&seq_dir, &predicted, &extra);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let ours: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(predicted.join("metrics.json")).unwrap()).unwrap();
+        let (a, b) = (
+            &eval["scenes"]["room"]["SCoRe Forest + temporal"],
+            &ours["scenes"][seq.name.as_str()]["SCoRe Forest + temporal"],
+        );
+        for key in [
+            "frames",
+            "frames_without_estimate",
+            "median_translation_m",
+            "pct_5cm_5deg",
+        ] {
+            assert_eq!(a[key], b[key], "{name} {key}: forest eval {a}, predict {b}");
+        }
+        for r in records(&predicted) {
+            let kind = r["uncertainty"]["kind"].as_str().unwrap().to_string();
+            assert!(kind == "forest_temporal" || kind == "no_estimate", "{r}");
+        }
+    }
+    // --lag without --temporal is refused for a forest, and --temporal needs a motion prior.
+    for extra in [&["--lag", "2"][..], &["--temporal"][..]] {
+        let line = error_line(&forest_predict(&seq_dir, &dir.path().join("y"), extra));
+        assert!(
+            line.contains("--temporal") || line.contains("--motion-from"),
+            "{line}"
+        );
+    }
+
     // Colour without depth is refused, naming the frame.
     let colour_only = dir.path().join("colour-only");
     std::fs::create_dir_all(&colour_only).unwrap();

@@ -14,13 +14,18 @@
 //!   other source: `vidloc forest eval`'s draws for the frames of the first sequence of its
 //!   split, so for that sequence (or a split of one) the two give the same poses and `--score`
 //!   the same numbers.
+//! * With [`ForestPredictOptions::temporal`], the temporal model of `vidloc forest eval
+//!   --temporal` ([`temporal`]), streaming with a fixed lag or offline.
+
+mod temporal;
 
 use std::path::Path;
 
 use vidloc_data::frames::FrameSource;
-use vidloc_eval::protocol::names::SCORE_FOREST;
+use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
+use vidloc_forest::RgbdImage;
 use vidloc_forest::dataset::{frame_seed, rgbd_image};
-use vidloc_forest::{Forest, LocalizeConfig};
+use vidloc_forest::{Forest, LocalizeConfig, MotionPrior, TemporalConfig};
 use vidloc_nn::predict::InputFrame;
 
 use crate::run::{Localizer, Outcome, check_score, run_source};
@@ -35,6 +40,9 @@ pub struct ForestPredictOptions {
     pub seed: u64,
     /// Compare against the source's ground truth (dataset sequences only).
     pub score: bool,
+    /// The temporal model and its motion prior (method `SCoRe Forest + temporal`); its `lag`
+    /// (`None`: offline, every pose at the end).
+    pub temporal: Option<(TemporalConfig, MotionPrior)>,
 }
 
 /// Localizes every frame of `source` with `forest`, writing the outputs of [`crate::predict`]
@@ -51,27 +59,55 @@ pub fn predict_forest(
         .sequence
         .as_ref()
         .map(|seq| seq.frames.iter().map(|f| f.index).collect());
-    let mut localizer = ForestLocalizer {
-        forest,
-        options,
-        numbers,
-        frames: 0,
+    let seed_of = move |index: usize| {
+        let number = numbers.as_ref().and_then(|n: &Vec<usize>| n.get(index).copied());
+        frame_seed(options.seed, 0, number.unwrap_or(index))
     };
-    run_source(
-        &mut localizer,
-        SCORE_FOREST.to_string(),
-        source,
-        out,
-        options.score,
-        on_record,
-    )
+    match &options.temporal {
+        None => {
+            let mut localizer = ForestLocalizer {
+                forest,
+                options,
+                seed: &seed_of,
+                frames: 0,
+            };
+            let name = SCORE_FOREST.to_string();
+            run_source(&mut localizer, name, source, out, options.score, on_record)
+        }
+        Some((config, prior)) => {
+            config.validate()?;
+            let mut localizer =
+                temporal::TemporalLocalizer::new(forest, &options.localize, config, prior, &seed_of);
+            let name = SCORE_FOREST_TEMPORAL.to_string();
+            run_source(&mut localizer, name, source, out, options.score, on_record)
+        }
+    }
+}
+
+/// A frame's RGB-D image, checked against the forest's training size.
+fn frame_image(
+    forest: &Forest,
+    frame: InputFrame,
+    name: &str,
+    index: usize,
+) -> Result<RgbdImage, PredictError> {
+    let (Some(rgb), Some(depth)) = (frame.rgb, frame.depth) else {
+        return Err(PredictError::Usage(format!(
+            "{name} (frame {index}): no colour or no depth image; the forest needs both (RGB-D)"
+        )));
+    };
+    let image = rgbd_image(depth, rgb)?;
+    forest
+        .check_frame_size(image.width(), image.height())
+        .map_err(|e| PredictError::Usage(format!("{name} (frame {index}): {e}")))?;
+    Ok(image)
 }
 
 struct ForestLocalizer<'a> {
     forest: &'a Forest,
     options: &'a ForestPredictOptions,
-    /// A dataset sequence's frame numbers, in source order.
-    numbers: Option<Vec<usize>>,
+    /// The draws' seed of the frame at a source position.
+    seed: &'a dyn Fn(usize) -> u64,
     frames: usize,
 }
 
@@ -79,17 +115,9 @@ impl Localizer for ForestLocalizer<'_> {
     fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError> {
         let index = self.frames;
         self.frames += 1;
-        let (Some(rgb), Some(depth)) = (frame.rgb, frame.depth) else {
-            return Err(PredictError::Usage(format!(
-                "{name} (frame {index}): no colour or no depth image; the forest needs both (RGB-D)"
-            )));
-        };
-        let image = rgbd_image(depth, rgb)?;
-        self.forest
-            .check_frame_size(image.width(), image.height())
-            .map_err(|e| PredictError::Usage(format!("{name} (frame {index}): {e}")))?;
-        let number = self.numbers.as_ref().and_then(|n| n.get(index).copied());
-        let seed = frame_seed(self.options.seed, 0, number.unwrap_or(index));
+        let timestamp = frame.timestamp;
+        let image = frame_image(self.forest, frame, name, index)?;
+        let seed = (self.seed)(index);
         let result = self
             .forest
             .localize(&image, &self.forest.info.camera, &self.options.localize, seed);
@@ -110,7 +138,7 @@ impl Localizer for ForestLocalizer<'_> {
         };
         Ok(Some(Outcome {
             frame: index,
-            timestamp: frame.timestamp,
+            timestamp,
             estimate,
             uncertainty,
         }))

@@ -66,6 +66,15 @@ pub enum UncertaintyRecord {
     },
     /// SCoRe Forest: the RANSAC inliers of the pose among the pixels scored.
     Forest { inliers: usize, observations: usize },
+    /// SCoRe Forest + temporal: the frame's accepted hypotheses, and the chosen one's index and
+    /// inliers, or `bridged` (interpolated across a short gap: no index, no inliers).
+    ForestTemporal {
+        source: String,
+        hypotheses: usize,
+        hypothesis: Option<usize>,
+        inliers: Option<usize>,
+        observations: Option<usize>,
+    },
     /// No estimate for the frame (the pose is `null`), and why: SCoRe Forest's RANSAC found no
     /// pose it trusts.
     NoEstimate { reason: String },

@@ -114,6 +114,10 @@ struct EvalArgs {
     localize: LocalizeArgs,
     #[command(flatten)]
     temporal: TemporalArgs,
+    /// With --temporal, stream: decide each frame once this many later frames are in (0: the
+    /// forward filter only); without it, offline (Viterbi over the whole sequence).
+    #[arg(long, requires = "temporal")]
+    lag: Option<usize>,
     /// Seed of the per-frame pixel and RANSAC draws.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -174,11 +178,7 @@ pub(super) struct TemporalArgs {
     /// Keep each frame's best distinct RANSAC hypotheses and choose one per frame of a sequence
     /// with a motion prior learned from the training walks (the method `SCoRe Forest + temporal`).
     #[arg(long)]
-    temporal: bool,
-    /// Stream: decide each frame once this many later frames are in (0: forward filter only);
-    /// without it, offline (Viterbi over the whole sequence).
-    #[arg(long, requires = "temporal")]
-    lag: Option<usize>,
+    pub(super) temporal: bool,
     /// Distinct hypotheses kept per frame.
     #[arg(long, default_value_t = TemporalConfig::default().hypotheses.count)]
     temporal_hypotheses: usize,
@@ -207,8 +207,8 @@ pub(super) struct TemporalArgs {
 }
 
 impl TemporalArgs {
-    /// The temporal settings, checked, when `--temporal`.
-    pub(super) fn config(&self) -> anyhow::Result<Option<TemporalConfig>> {
+    /// The temporal settings with `lag` (`None`: offline), checked, when `--temporal`.
+    pub(super) fn config(&self, lag: Option<usize>) -> anyhow::Result<Option<TemporalConfig>> {
         if !self.temporal {
             return Ok(None);
         }
@@ -223,7 +223,7 @@ impl TemporalArgs {
             skip_cost: self.skip_cost,
             max_gap: self.max_gap,
             bridge_frames: self.bridge_frames,
-            lag: self.lag,
+            lag,
         };
         config.validate()?;
         Ok(Some(config))
@@ -270,7 +270,7 @@ fn train(a: TrainArgs) -> anyhow::Result<ExitCode> {
 
 fn eval(a: EvalArgs) -> anyhow::Result<ExitCode> {
     let config = a.localize.config()?;
-    let temporal = a.temporal.config()?;
+    let temporal = a.temporal.config(a.lag)?;
     let evaluation = evaluate_forest(
         &a.model,
         &a.data,

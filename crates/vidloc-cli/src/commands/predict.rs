@@ -16,7 +16,7 @@ use vidloc_nn::predict::{StreamOptions, TrainedModel};
 use vidloc_predict::{ForestPredictOptions, FrameRecord, PredictOptions, predict, predict_forest};
 
 use super::device::DeviceArgs;
-use super::forest::LocalizeArgs;
+use super::forest::{LocalizeArgs, TemporalArgs};
 
 /// Apply a trained run to new frames: a TUM pose log, per-frame records with the model's
 /// uncertainty, and with `--score` the errors against the sequence's ground truth.
@@ -36,15 +36,16 @@ pub struct PredictArgs {
     /// Output directory (poses.txt, frames.jsonl; metrics.json and score/ with --score).
     #[arg(long, default_value = "out/predict")]
     out: PathBuf,
-    /// VidLoc: emit the pose of frame t−L after frame t (0: causal, the newest frame's pose).
-    #[arg(long, default_value_t = 0, conflicts_with = "forest")]
+    /// VidLoc (and --forest --temporal): emit the pose of frame t−L after frame t (0: causal,
+    /// the newest frame's pose).
+    #[arg(long, default_value_t = 0)]
     lag: usize,
     /// VidLoc: frames the BiLSTM reads (default: the run's clip length).
     #[arg(long, conflicts_with = "forest")]
     window: Option<usize>,
     /// The offline protocol of `vidloc eval` (covering windows over the whole input, averaged)
     /// instead of streaming; poses come at the end.
-    #[arg(long, conflicts_with_all = ["lag", "forest"])]
+    #[arg(long, conflicts_with = "lag")]
     offline: bool,
     /// Monte-Carlo dropout passes per frame (Bayesian PoseNet; 0: none).
     #[arg(long, default_value_t = 0, conflicts_with = "forest")]
@@ -74,6 +75,12 @@ pub struct PredictArgs {
     device: DeviceArgs,
     #[command(flatten, next_help_heading = "SCoRe Forest (--forest)")]
     localize: LocalizeArgs,
+    #[command(flatten, next_help_heading = "SCoRe Forest + temporal (--forest --temporal)")]
+    temporal: TemporalArgs,
+    /// A dataset whose training walks give the temporal model's motion prior (required with
+    /// --temporal).
+    #[arg(long, value_name = "DATA", requires = "temporal")]
+    motion_from: Option<PathBuf>,
 }
 
 /// Records on standard output.
@@ -176,10 +183,28 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
             predict(Arc::new(model), source, &args.out, &options, &mut on_record)?
         }
         (None, Some(forest)) => {
+            let lag = (!args.offline).then_some(args.lag);
+            let temporal = match args.temporal.config(lag)? {
+                None if args.lag != 0 || args.offline => {
+                    anyhow::bail!("--lag and --offline apply to a forest only with --temporal")
+                }
+                None => None,
+                Some(config) => {
+                    let data = args
+                        .motion_from
+                        .as_deref()
+                        .context("--temporal needs --motion-from DATA (the training walks' motion prior)")?;
+                    let dataset = vidloc_data::Dataset::open(data)
+                        .with_context(|| format!("opening {} for the motion prior", data.display()))?;
+                    let prior = vidloc_forest::dataset::temporal::training_motion_prior(&dataset)?;
+                    Some((config, prior))
+                }
+            };
             let options = ForestPredictOptions {
                 localize: args.localize.config()?,
                 seed: args.seed,
                 score: args.score,
+                temporal,
             };
             predict_forest(&forest, source, &args.out, &options, &mut on_record)?
         }

@@ -1,0 +1,128 @@
+//! `vidloc predict --forest MODEL --temporal`: every frame localized with its distinct
+//! hypotheses (and the previous frame's, tracked), pushed into the temporal model's lattice,
+//! and a frame's pose emitted once `lag` more frames are in (at the end, offline), as `vidloc
+//! forest eval --temporal` chooses them.
+
+use std::collections::VecDeque;
+
+use vidloc_forest::temporal::{Lattice, candidates};
+use vidloc_forest::{Forest, LocalizeConfig, MotionPrior, RansacHypotheses, TemporalConfig, TemporalSource};
+use vidloc_geometry::Pose;
+use vidloc_nn::predict::InputFrame;
+
+use super::frame_image;
+use crate::run::{Localizer, Outcome};
+use crate::{PredictError, UncertaintyRecord};
+
+/// What a pending frame's record needs.
+struct Pending {
+    timestamp: f64,
+    hypotheses: RansacHypotheses,
+}
+
+pub(super) struct TemporalLocalizer<'a> {
+    forest: &'a Forest,
+    localize: &'a LocalizeConfig,
+    config: &'a TemporalConfig,
+    seed: &'a dyn Fn(usize) -> u64,
+    lattice: Lattice,
+    /// Frames not emitted yet, from frame `next` on.
+    pending: VecDeque<Pending>,
+    next: usize,
+    /// The previous frame's accepted poses (tracked into the next frame).
+    priors: Vec<Pose>,
+}
+
+impl<'a> TemporalLocalizer<'a> {
+    pub(super) fn new(
+        forest: &'a Forest,
+        localize: &'a LocalizeConfig,
+        config: &'a TemporalConfig,
+        prior: &MotionPrior,
+        seed: &'a dyn Fn(usize) -> u64,
+    ) -> TemporalLocalizer<'a> {
+        TemporalLocalizer {
+            forest,
+            localize,
+            config,
+            seed,
+            lattice: Lattice::new(prior.clone(), config.clone()),
+            pending: VecDeque::new(),
+            next: 0,
+            priors: Vec::new(),
+        }
+    }
+
+    /// The outcome of the oldest pending frame, decided with `lag` frames after it.
+    fn emit(&mut self, lag: usize) -> Option<Outcome> {
+        let p = self.pending.pop_front()?;
+        let frame = self.next;
+        self.next += 1;
+        let e = self.lattice.decide(frame, lag);
+        let accepted: Vec<_> = p.hypotheses.accepted().collect();
+        let (source, hypothesis) = match e.source {
+            TemporalSource::Chosen(h) => ("chosen", Some(h)),
+            TemporalSource::Bridged => ("bridged", None),
+            TemporalSource::None => ("none", None),
+        };
+        let uncertainty = if e.pose.is_some() {
+            UncertaintyRecord::ForestTemporal {
+                source: source.to_string(),
+                hypotheses: accepted.len(),
+                hypothesis,
+                inliers: hypothesis.map(|h| accepted[h].inliers),
+                observations: hypothesis.map(|h| accepted[h].observations),
+            }
+        } else {
+            UncertaintyRecord::NoEstimate {
+                reason: match &p.hypotheses.best {
+                    Err(why) if accepted.is_empty() => why.to_string(),
+                    _ => "no hypothesis consistent with the trajectory, and no short gap to bridge".into(),
+                },
+            }
+        };
+        Some(Outcome {
+            frame,
+            timestamp: p.timestamp,
+            estimate: e.pose,
+            uncertainty,
+        })
+    }
+}
+
+impl Localizer for TemporalLocalizer<'_> {
+    fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError> {
+        let index = self.lattice.len();
+        let timestamp = frame.timestamp;
+        let image = frame_image(self.forest, frame, name, index)?;
+        let priors = if self.config.track {
+            std::mem::take(&mut self.priors)
+        } else {
+            Vec::new()
+        };
+        let hypotheses = self.forest.localize_hypotheses(
+            &image,
+            &self.forest.info.camera,
+            self.localize,
+            &self.config.hypotheses,
+            &priors,
+            (self.seed)(index),
+        );
+        self.priors = hypotheses.accepted().map(|p| p.pose.0).collect();
+        self.lattice.push(candidates(&hypotheses));
+        self.pending.push_back(Pending {
+            timestamp,
+            hypotheses,
+        });
+        Ok(match self.config.lag {
+            Some(lag) if index >= self.next + lag => self.emit(lag),
+            _ => None,
+        })
+    }
+
+    fn finish(&mut self) -> Result<Vec<Outcome>, PredictError> {
+        // The rest is decided on every frame there is (a lag past the end is the offline choice).
+        let lag = self.config.lag.unwrap_or(usize::MAX);
+        Ok(std::iter::from_fn(|| self.emit(lag)).collect())
+    }
+}
