@@ -189,6 +189,9 @@ pub(crate) fn checked_camera(
     Ok((intrinsics, camera))
 }
 
+/// A sequence's name and its frames' outcomes, in order.
+pub(crate) type SequenceOf<R> = (String, Vec<Localized<R>>);
+
 /// One frame's outcome of [`localize_each`].
 pub(crate) struct Localized<R> {
     pub index: usize,
@@ -205,7 +208,7 @@ pub(crate) fn localize_each<R: Send>(
     split: Split,
     seed: u64,
     localize: impl Fn(&RgbdImage, &DepthCamera, u64) -> R + Sync,
-) -> Result<Vec<(String, Vec<Localized<R>>)>, ForestError> {
+) -> Result<Vec<SequenceOf<R>>, ForestError> {
     let (intrinsics, camera) = checked_camera(forest, dataset)?;
     let units = dataset.depth_units_per_metre();
     let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");

@@ -105,6 +105,11 @@ pub struct ForestPlan {
     pub min_inliers: usize,
     /// … and at least this share of the sampled pixels as inliers.
     pub min_inlier_fraction: f64,
+    /// Also the row `SCoRe Forest + temporal` (the temporal model at its defaults, which were
+    /// chosen on held-out training walks), from the same localization pass: the plain row is
+    /// its RANSAC winners. Default false.
+    #[serde(default)]
+    pub temporal: bool,
 }
 
 /// The plan of one scene (the file's keys with that scene's overrides applied).
@@ -339,6 +344,8 @@ mod tests {
             let street = file.for_scene(SceneChoice::Street).unwrap();
             assert!(!street.eval.trajectories.is_empty());
             assert!(!street.train.models.contains(&ModelKind::VidLocMdn));
+            // The full demo has the row "SCoRe Forest + temporal"; the quick one keeps its columns.
+            assert_eq!(aliased.forest.temporal, !quick);
         }
         let full = PlanFile::builtin(false).unwrap();
         assert_eq!(

@@ -15,6 +15,8 @@ use vidloc_eval::protocol::{
 };
 use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
 use vidloc_eval::{EvalError, MethodResult, slug};
+use vidloc_forest::TemporalConfig;
+use vidloc_forest::dataset::temporal::{localize_split_temporal, training_motion_prior};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_nn::Device;
 use vidloc_nn::config::{ModelKind, TrainConfig, ValidationRule};
@@ -27,6 +29,7 @@ use super::background::background_pool;
 use super::plan::Plan;
 use crate::eval::open_dataset;
 use crate::forest::forest_method_result;
+use crate::forest::temporal::{temporal_method_result, winners_method_result};
 use crate::{AppError, LoadedRun};
 
 /// What a scene adds to the report besides its evaluation.
@@ -155,7 +158,7 @@ pub(crate) fn run_scene(
         });
         // A training failure is reported first: the forest's result is then not needed.
         trained?;
-        Ok(forest.transpose()?.into_iter().collect())
+        Ok(forest.transpose()?.into_iter().flatten().collect())
     })?;
     let vidloc = runs.iter().find(|r| r.model_kind() == ModelKind::VidLoc);
     let mut options = EvalOptions {
@@ -251,21 +254,28 @@ fn train_run(config: TrainConfig, run_dir: &Path, device: &Device) -> Result<(),
     Ok(())
 }
 
-/// The SCoRe Forest trained on the training split and localizing the test split.
-fn score_forest(dataset: &Dataset, plan: &Plan, seed: u64) -> Result<MethodResult, AppError> {
+/// The SCoRe Forest trained on the training split and localizing the test split; with
+/// `plan.forest.temporal` also the temporal forest, from the same pass (its RANSAC winners are
+/// the plain forest's poses).
+fn score_forest(dataset: &Dataset, plan: &Plan, seed: u64) -> Result<Vec<MethodResult>, AppError> {
     let config = plan.forest_config(seed);
-    let forest = train_on_dataset(dataset, &config).map_err(|source| AppError::Forest {
-        step: "training",
-        source,
-    })?;
-    let estimates =
-        localize_split(&forest, dataset, Split::Test, &plan.localize_config(), seed).map_err(|source| {
-            AppError::Forest {
-                step: "localizing with",
-                source,
-            }
-        })?;
-    Ok(forest_method_result(dataset, Split::Test, &estimates)?)
+    let forest_error = |step| move |source| AppError::Forest { step, source };
+    let forest = train_on_dataset(dataset, &config).map_err(forest_error("training"))?;
+    let localize = plan.localize_config();
+    if !plan.forest.temporal {
+        let estimates = localize_split(&forest, dataset, Split::Test, &localize, seed)
+            .map_err(forest_error("localizing with"))?;
+        return Ok(vec![forest_method_result(dataset, Split::Test, &estimates)?]);
+    }
+    let prior = training_motion_prior(dataset).map_err(forest_error("localizing with"))?;
+    let temporal = TemporalConfig::default();
+    let sequences =
+        localize_split_temporal(&forest, dataset, Split::Test, &localize, &temporal, &prior, seed)
+            .map_err(forest_error("localizing with"))?;
+    Ok(vec![
+        winners_method_result(dataset, Split::Test, &sequences)?,
+        temporal_method_result(dataset, Split::Test, &sequences)?,
+    ])
 }
 
 /// Test frames of the aliased scene whose view shows only a twin room (the same image exists in

@@ -7,10 +7,11 @@ use std::path::Path;
 use serde::Serialize;
 use vidloc_data::{Dataset, Split};
 use vidloc_eval::csv_file::write_csv;
-use vidloc_eval::protocol::names::SCORE_FOREST_TEMPORAL;
+use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
 use vidloc_eval::{EvalError, MethodResult, method_result};
-use vidloc_forest::dataset::temporal::TemporalSequence;
+use vidloc_forest::dataset::temporal::{TemporalFrame, TemporalSequence};
 use vidloc_forest::{MotionPrior, TemporalConfig, TemporalSource};
+use vidloc_geometry::CamToWorld;
 
 /// What only the temporal forest has in `metrics.json`.
 #[derive(Debug, Clone, Serialize)]
@@ -37,9 +38,7 @@ impl TemporalMetrics {
         prior: &MotionPrior,
     ) -> TemporalMetrics {
         let frames = || sequences.iter().flat_map(|s| &s.frames);
-        let count = |f: &dyn Fn(&vidloc_forest::dataset::temporal::TemporalFrame) -> bool| {
-            frames().filter(|x| f(x)).count()
-        };
+        let count = |f: &dyn Fn(&TemporalFrame) -> bool| frames().filter(|x| f(x)).count();
         let n = frames().count();
         TemporalMetrics {
             config: config.clone(),
@@ -82,14 +81,38 @@ pub fn temporal_method_result(
     split: Split,
     sequences: &[TemporalSequence],
 ) -> Result<MethodResult, EvalError> {
-    method_result(SCORE_FOREST_TEMPORAL, dataset, split, |seq| {
+    result_of(SCORE_FOREST_TEMPORAL, dataset, split, sequences, |f| {
+        f.estimate.pose
+    })
+}
+
+/// RANSAC's winners of the same pass as the plain forest's method result (the winner is the
+/// pose the plain forest gives, bit for bit).
+pub fn winners_method_result(
+    dataset: &Dataset,
+    split: Split,
+    sequences: &[TemporalSequence],
+) -> Result<MethodResult, EvalError> {
+    result_of(SCORE_FOREST, dataset, split, sequences, |f| {
+        f.hypotheses.best.as_ref().ok().map(|p| p.pose)
+    })
+}
+
+fn result_of(
+    name: &str,
+    dataset: &Dataset,
+    split: Split,
+    sequences: &[TemporalSequence],
+    pose: impl Fn(&TemporalFrame) -> Option<CamToWorld>,
+) -> Result<MethodResult, EvalError> {
+    method_result(name, dataset, split, |seq| {
         let est = sequences.iter().find(|s| s.sequence == seq.name).ok_or_else(|| {
             EvalError::Invalid(format!(
                 "the temporal forest did not localize sequence {}",
                 seq.name
             ))
         })?;
-        Ok::<_, EvalError>(est.frames.iter().map(|f| f.estimate.pose).collect())
+        Ok::<_, EvalError>(est.frames.iter().map(&pose).collect())
     })
 }
 

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use vidloc_data::{Dataset, Split};
 use vidloc_geometry::{CamToWorld, Pose};
 
-use super::{Localized, checked_camera, frame_seed, load_rgbd, localize_each};
+use super::{Localized, SequenceOf, checked_camera, frame_seed, load_rgbd, localize_each};
 use crate::ForestError;
 use crate::forest::{Forest, LocalizeConfig};
 use crate::ransac::{HypothesesConfig, RansacHypotheses};
@@ -93,7 +93,7 @@ fn localize_tracking(
     config: &LocalizeConfig,
     keep: &HypothesesConfig,
     seed: u64,
-) -> Result<Vec<(String, Vec<Localized<RansacHypotheses>>)>, ForestError> {
+) -> Result<Vec<SequenceOf<RansacHypotheses>>, ForestError> {
     let (intrinsics, camera) = checked_camera(forest, dataset)?;
     let units = dataset.depth_units_per_metre();
     let bar = vidloc_data::progress::bar(dataset.frame_count(split) as u64, "localizing");

@@ -77,14 +77,11 @@ impl TemporalConfig {
         if h.count == 0 {
             return bad("at least one hypothesis per frame");
         }
-        if !(h.min_translation_m.is_finite() && h.min_translation_m >= 0.0)
-            || !(h.min_rotation_deg.is_finite() && h.min_rotation_deg >= 0.0)
-        {
+        let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+        if !(non_negative(h.min_translation_m) && non_negative(h.min_rotation_deg)) {
             return bad("the distinct-hypothesis distances must be non-negative numbers");
         }
-        if !(self.observation_weight.is_finite() && self.observation_weight >= 0.0)
-            || !(self.skip_cost.is_finite() && self.skip_cost >= 0.0)
-        {
+        if !(non_negative(self.observation_weight) && non_negative(self.skip_cost)) {
             return bad("the observation weight and skip cost must be non-negative numbers");
         }
         if self.bridge_frames > self.max_gap {
