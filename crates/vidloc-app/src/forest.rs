@@ -24,10 +24,12 @@ use vidloc_geometry::median;
 
 use crate::AppError;
 use crate::eval::open_dataset;
-use temporal::{TemporalMetrics, temporal_method_result, write_temporal_frames_csv};
+use temporal::{TemporalMetrics, temporal_method_result, write_hypotheses_csv, write_temporal_frames_csv};
 
 /// Per-frame records of the forest in the output directory.
 pub const FOREST_FRAMES_CSV: &str = "forest_frames.csv";
+/// Every frame's accepted hypotheses (`--temporal` only), in the output directory.
+pub const HYPOTHESES_CSV: &str = "forest_hypotheses.csv";
 /// The metrics file in the output directory.
 pub const METRICS_JSON: &str = "metrics.json";
 
@@ -143,7 +145,10 @@ pub fn evaluate_forest(
                 method,
                 times,
                 Some(metrics),
-                Box::new(move |p| write_temporal_frames_csv(p, &sequences)),
+                Box::new(move |p| {
+                    write_temporal_frames_csv(p, &sequences)?;
+                    write_hypotheses_csv(&p.with_file_name(HYPOTHESES_CSV), &sequences)
+                }),
             )
         }
     };

@@ -146,6 +146,17 @@ fn trains_and_relocalizes_the_synthetic_room() {
         assert!(frames.starts_with("sequence,frame,has_estimate,source,hypothesis,hypotheses,"));
         assert_eq!(frames.lines().count(), 201);
         assert!(dir.join("poses/score-forest-temporal/seq-04.txt").exists());
+        let hyps = std::fs::read_to_string(dir.join("forest_hypotheses.csv")).unwrap();
+        assert!(hyps.starts_with("sequence,frame,hypothesis,kind,chosen,inliers,"));
+        let chosen = hyps
+            .lines()
+            .filter(|l| l.split(',').nth(4) == Some("true"))
+            .count();
+        let chosen_in_frames = frames
+            .lines()
+            .filter(|l| l.split(',').nth(3) == Some("chosen"))
+            .count();
+        assert_eq!(chosen, chosen_in_frames, "one chosen hypothesis per chosen frame");
     }
 }
 

@@ -163,3 +163,52 @@ pub fn write_temporal_frames_csv(path: &Path, sequences: &[TemporalSequence]) ->
     });
     write_csv(path, &header, rows)
 }
+
+/// Every accepted hypothesis of every frame: `kind` is `winner` (RANSAC's), `runner_up` or
+/// `tracked` (from the previous frame), `chosen` whether the temporal model took it; the pose
+/// camera-to-world as position and `w x y z` quaternion.
+pub fn write_hypotheses_csv(path: &Path, sequences: &[TemporalSequence]) -> Result<(), EvalError> {
+    let header = [
+        "sequence",
+        "frame",
+        "hypothesis",
+        "kind",
+        "chosen",
+        "inliers",
+        "observations",
+        "tx",
+        "ty",
+        "tz",
+        "qw",
+        "qx",
+        "qy",
+        "qz",
+    ];
+    let rows = sequences.iter().flat_map(|seq| {
+        seq.frames.iter().flat_map(move |f| {
+            let h = &f.hypotheses;
+            let kinds = h
+                .best
+                .iter()
+                .map(|_| "winner")
+                .chain(h.alternatives.iter().map(|_| "runner_up"))
+                .chain(h.tracked.iter().map(|_| "tracked"));
+            h.accepted().zip(kinds).enumerate().map(move |(i, (p, kind))| {
+                let t = p.pose.0.translation;
+                let q = p.pose.0.rotation.to_wxyz();
+                let mut row = vec![
+                    seq.sequence.clone(),
+                    f.index.to_string(),
+                    i.to_string(),
+                    kind.to_string(),
+                    (f.estimate.source == TemporalSource::Chosen(i)).to_string(),
+                    p.inliers.to_string(),
+                    p.observations.to_string(),
+                ];
+                row.extend(t.iter().chain(&q).map(|x| format!("{x:.6}")));
+                row
+            })
+        })
+    });
+    write_csv(path, &header, rows)
+}

@@ -104,7 +104,8 @@ struct EvalArgs {
     /// Dataset root (as for `train`).
     #[arg(long)]
     data: PathBuf,
-    /// Output directory (created): poses/, errors.csv, forest_frames.csv, metrics.json, plots/.
+    /// Output directory (created): poses/, errors.csv, forest_frames.csv, metrics.json, plots/
+    /// (and forest_hypotheses.csv with --temporal).
     #[arg(long)]
     out: PathBuf,
     /// Split to relocalize.
