@@ -19,7 +19,7 @@ use crate::ForestError;
 use crate::image::{DepthCamera, RgbdImage};
 use crate::ransac::{
     HypothesesConfig, NoPose, Observations, RansacConfig, RansacHypotheses, RansacPose, preemptive_ransac,
-    preemptive_ransac_hypotheses,
+    preemptive_ransac_hypotheses, refine_pose,
 };
 use crate::refill::refill_leaves;
 use crate::seed::{derived_rng, derived_seed};
@@ -318,6 +318,25 @@ impl Forest {
     ) -> RansacHypotheses {
         let (obs, mut rng) = self.frame_observations(image, camera, config, seed);
         preemptive_ransac_hypotheses(&obs, &config.ransac, keep, priors, &mut rng)
+    }
+
+    /// `pose` refined on up to `pixels` of the frame's pixels with depth (drawn with `seed`),
+    /// when the refined pose is accepted ([`refine_pose`]).
+    pub fn refine(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        pixels: usize,
+        pose: &CamToWorld,
+        seed: u64,
+    ) -> Option<RansacPose> {
+        let many = LocalizeConfig {
+            pixels,
+            ..config.clone()
+        };
+        let (obs, _) = self.frame_observations(image, camera, &many, seed);
+        refine_pose(&obs, &config.ransac, &pose.0)
     }
 
     /// The frame's sampled pixels through the forest, and the generator RANSAC continues with.

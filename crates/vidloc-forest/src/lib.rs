@@ -43,7 +43,7 @@ pub use kabsch::kabsch;
 pub use meanshift::{MeanShiftConfig, Mode};
 pub use ransac::{
     HypothesesConfig, NoPose, Observations, RansacConfig, RansacHypotheses, RansacPose, preemptive_ransac,
-    preemptive_ransac_hypotheses,
+    preemptive_ransac_hypotheses, refine_pose,
 };
 pub use temporal::{MotionPrior, TemporalConfig, TemporalEstimate, TemporalSource};
 pub use train::TreeConfig;

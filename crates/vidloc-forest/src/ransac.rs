@@ -240,6 +240,17 @@ pub fn preemptive_ransac_hypotheses(
     }
 }
 
+/// `pose` refitted on its inliers among `obs` as RANSAC's winner is, when the refitted pose is
+/// accepted: the temporal model's chosen pose refined on more pixels than RANSAC drew.
+pub fn refine_pose(obs: &Observations, config: &RansacConfig, pose: &Pose) -> Option<RansacPose> {
+    if obs.len() < config.min_inliers.max(3) {
+        return None;
+    }
+    let threshold_sq = obs.thresholds_sq(config);
+    let (pose, inliers) = refine(obs, *pose, &threshold_sq, config.refine_iterations);
+    (inliers.len() >= acceptance(config, obs.len())).then(|| accepted(pose, inliers.len(), obs.len()))
+}
+
 /// Inlier thresholds of the coarse passes of [`track`], as multiples of the configured one.
 const TRACK_SCALES: [f64; 2] = [4.0, 2.0];
 

@@ -193,6 +193,9 @@ pub(super) struct TemporalArgs {
     /// parallel, and a frame's hypotheses are RANSAC's own).
     #[arg(long)]
     no_tracking: bool,
+    /// Refine each frame's chosen pose on up to this many of its pixels with depth (0: not).
+    #[arg(long, default_value_t = TemporalConfig::default().refine_pixels)]
+    refine_pixels: usize,
     /// Reward of a chosen hypothesis per unit of inlier share.
     #[arg(long, default_value_t = TemporalConfig::default().observation_weight)]
     observation_weight: f64,
@@ -220,6 +223,7 @@ impl TemporalArgs {
                 min_rotation_deg: self.distinct_deg,
             },
             track: !self.no_tracking,
+            refine_pixels: self.refine_pixels,
             observation_weight: self.observation_weight,
             skip_cost: self.skip_cost,
             max_gap: self.max_gap,

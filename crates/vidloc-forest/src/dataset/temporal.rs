@@ -15,6 +15,7 @@ use super::{Localized, SequenceOf, checked_camera, frame_seed, load_rgbd, locali
 use crate::ForestError;
 use crate::forest::{Forest, LocalizeConfig};
 use crate::ransac::{HypothesesConfig, RansacHypotheses};
+use crate::seed::derived_seed;
 use crate::temporal::{MotionPrior, TemporalConfig, TemporalEstimate, candidates, choose_sequence};
 
 /// One frame of a temporally localized sequence.
@@ -78,10 +79,66 @@ pub fn localize_split_temporal(
             forest.localize_hypotheses(image, camera, config, keep, &[], seed)
         })?
     };
-    Ok(sequences
+    let mut chosen: Vec<TemporalSequence> = sequences
         .into_iter()
         .map(|(sequence, frames)| choose(sequence, frames, prior, temporal))
-        .collect())
+        .collect();
+    if temporal.refine_pixels > 0 {
+        refine_chosen(
+            forest,
+            dataset,
+            split,
+            config,
+            temporal.refine_pixels,
+            seed,
+            &mut chosen,
+        )?;
+    }
+    Ok(chosen)
+}
+
+/// Draws of the refinement's pixels (beside the frame's own seed).
+const REFINE: u64 = 30;
+
+/// The seed of the refinement's pixel draws of the frame whose draws use `frame_seed`.
+pub fn refine_seed(frame_seed: u64) -> u64 {
+    derived_seed(frame_seed, &[REFINE])
+}
+
+/// Every estimated frame's pose refined on up to `pixels` of its pixels (kept as it was where
+/// the refined pose is not accepted); the frame's decoding and refining times are added to its.
+fn refine_chosen(
+    forest: &Forest,
+    dataset: &Dataset,
+    split: Split,
+    config: &LocalizeConfig,
+    pixels: usize,
+    seed: u64,
+    sequences: &mut [TemporalSequence],
+) -> Result<(), ForestError> {
+    let (intrinsics, camera) = checked_camera(forest, dataset)?;
+    let units = dataset.depth_units_per_metre();
+    for ((s, seq), chosen) in dataset.sequences(split).enumerate().zip(sequences.iter_mut()) {
+        seq.frames
+            .par_iter()
+            .zip(chosen.frames.par_iter_mut())
+            .try_for_each(|(frame, out)| {
+                let Some(pose) = out.estimate.pose else {
+                    return Ok(());
+                };
+                let t0 = Instant::now();
+                let image = load_rgbd(frame, &intrinsics, units)?;
+                let t1 = Instant::now();
+                let draws = refine_seed(frame_seed(seed, s, frame.index));
+                if let Some(refined) = forest.refine(&image, &camera, config, pixels, &pose, draws) {
+                    out.estimate.pose = Some(refined.pose);
+                }
+                out.load_ms += 1e3 * (t1 - t0).as_secs_f64();
+                out.localize_ms += 1e3 * t1.elapsed().as_secs_f64();
+                Ok::<(), ForestError>(())
+            })?;
+    }
+    Ok(())
 }
 
 /// Every sequence's frames in order, each with the previous frame's accepted hypotheses as

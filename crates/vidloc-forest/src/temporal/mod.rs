@@ -14,6 +14,10 @@
 //!   solved by Viterbi, offline or with a fixed lag for streaming;
 //! * [`bridge`]: frames without a choice get the pose interpolated between their chosen
 //!   neighbours when the gap is short, and no estimate otherwise.
+//!
+//! The chosen pose is then refined on more of the frame's pixels than RANSAC drew
+//! ([`TemporalConfig::refine_pixels`]): RANSAC needs few pixels to find the room, the pose's
+//! precision grows with the inliers it is fitted on.
 
 pub mod bridge;
 pub mod lattice;
@@ -35,6 +39,9 @@ pub struct TemporalConfig {
     /// Whether a frame also refines the previous frame's hypotheses on its pixels and keeps the
     /// poses it accepts (the frames of a sequence are then localized in order).
     pub track: bool,
+    /// The chosen (or bridged) pose of a frame is refined on up to this many of its pixels
+    /// with depth, RANSAC having drawn fewer (0: not refined).
+    pub refine_pixels: usize,
     /// Log-likelihood of a chosen hypothesis per unit of inlier share (inliers / pixels).
     pub observation_weight: f64,
     /// Cost of a frame without a choice.
@@ -60,6 +67,7 @@ impl Default for TemporalConfig {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
             track: true,
+            refine_pixels: 4096,
             observation_weight: 20.0,
             skip_cost: 4.0,
             max_gap: 50,

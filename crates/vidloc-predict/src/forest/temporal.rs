@@ -1,12 +1,16 @@
 //! `vidloc predict --forest MODEL --temporal`: every frame localized with its distinct
 //! hypotheses (and the previous frame's, tracked), pushed into the temporal model's lattice,
 //! and a frame's pose emitted once `lag` more frames are in (at the end, offline), as `vidloc
-//! forest eval --temporal` chooses them.
+//! forest eval --temporal` chooses them, the chosen pose refined on more of the frame's pixels
+//! (the pending frames' images are kept until then).
 
 use std::collections::VecDeque;
 
+use vidloc_forest::dataset::temporal::refine_seed;
 use vidloc_forest::temporal::{Lattice, candidates};
-use vidloc_forest::{Forest, LocalizeConfig, MotionPrior, RansacHypotheses, TemporalConfig, TemporalSource};
+use vidloc_forest::{
+    Forest, LocalizeConfig, MotionPrior, RansacHypotheses, RgbdImage, TemporalConfig, TemporalSource,
+};
 use vidloc_geometry::Pose;
 use vidloc_nn::predict::InputFrame;
 
@@ -18,6 +22,8 @@ use crate::{PredictError, UncertaintyRecord};
 struct Pending {
     timestamp: f64,
     hypotheses: RansacHypotheses,
+    /// The frame, kept for refining its chosen pose (with `refine_pixels` only).
+    image: Option<RgbdImage>,
 }
 
 pub(super) struct TemporalLocalizer<'a> {
@@ -58,7 +64,17 @@ impl<'a> TemporalLocalizer<'a> {
         let p = self.pending.pop_front()?;
         let frame = self.next;
         self.next += 1;
-        let e = self.lattice.decide(frame, lag);
+        let mut e = self.lattice.decide(frame, lag);
+        if let (Some(image), Some(pose)) = (&p.image, e.pose) {
+            let forest = self.forest;
+            let draws = refine_seed((self.seed)(frame));
+            let pixels = self.config.refine_pixels;
+            if let Some(refined) =
+                forest.refine(image, &forest.info.camera, self.localize, pixels, &pose, draws)
+            {
+                e.pose = Some(refined.pose);
+            }
+        }
         let accepted: Vec<_> = p.hypotheses.accepted().collect();
         let (source, hypothesis) = match e.source {
             TemporalSource::Chosen(h) => ("chosen", Some(h)),
@@ -113,6 +129,7 @@ impl Localizer for TemporalLocalizer<'_> {
         self.pending.push_back(Pending {
             timestamp,
             hypotheses,
+            image: (self.config.refine_pixels > 0).then_some(image),
         });
         Ok(match self.config.lag {
             Some(lag) if index >= self.next + lag => self.emit(lag),
