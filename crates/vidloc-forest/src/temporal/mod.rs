@@ -67,7 +67,7 @@ impl Default for TemporalConfig {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
             track: true,
-            refine_pixels: 4096,
+            refine_pixels: 2048,
             observation_weight: 20.0,
             skip_cost: 4.0,
             max_gap: 50,
