@@ -62,7 +62,9 @@ impl Default for TemporalConfig {
     /// (seed 0) with a forest trained on walks 1–12 and the temporal model evaluated on walks
     /// 13–16 (observation weight 5/10/20, skip cost 1/2/4, maximum gap 10/50, bridged gaps
     /// 5/10/20 frames: median on the twin-room frames 8.7 m with gaps of 10 frames, 0.22 m with
-    /// 50, 0.083 m bridging 20).
+    /// 50, 0.083 m bridging 20). The 8 hypotheses 0.3 m / 15° apart were set beforehand, not
+    /// tuned; refining on 2048 pixels is a cost choice (4096 took 1.3× the plain forest's time
+    /// per frame for 0.4 points more within 5 cm / 5°).
     fn default() -> Self {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
