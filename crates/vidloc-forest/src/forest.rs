@@ -13,11 +13,14 @@ use indicatif::ProgressBar;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use vidloc_geometry::CamToWorld;
+use vidloc_geometry::{CamToWorld, Pose};
 
 use crate::ForestError;
 use crate::image::{DepthCamera, RgbdImage};
-use crate::ransac::{NoPose, Observations, RansacConfig, RansacPose, preemptive_ransac};
+use crate::ransac::{
+    HypothesesConfig, NoPose, Observations, RansacConfig, RansacHypotheses, RansacPose, preemptive_ransac,
+    preemptive_ransac_hypotheses, refine_pose,
+};
 use crate::refill::refill_leaves;
 use crate::seed::{derived_rng, derived_seed};
 use crate::train::{Sample, TreeConfig, grow_tree};
@@ -297,6 +300,53 @@ impl Forest {
         config: &LocalizeConfig,
         seed: u64,
     ) -> Result<RansacPose, NoPose> {
+        let (obs, mut rng) = self.frame_observations(image, camera, config, seed);
+        preemptive_ransac(&obs, &config.ransac, &mut rng)
+    }
+
+    /// [`Forest::localize`] with the frame's best distinct runners-up and the poses `priors`
+    /// (the previous frame's hypotheses, say) refine to (its `best` is the pose `localize`
+    /// gives with the same seed): what the temporal model chooses from.
+    pub fn localize_hypotheses(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        keep: &HypothesesConfig,
+        priors: &[Pose],
+        seed: u64,
+    ) -> RansacHypotheses {
+        let (obs, mut rng) = self.frame_observations(image, camera, config, seed);
+        preemptive_ransac_hypotheses(&obs, &config.ransac, keep, priors, &mut rng)
+    }
+
+    /// `pose` refined on up to `pixels` of the frame's pixels with depth (drawn with `seed`),
+    /// when the refined pose is accepted ([`refine_pose`]).
+    pub fn refine(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        pixels: usize,
+        pose: &CamToWorld,
+        seed: u64,
+    ) -> Option<RansacPose> {
+        let many = LocalizeConfig {
+            pixels,
+            ..config.clone()
+        };
+        let (obs, _) = self.frame_observations(image, camera, &many, seed);
+        refine_pose(&obs, &config.ransac, &pose.0)
+    }
+
+    /// The frame's sampled pixels through the forest, and the generator RANSAC continues with.
+    fn frame_observations(
+        &self,
+        image: &RgbdImage,
+        camera: &DepthCamera,
+        config: &LocalizeConfig,
+        seed: u64,
+    ) -> (Observations, ChaCha8Rng) {
         let mut rng = derived_rng(seed, &[LOCALIZE]);
         let valid = image.valid_pixels();
         let pixels: Vec<(u16, u16)> = if valid.len() <= config.pixels {
@@ -306,8 +356,7 @@ impl Forest {
             idx.sort_unstable();
             idx.into_iter().map(|i| valid[i]).collect()
         };
-        let obs = self.observations(image, camera, &pixels);
-        preemptive_ransac(&obs, &config.ransac, &mut rng)
+        (self.observations(image, camera, &pixels), rng)
     }
 }
 

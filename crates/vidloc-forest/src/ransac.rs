@@ -16,7 +16,9 @@ use vidloc_geometry::{CamToWorld, Pose, Vec3};
 
 use crate::kabsch::kabsch;
 
+pub mod alternatives;
 mod batch;
+pub use alternatives::{HypothesesConfig, RansacHypotheses};
 use batch::Batch;
 
 /// Parameters of preemptive RANSAC.
@@ -208,6 +210,91 @@ pub fn preemptive_ransac(
     config: &RansacConfig,
     rng: &mut ChaCha8Rng,
 ) -> Result<RansacPose, NoPose> {
+    search(obs, config, rng, None).map(|(pose, _)| pose)
+}
+
+/// [`preemptive_ransac`] keeping, besides its pose, the best distinct runners-up and the poses
+/// `priors` (e.g. the previous frame's hypotheses) refine to (see [`alternatives`]): the same
+/// draws, so `best` is the plain search's outcome, bit for bit.
+pub fn preemptive_ransac_hypotheses(
+    obs: &Observations,
+    config: &RansacConfig,
+    keep: &HypothesesConfig,
+    priors: &[Pose],
+    rng: &mut ChaCha8Rng,
+) -> RansacHypotheses {
+    let (best, alternatives) = match search(obs, config, rng, Some(keep)) {
+        Ok((best, alternatives)) => (Ok(best), alternatives),
+        Err(e) => (Err(e), Vec::new()),
+    };
+    let tracked = if priors.is_empty() || obs.len() < config.min_inliers.max(3) {
+        Vec::new()
+    } else {
+        let existing: Vec<Pose> = best.iter().chain(&alternatives).map(|p| p.pose.0).collect();
+        track(obs, config, keep, priors, &existing)
+    };
+    RansacHypotheses {
+        best,
+        alternatives,
+        tracked,
+    }
+}
+
+/// `pose` refitted on its inliers among `obs` as RANSAC's winner is, when the refitted pose is
+/// accepted: the temporal model's chosen pose refined on more pixels than RANSAC drew.
+pub fn refine_pose(obs: &Observations, config: &RansacConfig, pose: &Pose) -> Option<RansacPose> {
+    if obs.len() < config.min_inliers.max(3) {
+        return None;
+    }
+    let threshold_sq = obs.thresholds_sq(config);
+    let (pose, inliers) = refine(obs, *pose, &threshold_sq, config.refine_iterations);
+    (inliers.len() >= acceptance(config, obs.len())).then(|| accepted(pose, inliers.len(), obs.len()))
+}
+
+/// Inlier thresholds of the coarse passes of [`track`], as multiples of the configured one.
+const TRACK_SCALES: [f64; 2] = [4.0, 2.0];
+
+/// The accepted poses distinct from `existing` that `priors` refine to: refined first with
+/// inlier thresholds [`TRACK_SCALES`] times the configured one (a prior from the previous frame
+/// is off by the camera's motion), then as the winner is.
+fn track(
+    obs: &Observations,
+    config: &RansacConfig,
+    keep: &HypothesesConfig,
+    priors: &[Pose],
+    existing: &[Pose],
+) -> Vec<RansacPose> {
+    let threshold_sq = obs.thresholds_sq(config);
+    let coarse: Vec<Vec<f64>> = TRACK_SCALES
+        .iter()
+        .map(|s| threshold_sq.iter().map(|t| t * s * s).collect())
+        .collect();
+    let need = acceptance(config, obs.len());
+    alternatives::select(existing, priors.iter().copied(), keep.count, keep, |mut pose| {
+        for thresholds in &coarse {
+            pose = refine(obs, pose, thresholds, config.refine_iterations).0;
+        }
+        let (pose, inliers) = refine(obs, pose, &threshold_sq, config.refine_iterations);
+        (inliers.len() >= need).then(|| accepted(pose, inliers.len(), obs.len()))
+    })
+}
+
+/// Fewest inliers of an accepted pose among `observations` pixels.
+fn acceptance(config: &RansacConfig, observations: usize) -> usize {
+    config
+        .min_inliers
+        .max(3)
+        .max((config.min_inlier_fraction * observations as f64).ceil() as usize)
+}
+
+/// The preemptive search; with `keep`, the hypotheses dropped once at most
+/// [`HypothesesConfig::pool`] are left are kept for [`alternatives::select`].
+fn search(
+    obs: &Observations,
+    config: &RansacConfig,
+    rng: &mut ChaCha8Rng,
+    keep: Option<&HypothesesConfig>,
+) -> Result<(RansacPose, Vec<RansacPose>), NoPose> {
     let need = config.min_inliers.max(3);
     if obs.len() < need {
         return Err(NoPose::TooFewObservations {
@@ -223,6 +310,8 @@ pub fn preemptive_ransac(
     }
     let threshold_sq = obs.thresholds_sq(config);
     let batch_size = config.batch_size.clamp(1, obs.len());
+    // Rounds' dropped hypotheses, best first within a round (only with `keep`).
+    let mut dropped: Vec<Vec<Hypothesis>> = Vec::new();
     while hyps.len() > 1 {
         let pixels: Vec<usize> = (0..batch_size).map(|_| rng.random_range(0..obs.len())).collect();
         let batch = Batch::gather(obs, &pixels, &threshold_sq);
@@ -231,20 +320,62 @@ pub fn preemptive_ransac(
         });
         // Stable sort: ties keep sampling order, so the outcome depends only on the seed.
         hyps.sort_by_key(|h| h.outliers);
-        hyps.truncate(hyps.len().div_ceil(2));
+        let survivors = hyps.len().div_ceil(2);
+        match keep {
+            Some(k) if hyps.len() <= k.pool() => dropped.push(hyps.split_off(survivors)),
+            _ => hyps.truncate(survivors),
+        }
         hyps.par_iter_mut().for_each(|h| {
             if let Some(p) = fit_pairs(obs, h.inliers.iter().map(|&(i, c)| (i as usize, c as usize))) {
                 h.pose = p;
             }
         });
     }
-    let mut pose = hyps[0].pose;
-    let mut inliers = all_inliers(obs, &pose, &threshold_sq);
-    for _ in 0..config.refine_iterations {
+    let need = acceptance(config, obs.len());
+    let best = refine(obs, hyps[0].pose, &threshold_sq, config.refine_iterations);
+    let alternatives = match keep {
+        Some(k) => {
+            let pool = dropped.iter().rev().flatten().map(|h| h.pose);
+            let want = k.count.saturating_sub(1);
+            alternatives::select(&[best.0], pool, want, k, |pose| {
+                let (pose, inliers) = refine(obs, pose, &threshold_sq, config.refine_iterations);
+                (inliers.len() >= need).then(|| accepted(pose, inliers.len(), obs.len()))
+            })
+        }
+        None => Vec::new(),
+    };
+    let (pose, inliers) = best;
+    if inliers.len() < need {
+        return Err(NoPose::TooFewInliers {
+            found: inliers.len(),
+            need,
+        });
+    }
+    Ok((accepted(pose, inliers.len(), obs.len()), alternatives))
+}
+
+fn accepted(pose: Pose, inliers: usize, observations: usize) -> RansacPose {
+    RansacPose {
+        pose: CamToWorld(pose.canonical()),
+        inliers,
+        observations,
+    }
+}
+
+/// Refit `pose` on the inliers among all pixels until its inlier set stops changing (or stops
+/// growing, or `iterations` refits).
+fn refine(
+    obs: &Observations,
+    mut pose: Pose,
+    threshold_sq: &[f64],
+    iterations: usize,
+) -> (Pose, Vec<(usize, usize)>) {
+    let mut inliers = all_inliers(obs, &pose, threshold_sq);
+    for _ in 0..iterations {
         let Some(refined) = fit_pairs(obs, inliers.iter().copied()) else {
             break;
         };
-        let next = all_inliers(obs, &refined, &threshold_sq);
+        let next = all_inliers(obs, &refined, threshold_sq);
         if next.len() < inliers.len() {
             break;
         }
@@ -255,18 +386,7 @@ pub fn preemptive_ransac(
             break;
         }
     }
-    let need = need.max((config.min_inlier_fraction * obs.len() as f64).ceil() as usize);
-    if inliers.len() < need {
-        return Err(NoPose::TooFewInliers {
-            found: inliers.len(),
-            need,
-        });
-    }
-    Ok(RansacPose {
-        pose: CamToWorld(pose.canonical()),
-        inliers: inliers.len(),
-        observations: obs.len(),
-    })
+    (pose, inliers)
 }
 
 /// Index of the point of `points` closest to `p` (the first of equals), when its squared distance
@@ -523,6 +643,96 @@ mod tests {
         let a = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
         let b = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
         assert_eq!(a, b);
+    }
+
+    /// Every pixel predicts its world point and the same point in a twin room 8.5 m along x.
+    fn twin_scene(n: usize, seed: u64) -> Observations {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let t = truth();
+        let mut obs = Observations::new();
+        for _ in 0..n {
+            let c = cam_point(&mut rng);
+            let w = t.transform_point(c);
+            let twin = [w[0] + 8.5, w[1], w[2]];
+            obs.push(c, [(w, 1.0), (twin, 1.0)]);
+        }
+        obs
+    }
+
+    fn twin_of(p: &Pose) -> Pose {
+        Pose::new(
+            p.rotation,
+            [p.translation[0] + 8.5, p.translation[1], p.translation[2]],
+        )
+    }
+
+    #[test]
+    fn keeps_the_twin_as_a_distinct_runner_up_and_the_winner_unchanged() {
+        let obs = twin_scene(600, 21);
+        let cfg = RansacConfig::default();
+        let keep = HypothesesConfig::default();
+        let plain = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(4)).unwrap();
+        let all = preemptive_ransac_hypotheses(&obs, &cfg, &keep, &[], &mut ChaCha8Rng::seed_from_u64(4));
+        assert_eq!(all.best, Ok(plain), "the winner is the plain search's");
+        assert!(all.tracked.is_empty());
+        let accepted: Vec<&RansacPose> = all.accepted().collect();
+        assert!(accepted.len() <= keep.count);
+        for (i, a) in accepted.iter().enumerate() {
+            for b in &accepted[i + 1..] {
+                assert!(keep.distinct(&a.pose.0, &b.pose.0), "{a:?} and {b:?} are one");
+            }
+        }
+        // Both rooms are among the hypotheses, each to the centimetre.
+        for room in [truth(), twin_of(&truth())] {
+            let found = accepted
+                .iter()
+                .any(|h| frame_error(&h.pose, &CamToWorld(room)).translation_m < 0.01);
+            assert!(
+                found,
+                "no hypothesis in the room at {:?}: {accepted:?}",
+                room.translation
+            );
+        }
+    }
+
+    #[test]
+    fn a_prior_from_the_previous_frame_is_tracked_into_its_room() {
+        // Only the winner is kept (count 1): the other room comes from the prior, off by the
+        // camera's motion (8 cm, 6°), refined to the centimetre.
+        let obs = twin_scene(600, 22);
+        let cfg = RansacConfig::default();
+        let keep = HypothesesConfig {
+            count: 1,
+            ..HypothesesConfig::default()
+        };
+        let plain = preemptive_ransac(&obs, &cfg, &mut ChaCha8Rng::seed_from_u64(5)).unwrap();
+        let near_truth = frame_error(&plain.pose, &CamToWorld(truth())).translation_m < 0.01;
+        let other = if near_truth { twin_of(&truth()) } else { truth() };
+        let turn = Quat::from_axis_angle([0.0, 0.0, 1.0], 6f64.to_radians()).unwrap();
+        let prior = Pose::new(
+            turn * other.rotation,
+            [
+                other.translation[0] + 0.05,
+                other.translation[1] - 0.06,
+                other.translation[2],
+            ],
+        );
+        let all = preemptive_ransac_hypotheses(
+            &obs,
+            &cfg,
+            &keep,
+            &[prior, plain.pose.0],
+            &mut ChaCha8Rng::seed_from_u64(5),
+        );
+        assert_eq!(all.best, Ok(plain));
+        assert!(all.alternatives.is_empty());
+        assert_eq!(
+            all.tracked.len(),
+            1,
+            "the prior on the winner is not kept twice: {all:?}"
+        );
+        let err = frame_error(&all.tracked[0].pose, &CamToWorld(other));
+        assert!(err.translation_m < 0.01 && err.rotation_deg < 0.5, "{err:?}");
     }
 
     #[test]
