@@ -6,12 +6,10 @@
 //! `cargo run --release -p vidloc-app --example twin_refusals -- DATA EVAL_DIR [LIST]` (LIST: also
 //! print every refused non-twin frame).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use vidloc_data::{Dataset, Split};
-use vidloc_synth::aliasing::twin_view;
-use vidloc_synth::{Camera, Preset, Renderer};
+use vidloc_data::Dataset;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -19,14 +17,7 @@ fn main() {
     let dir = Path::new(&args[2]);
     let list = args.get(3).is_some();
     let k = dataset.depth_intrinsics.expect("intrinsics");
-    let spec = Preset::Aliased.build();
-    let camera = Camera::seven_scenes(k.width, k.height).expect("camera");
-    let renderer = Renderer::new(&spec.scene, camera);
-    let twins: BTreeSet<(String, usize)> = dataset
-        .frames(Split::Test)
-        .filter(|f| twin_view(&renderer, &f.pose).is_some())
-        .map(|f| (f.sequence.clone(), f.index))
-        .collect();
+    let twins = vidloc_app::demo::aliased_twin_frames(&dataset, k.width, k.height).expect("camera");
     let read = |name: &str| -> Vec<csv::StringRecord> {
         let mut r = csv::Reader::from_path(dir.join(name)).expect(name);
         r.records().map(|x| x.expect(name)).collect()

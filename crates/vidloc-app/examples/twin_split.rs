@@ -5,26 +5,16 @@
 //! `vidloc_synth::aliasing::twin_view`), on the others and on all.
 //! `cargo run --release --workspace --example twin_split -- DATA EVAL_DIR`.
 
-use std::collections::BTreeSet;
 use std::path::Path;
 
-use vidloc_data::{Dataset, Split};
+use vidloc_data::Dataset;
 use vidloc_geometry::median;
-use vidloc_synth::aliasing::twin_view;
-use vidloc_synth::{Camera, Preset, Renderer};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let dataset = Dataset::open(Path::new(&args[1])).expect("dataset");
     let k = dataset.depth_intrinsics.expect("intrinsics");
-    let spec = Preset::Aliased.build();
-    let camera = Camera::seven_scenes(k.width, k.height).expect("camera");
-    let renderer = Renderer::new(&spec.scene, camera);
-    let twins: BTreeSet<(String, usize)> = dataset
-        .frames(Split::Test)
-        .filter(|f| twin_view(&renderer, &f.pose).is_some())
-        .map(|f| (f.sequence.clone(), f.index))
-        .collect();
+    let twins = vidloc_app::demo::aliased_twin_frames(&dataset, k.width, k.height).expect("camera");
     let mut reader = csv::Reader::from_path(Path::new(&args[2]).join("errors.csv")).expect("errors.csv");
     // (twin, translation, rotation); no estimate: infinite.
     let rows: Vec<(bool, f64, f64)> = reader

@@ -31,6 +31,7 @@ use vidloc_nn::Device;
 use vidloc_synth::{Preset, SceneChoice};
 
 pub use plan::{Plan, PlanFile};
+pub use scene::aliased_twin_frames;
 pub use summary::DemoSummary;
 
 use crate::AppError;

@@ -285,14 +285,23 @@ fn twin_room_frames(
     plan: &Plan,
     dataset: &Dataset,
 ) -> Result<BTreeSet<(String, usize)>, AppError> {
-    let spec = preset.build();
-    let camera =
-        Camera::seven_scenes(plan.synth.width, plan.synth.height).map_err(|source| AppError::Synth {
-            scene: preset.name().to_string(),
-            dir: dataset.root.clone(),
-            source,
-        })?;
-    let renderer = Renderer::new(&spec.scene, camera);
+    aliased_twin_frames(dataset, plan.synth.width, plan.synth.height).map_err(|source| AppError::Synth {
+        scene: preset.name().to_string(),
+        dir: dataset.root.clone(),
+        source,
+    })
+}
+
+/// The test frames of `dataset` — the aliased preset rendered at `width`×`height` — whose view
+/// shows only a twin room (the same image exists in the other twin), as (sequence, frame index):
+/// the demo's twin-room split, also for the examples that analyse one scene.
+pub fn aliased_twin_frames(
+    dataset: &Dataset,
+    width: u32,
+    height: u32,
+) -> Result<BTreeSet<(String, usize)>, vidloc_synth::SynthError> {
+    let spec = Preset::Aliased.build();
+    let renderer = Renderer::new(&spec.scene, Camera::seven_scenes(width, height)?);
     Ok(dataset
         .frames(Split::Test)
         .filter(|f| twin_view(&renderer, &f.pose).is_some())
