@@ -28,7 +28,7 @@ use rayon::prelude::*;
 
 use crate::atomic::{write_atomic, write_bytes_atomic};
 use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
-use crate::integrity::{Digest, mismatch};
+use crate::integrity::{Digest, check_content};
 use crate::lens::CameraLens;
 use crate::text::read_to_string;
 use crate::{DataError, Dataset, Frame, Split};
@@ -302,15 +302,13 @@ impl FrameStore {
             return Ok(Lookup::Absent);
         }
         let bytes = std::fs::read(data_path).map_err(|e| DataError::io(data_path, e))?;
-        if bytes.len() != header.frame_bytes * key.frame_count || Digest::of(&bytes) != header.content {
-            let detail = format!(
-                "{} bytes read, {} written with {} {}",
-                bytes.len(),
-                header.frame_bytes * key.frame_count,
-                crate::integrity::ALGORITHM,
-                header.content
-            );
-            return Ok(Lookup::Damaged(mismatch(data_path, detail).to_string()));
+        if let Err(damage) = check_content(
+            &bytes,
+            header.frame_bytes * key.frame_count,
+            header.content,
+            data_path,
+        ) {
+            return Ok(Lookup::Damaged(damage.to_string()));
         }
         Ok(Lookup::Found(FrameStore {
             spec: key.store,

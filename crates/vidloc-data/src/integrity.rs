@@ -19,7 +19,7 @@
 
 use std::collections::BTreeMap;
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use xxhash_rust::xxh3::Xxh3;
 
@@ -93,6 +93,24 @@ impl<'de> serde::Deserialize<'de> for Digest {
 /// The error for a file whose content is not what its checksum says.
 pub fn mismatch(path: &Path, detail: impl std::fmt::Display) -> DataError {
     DataError::file(path, format!("checksum mismatch ({detail}): the file is damaged"))
+}
+
+/// Checks bytes read back against the length and digest recorded when they were written (a
+/// cache's data file against its header): the mismatch error naming `path` otherwise.
+pub fn check_content(
+    bytes: &[u8],
+    expected_len: usize,
+    expected: Digest,
+    path: &Path,
+) -> Result<(), DataError> {
+    if bytes.len() != expected_len || Digest::of(bytes) != expected {
+        let detail = format!(
+            "{} bytes read, {expected_len} written with {ALGORITHM} {expected}",
+            bytes.len()
+        );
+        return Err(mismatch(path, detail));
+    }
+    Ok(())
 }
 
 /// Appends the digest of `bytes` to them (see the module docs).
@@ -209,11 +227,21 @@ impl Manifest {
     /// Checks `dir/name` against the manifest of `dir`: an error naming the file if the manifest
     /// is damaged, does not list the file, or the file's size or digest differ.
     pub fn verify_file(dir: &Path, name: &str) -> Result<Verified, DataError> {
-        let Some(manifest) = Manifest::read(dir)? else {
-            return Ok(Verified::NoManifest);
-        };
+        match Manifest::read(dir)? {
+            Some(manifest) => manifest.check(dir, name).map(|()| Verified::Checked),
+            None => Ok(Verified::NoManifest),
+        }
+    }
+
+    /// Checks every file this manifest (read from `dir`) lists.
+    pub fn check_all(&self, dir: &Path) -> Result<(), DataError> {
+        self.files.keys().try_for_each(|name| self.check(dir, name))
+    }
+
+    /// Checks `dir/name` against this manifest's entry for it.
+    fn check(&self, dir: &Path, name: &str) -> Result<(), DataError> {
         let path = dir.join(name);
-        let entry = manifest.files.get(name).ok_or_else(|| {
+        let entry = self.files.get(name).ok_or_else(|| {
             mismatch(
                 &path,
                 format!("not listed in {}", dir.join(MANIFEST_FILE).display()),
@@ -238,12 +266,7 @@ impl Manifest {
                 format!("{ALGORITHM} {digest}, {} when written", entry.digest),
             ));
         }
-        Ok(Verified::Checked)
-    }
-
-    /// The paths of the files listed, under `dir`.
-    pub fn paths(&self, dir: &Path) -> Vec<PathBuf> {
-        self.files.keys().map(|n| dir.join(n)).collect()
+        Ok(())
     }
 }
 

@@ -176,9 +176,7 @@ pub fn verify_run(run_dir: &Path) -> Result<Verified, CheckpointError> {
         }
         return Ok(Verified::NoManifest);
     };
-    for name in manifest.files.keys() {
-        Manifest::verify_file(run_dir, name)?;
-    }
+    manifest.check_all(run_dir)?;
     Ok(Verified::Checked)
 }
 

@@ -31,7 +31,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, Lookup, content_hash};
 use vidloc_data::image::View;
-use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
+use vidloc_data::integrity::{Digest, check_content};
 use vidloc_data::{DataError, Dataset, Split};
 
 use crate::backbone::Backbone;
@@ -226,13 +226,8 @@ impl FeatureCache {
             return Lookup::Absent;
         };
         let expected = header.dim * header.frames * key.views * 4;
-        if bytes.len() != expected || Digest::of(&bytes) != header.content {
-            let detail = format!(
-                "{} bytes read, {expected} written with {ALGORITHM} {}",
-                bytes.len(),
-                header.content
-            );
-            return Lookup::Damaged(mismatch(data_path, detail).to_string());
+        if let Err(damage) = check_content(&bytes, expected, header.content, data_path) {
+            return Lookup::Damaged(damage.to_string());
         }
         let values = bytes
             .chunks_exact(4)
