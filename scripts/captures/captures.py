@@ -30,6 +30,15 @@
       downscaled to a longer side of 640 px, split.txt with `scale 1`). The frames present must
       be consecutive; each takes the pose row of its own frame number.
 
+  captures.py sevenscenes_phone SRC_DATA OUT NAME FIRST COUNT CHUNK TEST_EVERY [--tall] [--lens K1,K2,P1,P2]
+      7-Scenes frames FIRST..FIRST+COUNT-1 as a transforms.json capture (poses turned to
+      nerfstudio's OpenGL axes, 585/320/240 camera, RGB only) -> OUT/transforms.json +
+      OUT/NAME/<frame>.png + OUT/split.txt. --tall keeps the centre 9:16 of each frame
+      (270x480: upright content in a portrait frame, as a phone held upright records). --lens
+      passes each frame through an OpenCV lens with those coefficients (camera_model OPENCV:
+      every output pixel takes the source pixel cv2.undistortPoints would map it to, bilinear),
+      so the capture's images are distorted as its transforms.json says and vidloc must undo it.
+
 Deterministic: same inputs, same bytes (PNG written by Pillow without timestamps).
 """
 import json
@@ -310,6 +319,86 @@ def kitti_odometry(image_dir, poses_file, calib_file, out, name, chunk, test_eve
     print(f"{out}: {n} frames {w}x{h}, fx {fx:.2f} fy {fy:.2f} cx {cx:.2f} cy {cy:.2f}, chunks of {chunk}, last {last}")
 
 
+# ---------------------------------------------------------------------------------------------
+# 7-Scenes frames -> phone-style transforms.json capture (portrait crop, lens distortion)
+
+
+def undistort_normalised(xd, yd, k1, k2, p1, p2, iterations=30):
+    """Normalised distorted coordinates -> undistorted ones, the fixed-point iteration of OpenCV's
+    cvUndistortPoints (OPENCV model: radial k1 k2, tangential p1 p2)."""
+    x, y = xd.copy(), yd.copy()
+    for _ in range(iterations):
+        r2 = x * x + y * y
+        radial = 1.0 + k1 * r2 + k2 * r2 * r2
+        dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x)
+        dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y
+        x, y = (xd - dx) / radial, (yd - dy) / radial
+    return x, y
+
+
+def distort_image(img, fx, fy, cx, cy, coeffs):
+    """The image a lens with `coeffs` (k1 k2 p1 p2) and the same pinhole K would have recorded:
+    output pixel (u, v) is sampled (bilinear) at the ideal pixel it images; outside -> black."""
+    a = np.asarray(img, dtype=np.float64)
+    h, w = a.shape[:2]
+    v, u = np.mgrid[0:h, 0:w].astype(np.float64)
+    x, y = undistort_normalised((u - cx) / fx, (v - cy) / fy, *coeffs)
+    su, sv = x * fx + cx, y * fy + cy
+    u0, v0 = np.floor(su).astype(int), np.floor(sv).astype(int)
+    fu, fv = (su - u0)[..., None], (sv - v0)[..., None]
+    inside = ((u0 >= 0) & (v0 >= 0) & (u0 + 1 < w) & (v0 + 1 < h))[..., None]
+    u0c, v0c = np.clip(u0, 0, w - 2), np.clip(v0, 0, h - 2)
+    out = (a[v0c, u0c] * (1 - fu) * (1 - fv) + a[v0c, u0c + 1] * fu * (1 - fv)
+           + a[v0c + 1, u0c] * (1 - fu) * fv + a[v0c + 1, u0c + 1] * fu * fv)
+    out = np.where(inside, out, 0.0)
+    return Image.fromarray(np.clip(np.rint(out), 0, 255).astype(np.uint8))
+
+
+def sevenscenes_phone(src, out, name, first, count, chunk, test_every, tall, lens):
+    fx = fy = 585.0
+    cx, cy, w, h = 320.0, 240.0, 640, 480
+    box = (0, 0, w, h)
+    if tall:
+        bw = round(h * 9 / 16)  # 270
+        box = ((w - bw) // 2, 0, (w - bw) // 2 + bw, h)
+        cx, w = cx - box[0], bw
+    if os.path.isdir(out):
+        shutil.rmtree(out)
+    os.makedirs(os.path.join(out, name))
+    gl = np.diag([1.0, -1.0, -1.0, 1.0])  # OpenCV camera axes <-> OpenGL's (y, z flipped)
+    frames = []
+    for i in range(first, first + count):
+        stem = os.path.join(src, f"frame-{i:06d}")
+        img = Image.open(stem + ".color.jpg").convert("RGB")
+        if img.size != (640, 480):
+            raise SystemExit(f"{stem}.color.jpg: {img.size}, expected (640, 480)")
+        if tall:
+            img = img.crop(box)
+        if lens is not None:
+            img = distort_image(img, fx, fy, cx, cy, lens)
+        base = f"frame_{i - first + 1:05d}.png"
+        img.save(os.path.join(out, name, base), optimize=False)
+        m = np.loadtxt(stem + ".pose.txt") @ gl  # camera-to-world, OpenCV -> OpenGL camera axes
+        frames.append({"file_path": f"{name}/{base}",
+                       "transform_matrix": [[round(float(v), 12) for v in row] for row in m]})
+    doc = {"camera_model": "OPENCV" if lens is not None else "PINHOLE",
+           "fl_x": fx, "fl_y": fy, "cx": cx, "cy": cy, "w": w, "h": h}
+    if lens is not None:
+        doc.update(dict(zip(("k1", "k2", "p1", "p2"), lens)))
+    doc["frames"] = frames
+    with open(os.path.join(out, "transforms.json"), "w") as f:
+        json.dump(doc, f, indent=2)
+        f.write("\n")
+    n = len(frames)
+    last = n - (math.ceil(n / chunk) - 1) * chunk
+    with open(os.path.join(out, "split.txt"), "w") as f:
+        f.write(f"# {n} frames of 7-Scenes redkitchen (frames {first}..{first + count - 1}, 30 Hz): chunks of "
+                f"{chunk} consecutive frames (the last one {last}), every {test_every}-th chunk is test; "
+                "7-Scenes poses are in metres\n"
+                f"chunk {chunk}\ntest_every {test_every}\nscale 1\n")
+    print(f"{out}: {n} frames {w}x{h}, fx {fx:.2f} cx {cx:.2f} cy {cy:.2f}, lens {lens}, chunks of {chunk}, last {last}")
+
+
 def main():
     a = sys.argv[1:]
     if a and a[0] == "transforms" and len(a) in (6, 7):
@@ -319,6 +408,18 @@ def main():
         kitti(a[1], a[2], a[3], int(a[4]), int(a[5]))
     elif a and a[0] == "kitti_odometry" and len(a) == 8:
         kitti_odometry(a[1], a[2], a[3], a[4], a[5], int(a[6]), int(a[7]))
+    elif a and a[0] == "sevenscenes_phone" and len(a) >= 8:
+        rest, tall, lens = a[8:], False, None
+        while rest:
+            if rest[0] == "--tall":
+                tall, rest = True, rest[1:]
+            elif rest[0] == "--lens" and len(rest) >= 2:
+                lens, rest = tuple(float(v) for v in rest[1].split(",")), rest[2:]
+                if len(lens) != 4:
+                    raise SystemExit("--lens takes K1,K2,P1,P2")
+            else:
+                raise SystemExit(__doc__)
+        sevenscenes_phone(a[1], a[2], a[3], int(a[4]), int(a[5]), int(a[6]), int(a[7]), tall, lens)
     elif a and a[0] == "sevenscenes" and len(a) == 5:
         sevenscenes(a[1], a[2], int(a[3]), int(a[4]))
     else:
