@@ -70,7 +70,7 @@ run_setting() {
     --results "$dir/theirs_results.txt" --poses "$dir/theirs_poses.txt" \
     "${INTRINSICS[@]}" --seed 1 --fix-bugs "${theirs[@]}" > "$dir/theirs_test.log" 2>&1
   echo "== $name: vidloc forest" >&2
-  timed "$dir/ours_train.time" "$VIDLOC" forest train --data "$OUT/room" --out "$dir/ours.forest" \
+  timed "$dir/ours_train.time" "$VIDLOC" forest train --data "$OUT/room" --output "$dir/ours.forest" \
     --seed 1 "${ours_train[@]}" > "$dir/ours_train.log" 2>&1
   timed "$dir/ours_eval.time" "$VIDLOC" forest eval --model "$dir/ours.forest" --data "$OUT/room" \
     --out "$dir/ours_eval" --seed 1 "${ours_eval[@]}" > "$dir/ours_eval.log" 2>&1

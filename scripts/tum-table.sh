@@ -21,7 +21,7 @@ for run in posenet vidloc vidloc-rgbd; do
   rm -rf "$work/runs/$run"
   /usr/bin/time -f "$run: %e s wall" "$v" train --config "$c/$cfg" --data "$d" --out "$work/runs/$run" --quiet
 done
-/usr/bin/time -f "forest train: %e s wall" "$v" forest train --data "$d" --out "$work/runs/fr1.forest" --seed 1
+/usr/bin/time -f "forest train: %e s wall" "$v" forest train --data "$d" --output "$work/runs/fr1.forest" --seed 1
 rm -rf "$work/forest"
 "$v" forest eval --model "$work/runs/fr1.forest" --data "$d" --out "$work/forest"
 rm -rf "$work/table"

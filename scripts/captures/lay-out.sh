@@ -107,7 +107,7 @@ done
 if [ -x "$VIDLOC" ]; then
   for c in $captures; do
     echo "== vidloc dataset check $c"
-    "$VIDLOC" dataset check "$OUT/$c" 2>&1 | grep -v '^note:' | tail -3
+    "$VIDLOC" dataset check --data "$OUT/$c" 2>&1 | grep -v '^note:' | tail -3
   done
 else
   echo "(no $VIDLOC: dataset check skipped)"

@@ -56,6 +56,33 @@ pub enum AppError {
     /// The evaluation failed.
     #[error(transparent)]
     Eval(#[from] vidloc_eval::EvalError),
+    /// A dataset step (check, summary, export, statistics, a frame source) failed.
+    #[error(transparent)]
+    Data(#[from] vidloc_data::DataError),
+    /// A training configuration could not be read or is invalid.
+    #[error(transparent)]
+    Config(#[from] vidloc_nn::config::ConfigError),
+    /// The compute device could not be selected.
+    #[error(transparent)]
+    Device(#[from] vidloc_nn::device::DeviceError),
+    /// Applying a model to new frames failed.
+    #[error(transparent)]
+    Predict(#[from] vidloc_predict::PredictError),
+    /// The service's settings are wrong.
+    #[error(transparent)]
+    Serve(#[from] vidloc_serve::ServeError),
+    /// The service could not start or stopped with an error.
+    #[error("serving {}", run.display())]
+    Serving {
+        /// The run served.
+        run: PathBuf,
+        /// Why.
+        #[source]
+        source: vidloc_serve::ServeError,
+    },
+    /// The PyTorch side of the benchmark failed.
+    #[error(transparent)]
+    PeerBench(#[from] vidloc_nn::bench::peer::PeerBenchError),
     /// A demo plan could not be read.
     #[error("demo plan {}", path.display())]
     Plan {

@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
+pub use vidloc_eval::protocol::EvalOptions;
+
 use vidloc_data::Dataset;
 use vidloc_eval::Report;
 use vidloc_eval::plots::PlotStyle;
-use vidloc_eval::protocol::{
-    EvalOptions, choose_window, evaluate_scene, mean_pose_baseline, read_pose_logs, write_all,
-};
+use vidloc_eval::protocol::{choose_window, evaluate_scene, mean_pose_baseline, read_pose_logs, write_all};
 use vidloc_nn::Device;
 use vidloc_nn::config::ModelKind;
 
@@ -40,10 +40,17 @@ pub const AUTO_WINDOWS: [usize; 5] = [10, 20, 50, 100, 200];
 
 /// Open a dataset, naming its root in the error.
 pub fn open_dataset(path: &std::path::Path) -> Result<Dataset, AppError> {
-    Dataset::open(path).map_err(|source| AppError::Dataset {
+    let dataset = Dataset::open(path).map_err(|source| AppError::Dataset {
         path: path.to_path_buf(),
         source,
-    })
+    })?;
+    crate::progress::detail(format_args!(
+        "dataset {}: {} training and {} test frames",
+        path.display(),
+        dataset.frame_count(vidloc_data::Split::Train),
+        dataset.frame_count(vidloc_data::Split::Test)
+    ));
+    Ok(dataset)
 }
 
 /// Evaluate and write `out/{metrics.json, table.md, report.md, <scene>/…}`; returns the table

@@ -5,7 +5,10 @@ use std::path::Path;
 use vidloc_data::progress::bar;
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::{TrainedRun, WindowStudy, window_length_study};
-use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
+pub use vidloc_eval::trajectories::TrajectorySpec;
+pub use vidloc_eval::window::window_markdown;
+
+use vidloc_eval::trajectories::{TrajectoryStudy, trajectory_study};
 use vidloc_nn::Device;
 
 use crate::eval::open_dataset;

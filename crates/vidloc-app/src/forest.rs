@@ -6,11 +6,17 @@
 
 pub mod temporal;
 
+pub use vidloc_data::Split;
+pub use vidloc_forest::{
+    FeatureSet, ForestConfig, HypothesesConfig, LocalizeConfig, MeanShiftConfig, RansacConfig,
+    TemporalConfig, TreeConfig,
+};
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use vidloc_data::{Dataset, Split};
+use vidloc_data::Dataset;
 use vidloc_eval::csv_file::write_csv;
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
@@ -19,7 +25,7 @@ use vidloc_eval::{
 };
 use vidloc_forest::dataset::temporal::{localize_split_temporal, training_motion_prior};
 use vidloc_forest::dataset::{SequenceEstimates, localize_split, train_on_dataset};
-use vidloc_forest::{ForestConfig, LocalizeConfig, TemporalConfig, model_io};
+use vidloc_forest::model_io;
 use vidloc_geometry::median;
 
 use crate::AppError;

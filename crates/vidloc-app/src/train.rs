@@ -4,12 +4,76 @@
 
 use std::path::{Path, PathBuf};
 
+pub use vidloc_nn::config::TrainConfig;
+pub use vidloc_nn::train::{EpochMetrics, TrainOptions, TrainOutcome};
+
 use vidloc_eval::plots::{CurvePoint, PlotStyle, plot_training_curves};
 use vidloc_nn::Device;
-use vidloc_nn::config::TrainConfig;
-use vidloc_nn::train::{EpochMetrics, TrainOptions, TrainOutcome, train};
+use vidloc_nn::train::{checkpoint, train};
 
 use crate::AppError;
+
+/// `vidloc train`'s arguments.
+#[derive(Debug, Clone, Default)]
+pub struct TrainRequest {
+    /// The TOML configuration; optional with `resume` (then `RUN_DIR/config.toml`).
+    pub config: Option<PathBuf>,
+    /// `KEY=VALUE` overrides, applied in order.
+    pub overrides: Vec<String>,
+    /// Dataset root overriding `data.path`.
+    pub data: Option<PathBuf>,
+    /// The run directory (default `runs/<config file stem>`).
+    pub out: Option<PathBuf>,
+    /// Continue the run from its last checkpoint.
+    pub resume: bool,
+    /// Decoded-frame cache directory.
+    pub cache_dir: Option<PathBuf>,
+}
+
+/// Resolves the run directory and the configuration of `request`, then trains
+/// ([`train_run`]). Returns the run directory and the outcome.
+pub fn train_request(request: &TrainRequest, device: &Device) -> Result<(PathBuf, TrainOutcome), AppError> {
+    let run_dir = match (&request.out, &request.config) {
+        (Some(out), _) => out.clone(),
+        (None, Some(config)) => {
+            let stem = config
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or("run".into());
+            PathBuf::from("runs").join(stem)
+        }
+        (None, None) => {
+            return Err(AppError::Invalid(
+                "give --config FILE (or --out RUN_DIR --resume)".into(),
+            ));
+        }
+    };
+    let mut overrides = request.overrides.clone();
+    if let Some(data) = &request.data {
+        let path = data.to_string_lossy().replace('\\', "\\\\").replace('"', "\\\"");
+        overrides.push(format!("data.path=\"{path}\""));
+    }
+    let config_file = match (&request.config, request.resume) {
+        (Some(file), _) => file.clone(),
+        (None, true) => run_dir.join(checkpoint::CONFIG_FILE),
+        (None, false) => return Err(AppError::Invalid("give --config FILE".into())),
+    };
+    let config = TrainConfig::load_for_training(&config_file, &overrides)?;
+    crate::progress::detail(format_args!(
+        "training {:?} from {} into {}",
+        config.model.kind,
+        config_file.display(),
+        run_dir.display()
+    ));
+    let options = TrainOptions {
+        run_dir: run_dir.clone(),
+        resume: request.resume,
+        progress: !crate::progress::is_quiet(),
+        cache_dir: request.cache_dir.clone(),
+    };
+    let outcome = train_run(config, &options, device)?;
+    Ok((run_dir, outcome))
+}
 
 /// The figure's file name in a run directory.
 pub const CURVES_FILE: &str = "curves.png";

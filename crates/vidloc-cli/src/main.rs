@@ -25,6 +25,7 @@ macro_rules! outln {
 }
 
 mod commands;
+mod deprecated;
 
 /// mimalloc reuses freed tensor buffers in-process; see the workspace `Cargo.toml` for the
 /// measurement that chose it.
@@ -47,24 +48,34 @@ fn keep_freed_memory() {
 }
 
 /// Learned 6-DoF camera relocalization from video: VidLoc, PoseNet and their baselines.
+///
+/// Datasets are `--data DIR`, trained runs `--run DIR`, forest models `--model FILE`, output
+/// directories `-o/--out DIR` and single output files `--output FILE`, in every command.
 #[derive(Parser)]
-#[command(name = "vidloc", version, about, long_about = None)]
+#[command(name = "vidloc", version, about, max_term_width = 100)]
 struct Cli {
+    /// No progress bars or log echo on stderr (results, warnings and errors still print).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Detail lines on stderr: what each step resolved (configs, devices, files) and from where.
+    #[arg(short, long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a synthetic indoor scene in the 7-Scenes layout (colour, depth, poses, splits).
+    /// Render a synthetic scene: indoor rooms (7-Scenes layout) or a street (RobotCar layout).
     Synth(commands::synth::SynthArgs),
     /// The whole pipeline on built-in synthetic scenes: render, train, evaluate, report.
     Demo(commands::demo::DemoArgs),
     /// Evaluate trained runs on a dataset: pose logs, error CSV, metrics.json, Table 1, plots.
     Eval(commands::eval::EvalArgs),
-    /// The paper's experiments (error against window length).
+    /// The paper's experiments: error against window length, RobotCar trajectory figures.
     Experiment(commands::experiment::ExperimentArgs),
-    /// Inspect and validate a dataset (7-Scenes, Cambridge Landmarks, TUM RGB-D).
+    /// Inspect, validate and export datasets (7-Scenes, Cambridge, TUM RGB-D, RobotCar, COLMAP,
+    /// transforms.json, synthetic scenes).
     Dataset(commands::dataset::DatasetArgs),
     /// SCoRe Forest baseline: scene-coordinate regression forest + preemptive RANSAC (RGB-D).
     Forest(commands::forest::ForestArgs),
@@ -78,10 +89,18 @@ enum Command {
     Predict(commands::predict::PredictArgs),
     /// Serve a trained run over HTTP: sessions of camera frames in, poses out.
     Serve(commands::serve::ServeArgs),
+    /// Print a shell completion script (e.g. `vidloc completions bash > ~/.local/share/bash-completion/completions/vidloc`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
 }
 
 fn run() -> anyhow::Result<ExitCode> {
+    deprecated::warn(std::env::args_os());
     let cli = Cli::parse();
+    vidloc_app::progress::set_quiet(cli.quiet);
+    vidloc_app::progress::set_verbose(cli.verbose);
     match cli.command {
         Command::Synth(args) => commands::synth::run(args),
         Command::Demo(args) => commands::demo::run(args),
@@ -94,6 +113,17 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Fit(args) => commands::fit::run(args),
         Command::Predict(args) => commands::predict::run(args),
         Command::Serve(args) => commands::serve::run(args),
+        Command::Completions { shell } => {
+            let mut out = Vec::new();
+            clap_complete::generate(
+                shell,
+                &mut <Cli as clap::CommandFactory>::command(),
+                "vidloc",
+                &mut out,
+            );
+            out!("{}", String::from_utf8_lossy(&out));
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 

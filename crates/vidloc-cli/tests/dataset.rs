@@ -294,11 +294,12 @@ fn unknown_layout_and_missing_directory() {
         tmp.path().display()
     )));
     let missing = tmp.path().join("nope");
-    let out = vidloc(&["dataset", "check", missing.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
+    // A path that is not there is an error of the command (exit 2), not a problem found.
+    let out = vidloc(&["dataset", "check", "--data", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
     assert_eq!(
         text(&out.stderr),
-        format!("error: {}: not a directory\n", missing.display())
+        format!("error: {}: no such file or directory\n", missing.display())
     );
 }
 

@@ -310,7 +310,7 @@ fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
     let forest_predict = |input: &Path, out: &Path, extra: &[&str]| {
         let mut args = vec![
             "predict",
-            "--forest",
+            "--model",
             s(&model),
             "--input",
             s(input),

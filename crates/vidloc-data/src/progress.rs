@@ -11,6 +11,7 @@ pub use indicatif::ProgressBar;
 use indicatif::{ProgressDrawTarget, ProgressStyle};
 
 static QUIET: AtomicBool = AtomicBool::new(false);
+static VERBOSE: AtomicBool = AtomicBool::new(false);
 
 thread_local! {
     /// Bars created on this thread are hidden ([`hide_on_this_thread`]).
@@ -25,6 +26,24 @@ pub fn set_quiet(quiet: bool) {
 /// Whether bars are hidden by [`set_quiet`].
 pub fn is_quiet() -> bool {
     QUIET.load(Ordering::Relaxed)
+}
+
+/// Print [`detail`] lines from now on (`-v/--verbose`).
+pub fn set_verbose(verbose: bool) {
+    VERBOSE.store(verbose, Ordering::Relaxed);
+}
+
+/// Whether [`detail`] lines are printed.
+pub fn is_verbose() -> bool {
+    VERBOSE.load(Ordering::Relaxed)
+}
+
+/// A line of detail for `-v/--verbose` (what was resolved, from where, and how long a step
+/// took), on stderr as `detail: …`; nothing otherwise.
+pub fn detail(message: impl std::fmt::Display) {
+    if is_verbose() {
+        eprintln!("detail: {message}");
+    }
 }
 
 /// Hide every bar created on the calling thread from now on: work that runs in the background

@@ -1,4 +1,4 @@
-//! `vidloc predict --forest MODEL`: a SCoRe Forest on RGB-D frames of any source, through the
+//! `vidloc predict --model MODEL`: a SCoRe Forest on RGB-D frames of any source, through the
 //! same loop, outputs and score as a trained network.
 //!
 //! * Every frame needs colour and depth (folders by the naming rule, list files with a depth
@@ -31,7 +31,7 @@ use vidloc_nn::predict::InputFrame;
 use crate::run::{Localizer, Outcome, check_score, run_source};
 use crate::{FrameRecord, PredictError, PredictSummary, UncertaintyRecord};
 
-/// How `predict --forest` runs.
+/// How `predict --model` runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForestPredictOptions {
     /// Pixels and RANSAC per frame (as `vidloc forest eval`).

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use vidloc_app::demo::{DemoRequest, PlanFile, run_demo};
-use vidloc_synth::SceneChoice;
+use vidloc_app::synth::SceneChoice;
 
 use super::device::DeviceArgs;
 
@@ -16,9 +16,9 @@ use super::device::DeviceArgs;
 #[derive(Args)]
 pub struct DemoArgs {
     /// Output directory (datasets, runs, figures, metrics.json, table.md, report.md).
-    #[arg(long, default_value = "out/demo")]
+    #[arg(short, long, default_value = "out/demo")]
     out: PathBuf,
-    /// A smaller, faster demo (about two minutes on two cores) for smoke tests: fewer and
+    /// A smaller, faster demo (about a minute on two cores) for smoke tests: fewer and
     /// shorter sequences, smaller images, fewer epochs (`configs/demo/quick.toml`). Its numbers
     /// are not the paper's claims.
     #[arg(long, conflicts_with = "plan")]

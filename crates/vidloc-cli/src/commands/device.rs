@@ -1,10 +1,9 @@
 //! `--device cpu|gpu|auto`, shared by the commands that run networks (train, bench, eval, demo),
-//! so they choose and report the compute device the same way; the policy itself lives in
-//! `vidloc_nn::device`.
+//! so they choose and report the compute device the same way (`vidloc_app::device`).
 
 use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use vidloc_nn::device::{DeviceChoice, SelectedDevice, select_device};
+use vidloc_app::device::{DeviceChoice, SelectedDevice};
 
 #[derive(Args, Clone, Debug)]
 pub struct DeviceArgs {
@@ -27,13 +26,6 @@ impl DeviceArgs {
     /// Selects the device. Notes (why `auto` fell back to the CPU) go to stderr, and so does the
     /// device itself when it was not simply the default `cpu`.
     pub fn select(&self) -> anyhow::Result<SelectedDevice> {
-        let selected = select_device(self.choice)?;
-        for note in &selected.notes {
-            eprintln!("note: {note}");
-        }
-        if self.choice != DeviceChoice::Cpu {
-            eprintln!("device: {}", selected.description);
-        }
-        Ok(selected)
+        Ok(vidloc_app::device::select(self.choice)?)
     }
 }

@@ -7,8 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
-use vidloc_app::eval::{AUTO_WINDOWS, EvalRequest, evaluate};
-use vidloc_eval::protocol::EvalOptions;
+use vidloc_app::eval::{AUTO_WINDOWS, EvalOptions, EvalRequest, evaluate};
 
 use super::device::DeviceArgs;
 
@@ -18,13 +17,13 @@ use super::device::DeviceArgs;
 pub struct EvalArgs {
     /// Run directory written by `vidloc train` (repeat for several models: PoseNet, VidLoc,
     /// VidLoc with mixture output).
-    #[arg(long = "run", required = true, value_name = "RUN")]
+    #[arg(long = "run", required = true, value_name = "DIR")]
     runs: Vec<PathBuf>,
     /// Dataset root (any layout `vidloc dataset info` reads); its test split is evaluated.
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     data: PathBuf,
     /// Output directory.
-    #[arg(long, default_value = "out/eval")]
+    #[arg(short, long, value_name = "DIR", default_value = "out/eval")]
     out: PathBuf,
     /// MC-dropout samples per frame for Bayesian PoseNet (0: leave Bayesian PoseNet out).
     #[arg(long, default_value_t = 20)]
@@ -55,13 +54,13 @@ enum WindowArg {
     Auto,
 }
 
-fn parse_window(text: &str) -> Result<WindowArg, String> {
+fn parse_window(text: &str) -> anyhow::Result<WindowArg> {
     if text == "auto" {
         return Ok(WindowArg::Auto);
     }
     match text.parse::<usize>() {
         Ok(t) if t >= 1 => Ok(WindowArg::Fixed(t)),
-        _ => Err(format!("expected a window length ≥ 1 or `auto`, got {text:?}")),
+        _ => anyhow::bail!("expected a window length ≥ 1 or `auto`, got {text:?}"),
     }
 }
 

@@ -7,9 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
-use vidloc_app::experiment::{trajectories, window_length};
-use vidloc_eval::trajectories::TrajectorySpec;
-use vidloc_eval::window::window_markdown;
+use vidloc_app::experiment::{TrajectorySpec, trajectories, window_length, window_markdown};
 
 use super::device::DeviceArgs;
 
@@ -34,10 +32,10 @@ enum ExperimentCommand {
 #[derive(Args)]
 struct TrajectoriesArgs {
     /// Run directory of a trained VidLoc model (written by `vidloc train`).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     run: PathBuf,
     /// Dataset root whose test split is evaluated (e.g. `vidloc synth --scene street`).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     data: PathBuf,
     /// Window lengths T in frames, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "10,20,50,100")]
@@ -46,7 +44,7 @@ struct TrajectoriesArgs {
     #[arg(long, default_value_t = 100)]
     distribution_at: usize,
     /// Output directory of the figures and CSV files.
-    #[arg(long, default_value = "out/trajectories")]
+    #[arg(short, long, value_name = "DIR", default_value = "out/trajectories")]
     out: PathBuf,
     #[command(flatten)]
     device: DeviceArgs,
@@ -55,16 +53,16 @@ struct TrajectoriesArgs {
 #[derive(Args)]
 struct WindowLengthArgs {
     /// Run directory of a trained VidLoc model (written by `vidloc train`).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     run: PathBuf,
     /// Dataset root whose test split is evaluated.
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     data: PathBuf,
     /// Window lengths T in frames, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2,5,10,20,50,100,200")]
     lengths: Vec<usize>,
     /// Output directory for window_length.csv, window_length.md and window_length.png.
-    #[arg(long, default_value = "out/window-length")]
+    #[arg(short, long, value_name = "DIR", default_value = "out/window-length")]
     out: PathBuf,
     #[command(flatten)]
     device: DeviceArgs,
@@ -93,7 +91,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             for n in &study.notes {
                 eprintln!("note: {n}");
             }
-            print!("{}", window_markdown(&study.rows));
+            out!("{}", window_markdown(&study.rows));
             eprintln!("wrote {} files to {}", study.files.len(), a.out.display());
             Ok(ExitCode::SUCCESS)
         }

@@ -17,20 +17,17 @@ use super::device::DeviceArgs;
 #[derive(Args)]
 pub struct FitArgs {
     /// Dataset root (any layout `vidloc dataset info` reads).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     data: PathBuf,
     /// Output directory: OUT/{posenet,vidloc,vidloc-rgbd}/ runs, OUT/eval/, OUT/fit.md, OUT/fit.json.
-    #[arg(long)]
+    #[arg(short, long, value_name = "DIR")]
     out: PathBuf,
     /// Override a key of every recipe, e.g. `--set seed=1` (as `vidloc train --set`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Decoded-frame and feature cache directory (default: <dataset>/.vidloc-cache).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     cache: Option<PathBuf>,
-    /// No progress bars or training logs on stderr (each run's train.log is still written).
-    #[arg(long)]
-    quiet: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -40,7 +37,7 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     let request = FitRequest {
         data: args.data,
         out: args.out,
-        progress: !args.quiet,
+        progress: !vidloc_app::progress::is_quiet(),
         cache_dir: args.cache,
         overrides: args.set,
     };

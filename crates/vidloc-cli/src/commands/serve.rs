@@ -1,18 +1,15 @@
-//! `vidloc serve`: a long-running relocalization service over HTTP (see `vidloc_serve` for the
-//! API). This file parses arguments, reads the token, loads the model and checks the settings
-//! against it *before* binding (a bad `--window`, `--lag` or run is one error line, exit 2,
-//! and no port is ever opened), then serves until SIGINT/SIGTERM
-//! ([`vidloc_serve::Service::run_until_signalled`]).
+//! `vidloc serve`: a long-running relocalization service over HTTP. This file parses arguments;
+//! `vidloc_app::serve::serve` checks the settings and loads the model *before* binding (a bad
+//! `--window`, `--lag` or run is one error line, exit 2, and no port is ever opened), then
+//! serves until SIGINT/SIGTERM.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
-use anyhow::Context;
 use clap::Args;
-use vidloc_nn::predict::{StreamOptions, TrainedModel};
-use vidloc_serve::{Limits, ServeConfig, Service, Timeouts};
+use vidloc_app::predict::StreamOptions;
+use vidloc_app::serve::{Limits, ServeConfig, Timeouts, read_token, seconds, serve};
 
 use super::device::DeviceArgs;
 
@@ -20,13 +17,13 @@ use super::device::DeviceArgs;
 #[derive(Args)]
 pub struct ServeArgs {
     /// Run directory written by `vidloc train`.
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     run: PathBuf,
     /// Address to listen on; a non-loopback address needs --token-file.
     #[arg(long, default_value = "127.0.0.1:7878")]
     listen: SocketAddr,
     /// File holding the bearer token clients must send (`Authorization: Bearer TOKEN`).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     token_file: Option<PathBuf>,
     /// Seconds after which an idle session is dropped.
     #[arg(long, default_value_t = 300.0)]
@@ -74,17 +71,9 @@ pub struct ServeArgs {
 
 /// Run `vidloc serve`.
 pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
-    let token = match &args.token_file {
-        None => None,
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading token file {}", path.display()))?;
-            Some(text.trim().to_string())
-        }
-    };
     let config = ServeConfig {
         listen: args.listen,
-        token,
+        token: args.token_file.as_deref().map(read_token).transpose()?,
         session_ttl: seconds("--session-ttl", args.session_ttl)?,
         max_body_bytes: args.max_body,
         queue_capacity: args.queue,
@@ -109,21 +98,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     };
     config.validate()?;
     let device = args.device.select()?.device;
-    let run = args.run.clone();
-    let load = Box::new(move || TrainedModel::load(&run, &device));
-    let service =
-        Service::start(config, load).with_context(|| format!("cannot serve {}", args.run.display()))?;
-    service
-        .run_until_signalled(|addr| eprintln!("serving {} on http://{addr}", args.run.display()))
-        .with_context(|| format!("serving {}", args.run.display()))?;
+    serve(&args.run, config, device, |addr| {
+        eprintln!("serving {} on http://{addr}", args.run.display())
+    })?;
     eprintln!("stopped");
     Ok(ExitCode::SUCCESS)
-}
-
-/// A positive, finite number of seconds given to `flag`.
-fn seconds(flag: &str, value: f64) -> anyhow::Result<Duration> {
-    if !value.is_finite() || value <= 0.0 {
-        anyhow::bail!("{flag} must be a positive number of seconds (got {value})");
-    }
-    Ok(Duration::from_secs_f64(value))
 }

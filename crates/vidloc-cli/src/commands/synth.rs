@@ -2,15 +2,14 @@
 //! the Oxford RobotCar layout (`street`), for training and evaluating where real datasets are not
 //! available (see the `vidloc-synth` crate).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use vidloc_data::progress::bar;
-use vidloc_synth::{SceneChoice, SynthOptions, SynthReport};
+use vidloc_app::synth::{SceneChoice, SynthOptions, render};
 
-/// Render a synthetic indoor scene (colour, depth, poses, splits, scene.json) in the 7-Scenes
-/// layout, or a driving route in the RobotCar layout.
+/// Render a synthetic scene: indoor rooms (colour, depth, poses, splits, scene.json) in the
+/// 7-Scenes layout, or an outdoor driving route in the RobotCar layout.
 #[derive(Args)]
 pub struct SynthArgs {
     /// Scene: `room` (one distinctive room), `aliased` (two identical rooms 8.5 m apart between
@@ -23,7 +22,7 @@ pub struct SynthArgs {
     scene: SceneChoice,
     /// Output dataset directory. It must not exist or be empty, unless --force; it appears only
     /// once complete (frames are rendered into a sibling `<out>.tmp-XXXXXX` first).
-    #[arg(long)]
+    #[arg(short, long, value_name = "DIR")]
     out: PathBuf,
     /// Seed of the trajectories, the per-sequence lighting and the sensor noise (the same seed
     /// gives the same bytes).
@@ -52,24 +51,6 @@ pub struct SynthArgs {
     /// holding a scene.json, is ever deleted).
     #[arg(long)]
     force: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-}
-
-/// Renders `scene` into `out` with a progress bar on stderr (hidden when `quiet`).
-pub fn render_with_progress(
-    scene: SceneChoice,
-    opts: &SynthOptions,
-    out: &Path,
-    quiet: bool,
-) -> anyhow::Result<SynthReport> {
-    vidloc_data::progress::set_quiet(quiet);
-    let total = (opts.sequences * opts.frames) as u64;
-    let pb = bar(total, &format!("rendering {scene}"));
-    let report = scene.render(opts, out, &|| pb.inc(1));
-    pb.finish_and_clear();
-    Ok(report?)
 }
 
 pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
@@ -83,7 +64,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         sensor_noise: !args.no_noise,
         force: args.force,
     };
-    let report = render_with_progress(args.scene, &opts, &args.out, args.quiet)?;
+    let report = render(args.scene, &opts, &args.out)?;
     let list = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
     outln!(
         "rendered {} frames of '{}' ({} sequences: train {}, test {}; {} aliased frames) to {} in {:.1} s: {:.0} frames/s",

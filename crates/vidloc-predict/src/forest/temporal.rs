@@ -1,4 +1,4 @@
-//! `vidloc predict --forest MODEL --temporal`: every frame localized with its distinct
+//! `vidloc predict --model MODEL --temporal`: every frame localized with its distinct
 //! hypotheses (and the previous frame's, tracked), pushed into the temporal model's lattice,
 //! and a frame's pose emitted once `lag` more frames are in (at the end, offline), as `vidloc
 //! forest eval --temporal` chooses them, the chosen pose refined on more of the frame's pixels
