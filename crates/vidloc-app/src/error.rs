@@ -72,7 +72,7 @@ pub enum AppError {
     #[error(transparent)]
     Serve(#[from] vidloc_serve::ServeError),
     /// The service could not start or stopped with an error.
-    #[error("serving {}", run.display())]
+    #[error("cannot serve {}", run.display())]
     Serving {
         /// The run served.
         run: PathBuf,

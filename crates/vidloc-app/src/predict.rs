@@ -3,7 +3,7 @@
 //! progress bar, and hand every record to the caller (who may print it). The work is
 //! [`vidloc_predict::predict`] / [`vidloc_predict::predict_forest`].
 
-pub use vidloc_data::frames::SourceOptions;
+pub use vidloc_frames::SourceOptions;
 pub use vidloc_data::image::DecodeLimits;
 pub use vidloc_nn::predict::StreamOptions;
 pub use vidloc_predict::{FrameRecord, PredictOptions, PredictSummary};
@@ -153,11 +153,11 @@ fn with_source(
     options: &SourceOptions,
     on_record: &mut dyn FnMut(&FrameRecord) -> std::io::Result<()>,
     apply: impl FnOnce(
-        vidloc_data::frames::FrameSource,
+        vidloc_frames::FrameSource,
         &mut dyn FnMut(&FrameRecord) -> std::io::Result<()>,
     ) -> Result<PredictSummary, vidloc_predict::PredictError>,
 ) -> Result<Prediction, AppError> {
-    let source = vidloc_data::frames::open(input, options)?;
+    let source = vidloc_frames::open(input, options)?;
     let description = source.description.clone();
     let stream = source.len().is_none();
     let bar = vidloc_data::progress::bar(source.len().unwrap_or(0) as u64, "predicting");

@@ -341,7 +341,7 @@ fn pose_stats_writes_training_statistics() {
         "dataset",
         "pose-stats",
         root.to_str().unwrap(),
-        "--out",
+        "--output",
         out_path.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));

@@ -174,7 +174,13 @@ fn every_help_fits_100_columns_and_uses_the_one_vocabulary() {
                 "{name}: line over 100 columns: {line:?}"
             );
         }
-        let flag_lines = help.lines().map(str::trim_start).filter(|l| l.starts_with('-'));
+        // Option lines are indented by at most 6 columns (`  -o, --out` or `      --data`);
+        // wrapped description lines by more.
+        let flag_lines = help
+            .lines()
+            .filter(|l| l.len() - l.trim_start().len() <= 6)
+            .map(str::trim_start)
+            .filter(|l| l.starts_with('-'));
         for line in flag_lines {
             let Some(flag) = line.split([' ', ',']).find(|w| w.starts_with("--")) else {
                 continue;
@@ -212,8 +218,13 @@ fn global_flags_work_before_and_after_the_subcommand() {
     ] {
         assert!(vidloc(args).status.success(), "{args:?}");
     }
-    let out = vidloc(&["-q", "-v", "demo", "--help"]);
+    let out = vidloc(&["-q", "-v", "dataset", "info", "--data", "/no/such/dir"]);
     assert_eq!(out.status.code(), Some(2), "--quiet and --verbose conflict");
+    assert!(
+        text(&out.stderr).contains("cannot be used with"),
+        "{}",
+        text(&out.stderr)
+    );
 }
 
 #[test]

@@ -240,7 +240,7 @@ fn an_h264_mp4_gives_the_poses_of_its_decoded_frames() {
         .map(|f| vidloc_data::image::load_rgb(&f.color).unwrap())
         .collect();
     let video = dir.path().join("walk.mp4");
-    vidloc_data::frames::video::write_mp4(&video, &originals, 10.0).unwrap();
+    vidloc_frames::video::write_mp4(&video, &originals, 10.0).unwrap();
     let by_video = dir.path().join("by-video");
     let out = predict(&run, s(&video), &by_video, &["--lag", "2"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -258,7 +258,7 @@ fn an_h264_mp4_gives_the_poses_of_its_decoded_frames() {
 
     let decoded = dir.path().join("decoded");
     std::fs::create_dir_all(&decoded).unwrap();
-    let source = vidloc_data::frames::open(&video, &Default::default()).unwrap();
+    let source = vidloc_frames::open(&video, &Default::default()).unwrap();
     for frame in source {
         let frame = frame.unwrap();
         let rgb = frame.rgb.unwrap();
@@ -494,17 +494,17 @@ fn hostile_videos_single_images_and_a_failed_run_over_an_old_output() {
         .map(|f| vidloc_data::image::load_rgb(&f.color).unwrap())
         .collect();
     let video = dir.path().join("walk.mp4");
-    vidloc_data::frames::video::write_mp4(&video, &originals, 10.0).unwrap();
+    vidloc_frames::video::write_mp4(&video, &originals, 10.0).unwrap();
     let valid = std::fs::read(&video).unwrap();
     let boxes = |f: fn(&[u8]) -> Option<Vec<u8>>| f(&valid).unwrap();
     for (name, bytes) in [
         (
             "empty-stts.mp4",
-            boxes(vidloc_data::frames::video::boxes::empty_stts),
+            boxes(vidloc_frames::video::boxes::empty_stts),
         ),
         (
             "overflowing-stts.mp4",
-            boxes(vidloc_data::frames::video::boxes::overflowing_stts),
+            boxes(vidloc_frames::video::boxes::overflowing_stts),
         ),
     ] {
         let path = dir.path().join(name);

@@ -6,8 +6,6 @@
 //!   synthetic scenes), [`cambridge`] (Cambridge Landmarks), [`tum`] (TUM RGB-D), [`robotcar`]
 //!   (Oxford RobotCar, and vidloc's synthetic street), and for own data [`colmap`] (COLMAP text
 //!   model) and [`transforms`] (`transforms.json`), whose sequences and splits [`ownsplit`] derives.
-//! * [`frames`]: frames without ground truth (folders, lists, sequences, video, standard input)
-//!   for applying a trained model.
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`lens`]: lens distortion of own captures, removed when frames are decoded.
@@ -30,7 +28,6 @@ pub mod csv_file;
 mod dataset;
 mod dir_splits;
 mod error;
-pub mod frames;
 pub mod holdout;
 pub mod image;
 pub mod integrity;
@@ -45,7 +42,8 @@ pub mod seed;
 pub mod sevenscenes;
 mod stats;
 pub mod summary;
-mod text;
+/// The small text files' reading helpers (also used by `vidloc-frames`).
+pub mod text;
 pub mod transforms;
 pub mod tum;
 pub mod tum_export;

@@ -6,14 +6,14 @@ use std::path::Path;
 use crate::DataError;
 
 /// The file's contents as UTF-8.
-pub(crate) fn read_to_string(path: &Path) -> Result<String, DataError> {
+pub fn read_to_string(path: &Path) -> Result<String, DataError> {
     let bytes = std::fs::read(path).map_err(|e| DataError::io(path, e))?;
     String::from_utf8(bytes).map_err(|_| DataError::file(path, "not UTF-8 text"))
 }
 
 /// The non-blank lines of `text` with their 1-based line numbers, trimmed (CR included).
 /// Lines whose first non-blank character is `#` are skipped when `comments` is set.
-pub(crate) fn content_lines(text: &str, comments: bool) -> impl Iterator<Item = (usize, &str)> {
+pub fn content_lines(text: &str, comments: bool) -> impl Iterator<Item = (usize, &str)> {
     text.lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
@@ -21,7 +21,7 @@ pub(crate) fn content_lines(text: &str, comments: bool) -> impl Iterator<Item = 
 }
 
 /// Parses one whitespace-separated field as a finite `f64`.
-pub(crate) fn parse_finite(path: &Path, line: usize, field: &str, what: &str) -> Result<f64, DataError> {
+pub fn parse_finite(path: &Path, line: usize, field: &str, what: &str) -> Result<f64, DataError> {
     let v: f64 = field
         .parse()
         .map_err(|_| DataError::line(path, line, format!("{what}: '{field}' is not a number")))?;
@@ -36,7 +36,7 @@ pub(crate) fn parse_finite(path: &Path, line: usize, field: &str, what: &str) ->
 }
 
 /// Parses `fields` as finite numbers; `what` names the quantity in the error.
-pub(crate) fn parse_all_finite(
+pub fn parse_all_finite(
     path: &Path,
     line: usize,
     fields: &[&str],

@@ -65,27 +65,32 @@ fn frame_line(text: &str, k: usize) -> Option<usize> {
     Some(text[..offset].matches('\n').count() + 1)
 }
 
-fn matrix(value: &Value) -> Result<Mat4, String> {
-    let rows = value
-        .as_array()
-        .ok_or("transform_matrix is not an array of rows")?;
+/// Why a `transform_matrix` is not a 4×4 (or 3×4) matrix of finite numbers.
+#[derive(Debug, thiserror::Error)]
+enum BadMatrix {
+    #[error("transform_matrix is not an array of rows")]
+    NotRows,
+    #[error("transform_matrix has {0} rows, expected 4 (or 3)")]
+    RowCount(usize),
+    #[error("transform_matrix row {0} is not 4 numbers")]
+    Row(usize),
+    #[error("transform_matrix[{0}][{1}] is not a finite number")]
+    Entry(usize, usize),
+}
+
+fn matrix(value: &Value) -> Result<Mat4, BadMatrix> {
+    let rows = value.as_array().ok_or(BadMatrix::NotRows)?;
     if rows.len() != 3 && rows.len() != 4 {
-        return Err(format!(
-            "transform_matrix has {} rows, expected 4 (or 3)",
-            rows.len()
-        ));
+        return Err(BadMatrix::RowCount(rows.len()));
     }
     let mut m: Mat4 = [[0.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0, 0.0, 0.0, 1.0]];
     for (i, row) in rows.iter().enumerate() {
-        let row = row
-            .as_array()
-            .filter(|r| r.len() == 4)
-            .ok_or_else(|| format!("transform_matrix row {i} is not 4 numbers"))?;
+        let row = row.as_array().filter(|r| r.len() == 4).ok_or(BadMatrix::Row(i))?;
         for (j, v) in row.iter().enumerate() {
             m[i][j] = v
                 .as_f64()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("transform_matrix[{i}][{j}] is not a finite number"))?;
+                .ok_or(BadMatrix::Entry(i, j))?;
         }
     }
     Ok(m)
@@ -280,7 +285,7 @@ pub(crate) fn scan(root: &Path) -> Result<OwnScan, DataError> {
         let pose = frame
             .get("transform_matrix")
             .ok_or_else(|| "no \"transform_matrix\"".to_string())
-            .and_then(matrix)
+            .and_then(|v| matrix(v).map_err(|e| e.to_string()))
             .and_then(|m| {
                 Pose::from_matrix4_tol(&opengl_to_opencv(&m), ORTHONORMAL_TOLERANCE)
                     .map_err(|e| format!("transform_matrix is not a rigid camera-to-world transform: {e}"))

@@ -254,21 +254,38 @@ fn nearest_depth(depth: &[Stamped], t: f64, tol: f64) -> Result<&Stamped, f64> {
     }
 }
 
+/// Why a colour frame has no ground-truth pose.
+#[derive(Debug, thiserror::Error)]
+enum NoGroundTruth {
+    #[error("no ground truth on both sides of t = {0:.6} s")]
+    OneSided(f64),
+    #[error(
+        "ground truth around t = {t:.6} s is {before:.3} s before and {after:.3} s after, more than the {tol} s tolerance"
+    )]
+    TooFar {
+        t: f64,
+        before: f64,
+        after: f64,
+        tol: f64,
+    },
+}
+
 /// The interpolated ground-truth pose at `t`, or why there is none.
-fn pose_at(gt: &[GroundTruth], t: f64, tol: f64) -> Result<Pose, String> {
+fn pose_at(gt: &[GroundTruth], t: f64, tol: f64) -> Result<Pose, NoGroundTruth> {
     let i = lower_bound(gt, t, |g| g.t);
     if let Some(g) = gt.get(i).filter(|g| g.t == t) {
         return Ok(g.pose);
     }
     let (Some(lo), Some(hi)) = (i.checked_sub(1).and_then(|j| gt.get(j)), gt.get(i)) else {
-        return Err(format!("no ground truth on both sides of t = {t:.6} s"));
+        return Err(NoGroundTruth::OneSided(t));
     };
     if t - lo.t > tol || hi.t - t > tol {
-        return Err(format!(
-            "ground truth around t = {t:.6} s is {:.3} s before and {:.3} s after, more than the {tol} s tolerance",
-            t - lo.t,
-            hi.t - t
-        ));
+        return Err(NoGroundTruth::TooFar {
+            t,
+            before: t - lo.t,
+            after: hi.t - t,
+            tol,
+        });
     }
     let s = (t - lo.t) / (hi.t - lo.t);
     Ok(lo.pose.interpolate(&hi.pose, s))
@@ -320,7 +337,7 @@ pub fn read_sequence(
                 sequence: name.to_string(),
                 split,
             }),
-            Err(reason) => notes.push(DataError::line(&rgb_list, c.line, reason)),
+            Err(reason) => notes.push(DataError::line(&rgb_list, c.line, reason.to_string())),
         }
     }
     if frames.is_empty() {

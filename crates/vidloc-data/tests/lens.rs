@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore};
 use vidloc_data::colmap::{colmap_distortion, read_camera_models};
-use vidloc_data::frames::{SourceOptions, open};
+use vidloc_frames::{SourceOptions, open};
 use vidloc_data::image::{DepthImage, InputMode, RgbImage, StoreSpec, load_rgb};
 use vidloc_data::lens::{CameraLens, Distortion, Undistorter};
 use vidloc_data::sevenscenes::write_color_png;
@@ -577,7 +577,7 @@ fn a_distorted_transforms_dataset_decodes_undistorted_everywhere() {
     );
     // `vidloc predict` on the dataset root (one sequence).
     let mut source = open(&root, &SourceOptions::default()).unwrap();
-    assert_eq!(source.kind, vidloc_data::frames::SourceKind::Sequence);
+    assert_eq!(source.kind, vidloc_frames::SourceKind::Sequence);
     let first = source.next().unwrap().unwrap();
     assert_eq!(first.rgb.as_ref(), Some(&cached));
     // The plain decode still gives the file's pixels.

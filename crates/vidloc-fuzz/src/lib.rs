@@ -495,7 +495,7 @@ fn feed(target: Target, input: &[u8], ctx: &Context) -> std::io::Result<bool> {
             let mut reader = std::io::Cursor::new(input);
             let mut frames = 0;
             loop {
-                match vidloc_data::frames::stream::next_image(&mut reader) {
+                match vidloc_frames::stream::next_image(&mut reader) {
                     Ok(Some(bytes)) => {
                         if vidloc_data::image::rgb_from_bytes(&bytes).is_err() {
                             break false;

@@ -2,7 +2,7 @@
 //! files of issue #23 (empty and overflowing `stts`), mutated with the generic byte mutations and
 //! with box-aware ones — a box's size set to a boundary value, a box duplicated or dropped (its
 //! parents resized, or not), a 32-bit field of the sample tables overwritten with a boundary
-//! value. Each input is opened by `vidloc_data::frames::video::H264Track` (the container and its
+//! value. Each input is opened by `vidloc_frames::video::H264Track` (the container and its
 //! sample tables) and every sample read; every 32nd input that opens is also decoded to the end
 //! through `open_mp4`, as `vidloc predict` reads it.
 //!
@@ -15,7 +15,7 @@ use std::path::Path;
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use vidloc_data::frames::video::{self, H264Track, boxes};
+use vidloc_frames::video::{self, H264Track, boxes};
 
 /// The valid seed and the two crafted files (a seed that cannot be built is left out; the
 /// harness then fails on "the seeds must parse").

@@ -197,7 +197,7 @@ impl TrainedModel {
 
     /// The training data's colour camera where it is not a pinhole (the run's `lens.json`):
     /// new frames from that camera are undistorted with it before they reach the network, as
-    /// the training frames were ([`vidloc_data::frames::SourceOptions::lens`]).
+    /// the training frames were (`vidloc_frames::SourceOptions::lens`).
     pub fn lens(&self) -> Option<&vidloc_data::lens::CameraLens> {
         self.lens.as_ref()
     }

@@ -21,7 +21,7 @@ mod temporal;
 
 use std::path::Path;
 
-use vidloc_data::frames::FrameSource;
+use vidloc_frames::FrameSource;
 use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
 use vidloc_forest::RgbdImage;
 use vidloc_forest::dataset::{frame_seed, rgbd_image};

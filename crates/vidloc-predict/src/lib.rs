@@ -1,6 +1,6 @@
 //! Applying a trained run to frames it has never seen — the library behind `vidloc predict`.
 //!
-//! Frames come from [`vidloc_data::frames`] (folders, list files, dataset sequences, standard
+//! Frames come from [`vidloc_frames`] (folders, list files, dataset sequences, standard
 //! input), go through [`vidloc_nn::predict::Relocalizer`] one at a time (streaming with a lag,
 //! or the offline protocol of `vidloc eval`) and come out as
 //!

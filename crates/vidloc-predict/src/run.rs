@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use vidloc_data::frames::FrameSource;
+use vidloc_frames::FrameSource;
 use vidloc_eval::plots::{PlotStyle, plot_estimated_axes, plot_estimated_top_view};
 use vidloc_eval::protocol::names;
 use vidloc_eval::tum::TUM_HEADER;

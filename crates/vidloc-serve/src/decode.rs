@@ -15,7 +15,7 @@ use axum::body::Bytes;
 use axum::http::{HeaderMap, StatusCode, header};
 use image::{ImageFormat, ImageReader};
 use tokio::sync::Semaphore;
-use vidloc_data::image::{DecodeLimits, RgbImage, rgb_from_bytes_limited};
+use vidloc_data::image::{DecodeError, DecodeLimits, RgbImage, rgb_from_bytes_limited};
 use vidloc_data::lens::CameraLens;
 
 use crate::errors::ApiError;
@@ -64,7 +64,7 @@ pub(crate) fn check_media_type(headers: &HeaderMap) -> Result<(), ApiError> {
 
 /// The pixels of an encoded PNG or JPEG (the only decoding call of the service), under the
 /// service's pixel limit (checked again from the header inside the decoder).
-fn decode_rgb(bytes: &[u8], max_pixels: u64) -> Result<RgbImage, String> {
+fn decode_rgb(bytes: &[u8], max_pixels: u64) -> Result<RgbImage, DecodeError> {
     rgb_from_bytes_limited(bytes, DecodeLimits { max_pixels })
 }
 
@@ -128,7 +128,7 @@ impl Decoder {
         let rgb = tokio::task::spawn_blocking(move || {
             let rgb = decode_rgb(&bytes, max_pixels)?;
             // Frames of the training data's camera are undistorted as its frames were.
-            Ok::<_, String>(match lens {
+            Ok::<_, DecodeError>(match lens {
                 Some(lens) => lens.undistort_rgb_if_fits(rgb),
                 None => rgb,
             })

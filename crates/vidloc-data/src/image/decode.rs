@@ -78,16 +78,12 @@ impl DecodeLimits {
     }
 
     /// Why an image of `width × height` is refused, if it is.
-    fn refuse(&self, width: u32, height: u32) -> Option<String> {
+    fn refuse(&self, width: u32, height: u32) -> Option<DecodeError> {
         let pixels = u64::from(width) * u64::from(height);
-        (pixels > self.max_pixels).then(|| {
-            format!(
-                "image of {width}x{height} pixels ({:.1} megapixels) is over the decoding limit of {:.1} \
-                 megapixels ({} pixels)",
-                pixels as f64 / 1e6,
-                self.max_pixels as f64 / 1e6,
-                self.max_pixels
-            )
+        (pixels > self.max_pixels).then_some(DecodeError::OverLimit {
+            width,
+            height,
+            max_pixels: self.max_pixels,
         })
     }
 }
@@ -102,20 +98,46 @@ impl Default for DecodeLimits {
 
 static FILE_MAX_PIXELS: AtomicU64 = AtomicU64::new(DecodeLimits::DEFAULT_MAX_PIXELS);
 
-/// Decodes `reader` (its format known) after checking the header's size against `limits`;
-/// errors are the reasons, for the caller to prefix.
+/// Why encoded image bytes could not be decoded; the caller says where they came from (a file,
+/// a stream frame, a request body).
+#[derive(Debug, thiserror::Error)]
+pub enum DecodeError {
+    /// The bytes end before the image does (a PNG without IEND, a JPEG without EOI).
+    #[error("{0}")]
+    Incomplete(&'static str),
+    /// The signature is no image format's.
+    #[error("not a PNG or JPEG image")]
+    NotPngOrJpeg,
+    /// An image format other than the two accepted.
+    #[error("a {0:?} image; expected PNG or JPEG")]
+    OtherFormat(::image::ImageFormat),
+    /// The header announces more pixels than allowed (nothing was allocated for them).
+    #[error(
+        "image of {width}x{height} pixels ({:.1} megapixels) is over the decoding limit of {:.1} megapixels ({max_pixels} pixels)",
+        (u64::from(*width) * u64::from(*height)) as f64 / 1e6,
+        *max_pixels as f64 / 1e6
+    )]
+    OverLimit {
+        width: u32,
+        height: u32,
+        max_pixels: u64,
+    },
+    /// The decoder failed.
+    #[error("cannot decode image: {0}")]
+    Image(#[from] ::image::ImageError),
+}
+
+/// Decodes `reader` (its format known) after checking the header's size against `limits`.
 fn decode_limited<R: std::io::BufRead + std::io::Seek>(
     reader: ImageReader<R>,
     limits: DecodeLimits,
-) -> Result<DynamicImage, String> {
-    let decoder = reader
-        .into_decoder()
-        .map_err(|e| format!("cannot decode image: {e}"))?;
+) -> Result<DynamicImage, DecodeError> {
+    let decoder = reader.into_decoder()?;
     let (width, height) = decoder.dimensions();
-    if let Some(reason) = limits.refuse(width, height) {
-        return Err(reason);
+    if let Some(refused) = limits.refuse(width, height) {
+        return Err(refused);
     }
-    DynamicImage::from_decoder(decoder).map_err(|e| format!("cannot decode image: {e}"))
+    Ok(DynamicImage::from_decoder(decoder)?)
 }
 
 fn reader(path: &Path) -> Result<ImageReader<std::io::BufReader<std::fs::File>>, DataError> {
@@ -187,7 +209,7 @@ pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
     let reader = ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| DataError::io(path, e))?;
-    decode_limited(reader, DecodeLimits::process()).map_err(|reason| DataError::image(path, reason))
+    decode_limited(reader, DecodeLimits::process()).map_err(|e| DataError::image(path, e.to_string()))
 }
 
 /// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB, as it is (a raw
@@ -242,19 +264,19 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
 /// RGB, within [`DecodeLimits::process`] (the default, 40 megapixels, unless the process set
 /// another); the error says why, for the caller to prefix with
 /// where the bytes came from.
-pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, String> {
+pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, DecodeError> {
     rgb_from_bytes_limited(bytes, DecodeLimits::process())
 }
 
 /// [`rgb_from_bytes`] within `limits`: an image larger than `limits.max_pixels` is refused from
 /// its header, before its pixels are decoded.
-pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbImage, String> {
+pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbImage, DecodeError> {
     if let Some(reason) = incomplete(bytes) {
-        return Err(reason.to_string());
+        return Err(DecodeError::Incomplete(reason));
     }
-    let format = ::image::guess_format(bytes).map_err(|_| "not a PNG or JPEG image".to_string())?;
+    let format = ::image::guess_format(bytes).map_err(|_| DecodeError::NotPngOrJpeg)?;
     if !matches!(format, ::image::ImageFormat::Png | ::image::ImageFormat::Jpeg) {
-        return Err(format!("a {format:?} image; expected PNG or JPEG"));
+        return Err(DecodeError::OtherFormat(format));
     }
     let img = decode_limited(
         ImageReader::with_format(std::io::Cursor::new(bytes), format),

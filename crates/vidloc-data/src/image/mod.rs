@@ -19,7 +19,7 @@ mod tensor;
 
 pub use colour::load_rgb;
 pub use decode::{
-    DecodeLimits, DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m,
+    DecodeError, DecodeLimits, DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m,
     load_depth_scaled, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
 };
 pub use geometry::{

@@ -6,7 +6,6 @@
 mod args;
 
 use std::io::Write;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use vidloc_app::predict::{FrameRecord, Model, PredictRequest, SourceOptions, StreamOptions, run_predict};

@@ -1,7 +1,7 @@
 //! `frames::open` on a single image file: one frame, whether the file has an image extension or
 //! only an image's first bytes; a list file is still a list.
 
-use vidloc_data::frames::{self, SourceKind, SourceOptions};
+use vidloc_frames::{self as frames, SourceKind, SourceOptions};
 
 fn png(path: &std::path::Path, w: u32, h: u32) {
     image::RgbImage::from_fn(w, h, |x, y| image::Rgb([(x * 9) as u8, (y * 7) as u8, 50]))

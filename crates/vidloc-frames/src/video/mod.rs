@@ -31,8 +31,8 @@ use openh264::decoder::{Decoder, DecoderConfig};
 use openh264::formats::YUVSource;
 
 use super::{FrameSource, SourceFrame, SourceKind};
-use crate::DataError;
-use crate::image::RgbImage;
+use vidloc_data::DataError;
+use vidloc_data::image::RgbImage;
 
 pub use demux::H264Track;
 pub use guard::PANICKED;

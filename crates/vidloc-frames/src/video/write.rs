@@ -8,8 +8,8 @@ use openh264::OpenH264API;
 use openh264::encoder::{Encoder, EncoderConfig, FrameType, RateControlMode};
 use openh264::formats::{RgbSliceU8, YUVBuffer, YUVSource};
 
-use crate::DataError;
-use crate::image::RgbImage;
+use vidloc_data::DataError;
+use vidloc_data::image::RgbImage;
 
 /// The NAL units of an Annex B stream (start codes removed).
 fn nal_units(stream: &[u8]) -> Vec<&[u8]> {
@@ -99,7 +99,7 @@ pub fn write_mp4(path: &Path, frames: &[RgbImage], fps: f64) -> Result<(), DataE
     let (Some(sps), Some(pps)) = (sps, pps) else {
         return Err(fail(&"the encoder wrote no SPS/PPS"));
     };
-    crate::atomic::write_atomic(path, |w| {
+    vidloc_data::atomic::write_atomic(path, |w| {
         let mut buffer = std::io::Cursor::new(Vec::new());
         write_container(&mut buffer, width, height, sps, pps, timescale, &samples)
             .map_err(|e| std::io::Error::other(e.to_string()))?;

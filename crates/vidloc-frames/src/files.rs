@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use vidloc_geometry::CamToWorld;
 
 use super::{FrameSource, SourceFrame, SourceKind, SourceOptions, timestamps_for};
-use crate::image::{load_depth_scaled, load_rgb};
-use crate::text::{content_lines, parse_finite, read_to_string};
-use crate::{DataError, Dataset, Sequence, detect_layout};
+use vidloc_data::image::{load_depth_scaled, load_rgb};
+use vidloc_data::text::{content_lines, parse_finite, read_to_string};
+use vidloc_data::{DataError, Dataset, Sequence, detect_layout};
 
 /// One frame's files before decoding.
 #[derive(Debug, Clone, PartialEq)]
@@ -291,7 +291,7 @@ pub(crate) fn file_source(
     description: String,
     frames: Vec<FileFrame>,
     options: &SourceOptions,
-    lens: Option<crate::lens::CameraLens>,
+    lens: Option<vidloc_data::lens::CameraLens>,
 ) -> FrameSource {
     let len = frames.len();
     let (units, color, depth) = (

@@ -1,4 +1,6 @@
-//! Frames without ground truth, for applying a trained model: what `vidloc predict` reads.
+//! Frames without ground truth, for applying a trained model: what `vidloc predict` reads. A crate
+//! of its own above the dataset readers (it opens dataset sequences too) and below the networks
+//! that consume it, so that the MP4 demuxer and the H.264 decoder build only where video is read.
 //!
 //! [`open`] turns an input into a [`FrameSource`], an iterator of decoded [`SourceFrame`]s in
 //! time order. Inputs:
@@ -7,7 +9,7 @@
 //!   `ffmpeg -f image2pipe` writes), or raw 8-bit RGB frames of [`SourceOptions::raw`] pixels.
 //! * **A dataset sequence directory** (7-Scenes `seq-NN` inside its scene, a TUM RGB-D
 //!   sequence, a Cambridge `seqN` inside its scene), or a dataset root holding exactly one
-//!   sequence: the frames of that sequence as [`crate::Dataset::open`] reads them, with their
+//!   sequence: the frames of that sequence as [`vidloc_data::Dataset::open`] reads them, with their
 //!   ground truth ([`FrameSource::sequence`]) and timestamps.
 //! * **A folder of images**: every `.png`/`.jpg`/`.jpeg` file, sorted by file name. **Colour +
 //!   depth naming rule**: a file whose stem ends in `.depth`, `_depth` or `-depth` is a depth
@@ -37,8 +39,8 @@ use std::path::{Path, PathBuf};
 
 use vidloc_geometry::CamToWorld;
 
-use crate::image::{DepthImage, RgbImage};
-use crate::{DataError, Sequence};
+use vidloc_data::image::{DepthImage, RgbImage};
+use vidloc_data::{DataError, Sequence};
 
 pub use files::{FileFrame, is_image_file, pair_folder};
 
@@ -81,7 +83,7 @@ pub struct SourceOptions {
     /// standard input whose aspect ratio is the camera's are undistorted with it, as training
     /// undistorted its frames; frames of another aspect ratio come from another camera (or
     /// orientation) and are used as they are. A dataset sequence uses its own lens.
-    pub lens: Option<crate::lens::CameraLens>,
+    pub lens: Option<vidloc_data::lens::CameraLens>,
 }
 
 impl Default for SourceOptions {
@@ -152,7 +154,7 @@ pub fn open(input: &Path, options: &SourceOptions) -> Result<FrameSource, DataEr
 
 impl FrameSource {
     /// The same frames, undistorted with `lens` where their aspect ratio is the lens camera's.
-    fn undistorted(mut self, lens: crate::lens::CameraLens) -> FrameSource {
+    fn undistorted(mut self, lens: vidloc_data::lens::CameraLens) -> FrameSource {
         let frames = std::mem::replace(&mut self.frames, Box::new(std::iter::empty()));
         self.frames = Box::new(frames.map(move |frame| {
             frame.map(|mut f| {
@@ -239,9 +241,9 @@ pub fn timestamps_for(n: usize, options: &SourceOptions) -> Result<Vec<f64>, Dat
         let fps = fps(options)?;
         return Ok((0..n).map(|i| i as f64 / fps).collect());
     };
-    let text = crate::text::read_to_string(path)?;
-    let stamps: Vec<f64> = crate::text::content_lines(&text, true)
-        .map(|(line, field)| crate::text::parse_finite(path, line, field, "timestamp"))
+    let text = vidloc_data::text::read_to_string(path)?;
+    let stamps: Vec<f64> = vidloc_data::text::content_lines(&text, true)
+        .map(|(line, field)| vidloc_data::text::parse_finite(path, line, field, "timestamp"))
         .collect::<Result<_, _>>()?;
     if stamps.len() != n {
         return Err(DataError::file(

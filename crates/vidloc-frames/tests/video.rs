@@ -2,7 +2,7 @@
 //! times, close to the originals (H.264 is lossy: the test bounds the mean error); a video in
 //! another codec or a file that is no MP4 is refused naming the file and what to do.
 
-use vidloc_data::frames::{self, SourceOptions, video};
+use vidloc_frames::{self as frames, SourceOptions, video};
 use vidloc_data::image::RgbImage;
 
 /// A smooth pattern moving one pixel per frame (what a codec keeps well).

@@ -13,7 +13,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::Once;
 
-use crate::DataError;
+use vidloc_data::DataError;
 
 thread_local! {
     /// Whether this thread is inside [`no_panic`] (its panics are reported as errors).

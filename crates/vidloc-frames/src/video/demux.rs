@@ -21,7 +21,7 @@ use mp4::{MediaType, Mp4Track, TrackType};
 
 use super::seek_budget::SeekBudget;
 use super::{ffmpeg_hint, guard};
-use crate::DataError;
+use vidloc_data::DataError;
 
 /// Where one sample lies and when it is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -362,19 +362,28 @@ fn sample_offsets(
     Ok(offsets)
 }
 
+/// Why an MP4 sample is not a sequence of length-prefixed NAL units.
+#[derive(Debug, thiserror::Error)]
+enum BadSample {
+    #[error("truncated NAL unit length")]
+    TruncatedLength,
+    #[error("NAL unit of {0} bytes overruns the sample")]
+    Overrun(usize),
+}
+
 /// Appends the NAL units of an MP4 sample (each prefixed by its `length_size`-byte length) to
 /// `out` in Annex B form (each prefixed by a start code).
-fn to_annex_b(mut sample: &[u8], length_size: usize, out: &mut Vec<u8>) -> Result<(), String> {
+fn to_annex_b(mut sample: &[u8], length_size: usize, out: &mut Vec<u8>) -> Result<(), BadSample> {
     while !sample.is_empty() {
         if sample.len() < length_size {
-            return Err("truncated NAL unit length".into());
+            return Err(BadSample::TruncatedLength);
         }
         let len = sample[..length_size]
             .iter()
             .fold(0usize, |n, &b| n << 8 | b as usize);
         sample = &sample[length_size..];
         if len > sample.len() {
-            return Err(format!("NAL unit of {len} bytes overruns the sample"));
+            return Err(BadSample::Overrun(len));
         }
         out.extend_from_slice(&[0, 0, 0, 1]);
         out.extend_from_slice(&sample[..len]);
