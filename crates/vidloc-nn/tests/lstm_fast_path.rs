@@ -7,14 +7,17 @@ use burn::prelude::*;
 use burn::tensor::Distribution;
 use vidloc_nn::lstm::{FusedBiLstm, FusedBiLstmConfig};
 
-/// `(batch, time, d_input, hidden)`: T = 1 (no recurrent step), batch 1, hidden 1, and longer runs.
-const CASES: [(usize, usize, usize, usize); 6] = [
+/// `(batch, time, d_input, hidden)`: T = 1 (no recurrent step), batch 1, hidden 1, and longer runs;
+/// batch 11 leaves a group of three rows in the per-step product (`vidloc_ops::skinny`), hidden
+/// 5 a ragged column panel.
+const CASES: [(usize, usize, usize, usize); 7] = [
     (1, 1, 3, 2),
     (2, 1, 4, 5),
     (1, 6, 2, 1),
     (3, 5, 4, 3),
     (2, 9, 6, 8),
     (4, 17, 5, 16),
+    (11, 4, 3, 5),
 ];
 
 const TOL: f32 = 1e-5;

@@ -8,7 +8,7 @@
 //! - [`max_pool`], [`batch_norm`]: 2-D max-pooling, train/eval BatchNorm with a clamp
 //! - [`lstm`]: the fused BiLSTM recurrence
 //! - [`adam`]: the fused Adam step
-//! - [`gemm`], [`simd`], [`window`], [`flex_buffers`]: shared building blocks
+//! - [`gemm`], [`skinny`], [`simd`], [`window`], [`flex_buffers`]: shared building blocks
 
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
@@ -21,4 +21,5 @@ pub mod gemm;
 pub mod lstm;
 pub mod max_pool;
 pub mod simd;
+pub mod skinny;
 pub mod window;

@@ -4,7 +4,7 @@
 //! Why: built from burn tensor operations, one time step costs about a dozen small operations
 //! (plus as many autodiff graph nodes), and on a CPU their fixed overhead, not the arithmetic,
 //! sets the speed. Here a step is one small matmul (`[B, H] × [H, 4H]`, added in place onto the
-//! gate pre-activations by [`crate::gemm`]) and a single loop over the four gates (compiled for
+//! gate pre-activations by [`crate::skinny`] against weights packed once per sequence) and a single loop over the four gates (compiled for
 //! AVX2 too, [`crate::simd`]); the two directions run on two threads. The forward pass keeps what
 //! the backward pass needs (activated gates, cell states, their `tanh`, hidden states) in a
 //! [`Tape`].
@@ -20,6 +20,7 @@ use burn::backend::flex::FlexTensor;
 use crate::flex_buffers::{contiguous, f32s, flex};
 use crate::gemm::{View, matmul_into};
 use crate::simd;
+use crate::skinny::{Packed, skinny_into};
 
 /// Sizes of one recurrence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -146,15 +147,9 @@ pub fn backward(
     let grad_output = contiguous(grad_output);
     let grad_output = f32s(&grad_output);
     let run = |direction: usize| {
-        // Wᵀ `[4H, H]` once per direction, so each step's product reads rows.
+        // Wᵀ `[4H, H]` packed once per direction for the per-step products.
         let w = direction_weights(&tape.weights, direction, dims);
-        let (hidden, gates) = (dims.hidden, dims.gates());
-        let mut weights_t = vec![0.0f32; w.len()];
-        for (r, row) in w.chunks_exact(gates).enumerate() {
-            for (c, &v) in row.iter().enumerate() {
-                weights_t[c * hidden + r] = v;
-            }
-        }
+        let weights_t = Packed::new(View::rows(w, dims.hidden, dims.gates()).t());
         let tape_d = &tape.directions[direction];
         let grad_pre = backward_direction(direction, tape_d, &weights_t, grad_output, dims);
         let grad_weights = want_weights.then(|| recurrent_weight_grad(tape_d, &grad_pre, dims));
@@ -195,6 +190,7 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &[f32], dims:
         hidden: vec![0.0; time * step_h],
     };
     let zeros = vec![0.0f32; step_h]; // the initial cell state
+    let weights = Packed::new(View::rows(weights, hidden, gates)); // read by every step
     for step in 0..time {
         let t = dims.time_of(direction, step);
         let pre = &mut tape.gates[step * step_g..(step + 1) * step_g];
@@ -207,8 +203,7 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &[f32], dims:
         let cells_prev = match step.checked_sub(1) {
             Some(p) => {
                 // pre += h_{s-1} × W, in place (each direction is one of two parallel tasks).
-                let h_prev = View::rows(&done_hidden[p * step_h..], batch, hidden);
-                matmul_into(pre, h_prev, View::rows(weights, hidden, gates), true, false);
+                skinny_into(pre, &done_hidden[p * step_h..], &weights, true);
                 &done_cells[p * step_h..]
             }
             None => &zeros[..],
@@ -233,7 +228,7 @@ fn forward_direction(direction: usize, projected: &[f32], weights: &[f32], dims:
 fn backward_direction(
     direction: usize,
     tape: &DirectionTape,
-    weights_t: &[f32],
+    weights_t: &Packed,
     grad_output: &[f32],
     dims: Dims,
 ) -> Vec<f32> {
@@ -271,14 +266,7 @@ fn backward_direction(
             );
         }
         if step > 0 {
-            let dpre = View::rows(dpre_all, batch, gates);
-            matmul_into(
-                &mut grad_h_next,
-                dpre,
-                View::rows(weights_t, gates, hidden),
-                false,
-                false,
-            );
+            skinny_into(&mut grad_h_next, dpre_all, weights_t, false);
         }
     }
     grad_pre
