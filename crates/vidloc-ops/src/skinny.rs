@@ -41,11 +41,25 @@ impl Packed {
         let panels = cols.div_ceil(PANEL);
         let mut values = vec![0.0f32; panels * rows * PANEL];
         for (panel, block) in values.chunks_exact_mut(rows * PANEL).enumerate() {
-            for (p, row) in block.chunks_exact_mut(PANEL).enumerate() {
-                for (j, v) in row.iter_mut().enumerate() {
-                    let c = panel * PANEL + j;
-                    if c < cols {
-                        *v = b.values[p * b.row_stride + c * b.col_stride];
+            let col0 = panel * PANEL;
+            let width = PANEL.min(cols - col0);
+            if b.col_stride == 1 {
+                // Row-major source: each panel row is one run of the source row.
+                for (p, row) in block.chunks_exact_mut(PANEL).enumerate() {
+                    let start = p * b.row_stride + col0;
+                    if width == PANEL {
+                        // A fixed-size copy, inlined (a call per 16 floats was half the packing).
+                        row.copy_from_slice(&b.values[start..start + PANEL]);
+                    } else {
+                        row[..width].copy_from_slice(&b.values[start..start + width]);
+                    }
+                }
+            } else {
+                // Any other source (a transpose): read each source column front to back.
+                for j in 0..width {
+                    let column = (col0 + j) * b.col_stride;
+                    for (p, row) in block.chunks_exact_mut(PANEL).enumerate() {
+                        row[j] = b.values[column + p * b.row_stride];
                     }
                 }
             }
