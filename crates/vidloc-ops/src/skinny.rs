@@ -87,7 +87,7 @@ simd::multiversion! {
     /// When the sizes disagree.
     pub fn skinny_into(dst: &mut [f32], a: &[f32], b: &Packed, accumulate: bool) {
         let (k, n) = (b.rows, b.cols);
-        assert!(k > 0 && a.len() % k == 0, "left-hand size is not a multiple of k");
+        assert!(k > 0 && a.len().is_multiple_of(k), "left-hand size is not a multiple of k");
         let m = a.len() / k;
         assert_eq!(dst.len(), m * n, "destination size differs from the product");
         for (a_rows, dst_rows) in a.chunks(ROWS * k).zip(dst.chunks_mut(ROWS * n)) {
