@@ -165,6 +165,7 @@ fn fit_one(recipe: &Recipe, request: &FitRequest, device: &Device) -> Result<Fit
         resume,
         progress: request.progress,
         cache_dir: request.cache_dir.clone(),
+        stop: None,
     };
     let started = Instant::now();
     let outcome = train_run(config, &options, device)?;

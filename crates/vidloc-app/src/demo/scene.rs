@@ -249,6 +249,7 @@ fn train_run(config: TrainConfig, run_dir: &Path, device: &Device) -> Result<(),
         resume: false,
         progress: true,
         cache_dir: None,
+        stop: None,
     };
     crate::train::train_run(config, &options, device)?;
     Ok(())

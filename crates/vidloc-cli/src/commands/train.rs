@@ -73,6 +73,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         resume: args.resume,
         progress: !args.quiet,
         cache_dir: args.cache,
+        stop: None,
     };
     let outcome = vidloc_app::train::train_run(config, &options, &selected.device)?;
     if let Some(last) = outcome.epochs.last() {

@@ -224,8 +224,19 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
         }
     };
     let (width, height) = img.dimensions();
-    let data = img
-        .into_raw()
+    Ok(depth_from_units(width, height, img.into_raw(), units_per_metre))
+}
+
+/// A depth map in metres from 16-bit samples of `units_per_metre` per metre, row-major; 0 and
+/// 65535 become 0 (no reading). The one conversion of depth PNGs and of depth arrays handed over
+/// in memory (the Python bindings), so both give the same metres.
+pub fn depth_from_units(
+    width: u32,
+    height: u32,
+    samples: impl IntoIterator<Item = u16>,
+    units_per_metre: f64,
+) -> DepthImage {
+    let data = samples
         .into_iter()
         .map(|v| {
             if v == 0 || v == NO_READING {
@@ -235,7 +246,7 @@ pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage
             }
         })
         .collect();
-    Ok(DepthImage { width, height, data })
+    DepthImage { width, height, data }
 }
 
 /// Decodes an encoded colour image held in memory (PNG or JPEG, by its signature) into 8-bit

@@ -19,8 +19,8 @@ mod tensor;
 
 pub use colour::load_rgb;
 pub use decode::{
-    DecodeLimits, DepthImage, ImageHeader, RgbImage, image_header, image_size, load_depth_m,
-    load_depth_scaled, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
+    DecodeLimits, DepthImage, ImageHeader, RgbImage, depth_from_units, image_header, image_size,
+    load_depth_m, load_depth_scaled, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
 };
 pub use geometry::{
     CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb, resize_shorter_side,

@@ -7,6 +7,8 @@
 //! interrupted epoch exactly as an uninterrupted run would have run it.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use burn::module::Module;
@@ -46,6 +48,10 @@ pub struct TrainOptions {
     pub progress: bool,
     /// Where decoded frames are cached (default `<dataset>/.vidloc-cache`).
     pub cache_dir: Option<PathBuf>,
+    /// Set from another thread to stop the training before its next Adam step (the Python
+    /// bindings' Ctrl-C): [`train`] returns [`TrainError::Interrupted`], the checkpoints of the
+    /// finished epochs stay, and `resume` repeats the interrupted epoch.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// Why training stopped.
@@ -63,6 +69,8 @@ pub enum TrainError {
     Run { path: PathBuf, reason: String },
     #[error("pretrained weights: {0}")]
     Weights(String),
+    #[error("{}: training interrupted in epoch {epoch}; the checkpoint of the last finished epoch is kept (resume to continue)", run.display())]
+    Interrupted { run: PathBuf, epoch: usize },
 }
 
 fn run_error(path: &Path, reason: impl Into<String>) -> TrainError {
@@ -299,6 +307,13 @@ pub fn train(
         let batches = data.batches(&order, config.train.batch_size, &mut batch_order);
         let batch_count = batches.len();
         for (step, ids) in batches.iter().enumerate() {
+            if options.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+                bar.finish_and_clear();
+                return Err(TrainError::Interrupted {
+                    run: run_dir.clone(),
+                    epoch: epoch + 1,
+                });
+            }
             let progress =
                 (epoch * batch_count + step) as f64 / (epochs * batch_count).saturating_sub(1).max(1) as f64;
             let learning_rate = config.train.learning_rate * config.train.lr_schedule.factor(progress);
