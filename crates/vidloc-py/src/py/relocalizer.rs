@@ -19,7 +19,7 @@ use crate::py::numpy_io;
 
 /// Frames per second assumed for frames pushed without a timestamp (``vidloc predict``'s
 /// default for inputs without timestamps).
-const DEFAULT_FPS: f64 = vidloc_data::frames::DEFAULT_FPS;
+const DEFAULT_FPS: f64 = vidloc_frames::DEFAULT_FPS;
 
 /// A trained run applied to a stream of frames, one at a time (``vidloc predict``'s streaming
 /// mode: same arithmetic, same poses).
