@@ -26,6 +26,7 @@ pub fn window_length(
         &run,
         &dataset,
         lengths,
+        None,
         out,
         &PlotStyle::detect(),
     )?)

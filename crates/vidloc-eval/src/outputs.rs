@@ -4,9 +4,10 @@
 //! ```text
 //! <dir>/poses/<method-slug>/<sequence>.txt   TUM pose logs (and poses/groundtruth/)
 //! <dir>/errors.csv                           per-frame errors of every method
-//! <dir>/plots/top_<sequence>.png             top view, ground truth vs methods
+//! <dir>/plots/top_<sequence>.png             top view, one panel per method over the ground truth
 //! <dir>/plots/axes_<sequence>.png            x, y, z, roll, pitch, yaw against time
 //! <dir>/plots/error_cdf.png, error_hist.png  translation error distributions
+//! <dir>/plots/*.svg                          every figure again as SVG
 //! ```
 //!
 //! and, over all scenes, `metrics.json` and `table.md` ([`write_summary`]).
@@ -66,8 +67,10 @@ pub fn write_scene_outputs(
     for s in &first.sequences {
         let rel = PathBuf::from("plots").join(format!("top_{}.png", slug(&s.sequence)));
         plot_top_view(&dir.join(&rel), &s.sequence, methods, style)?;
-        out.plots
-            .push((rel, format!("{}: top view, ground truth vs methods", s.sequence)));
+        out.plots.push((
+            rel,
+            format!("{}: top view, each method over the ground truth", s.sequence),
+        ));
         let rel = PathBuf::from("plots").join(format!("axes_{}.png", slug(&s.sequence)));
         plot_pose_axes(&dir.join(&rel), &s.sequence, methods, style)?;
         out.plots.push((

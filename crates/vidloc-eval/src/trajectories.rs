@@ -6,11 +6,12 @@
 //!
 //! Files written to `out`:
 //!
-//! * `trajectory_<sequence>.png` / `.csv`: top view (equal axis scales) and, per frame,
+//! * `trajectory_<sequence>.png` / `.svg` / `.csv`: top view (equal axis scales, one panel per T)
+//!   and, per frame,
 //!   `frame,timestamp,gt_x,gt_y,gt_z` then `x,y,z` of the estimate for each T;
-//! * `error_cdf_T<T>.png` / `.csv` (`translation_m,fraction`: the steps of the CDF, frames
-//!   without an estimate never reached), `error_histogram_T<T>.png` / `.csv`
-//!   (`bin_start_m,bin_end_m,fraction`), `errors_T<T>.csv` (per-frame errors);
+//! * `error_cdf_T<T>.png` / `.svg` / `.csv` (`translation_m,fraction`: the steps of the CDF, frames
+//!   without an estimate never reached), `error_histogram_T<T>.png` / `.svg` / `.csv`
+//!   (`bin_start_m,bin_end_m,fraction`, bins up to the figure's axis end), `errors_T<T>.csv` (per-frame errors);
 //! * `trajectories.csv` / `.md`: median and mean errors per T (with the notes on skipped T).
 
 use std::path::{Path, PathBuf};
@@ -20,7 +21,8 @@ use vidloc_data::{Dataset, Split};
 use crate::atomic::write_atomic;
 use crate::pipeline::{PoseRegressor, regress};
 use crate::plots::{
-    PlotStyle, draw_top_view, error_histogram, floor_axes, method_color, plot_error_cdf, plot_error_histogram,
+    PlotStyle, draw_top_view, error_histogram, floor_axes, method_color, plot_error_cdf,
+    plot_error_histogram, svg_path,
 };
 use crate::window::{usable_lengths, window_markdown, window_study, write_window_csv};
 use crate::{EvalError, MethodResult, WindowRow, slug, write_errors_csv, write_string_atomic};
@@ -97,8 +99,12 @@ pub fn trajectory_study(
         longest
     };
     let mut files = Vec::new();
+    // A figure's SVG is recorded beside its PNG.
     let mut record = |p: PathBuf| -> PathBuf {
         files.push(p.clone());
+        if p.extension().is_some_and(|e| e == "png") {
+            files.push(svg_path(&p));
+        }
         p
     };
 
@@ -115,14 +121,14 @@ pub fn trajectory_study(
             .filter_map(|(t, r)| of(r).map(|s| (*t, s)))
             .collect();
         let gt: Vec<[f64; 3]> = per_t[0].1.frames.iter().map(|f| f.truth.position()).collect();
-        let series: Vec<(String, _, Vec<[f64; 3]>)> = per_t
+        let series: Vec<(String, _, Vec<Option<[f64; 3]>>)> = per_t
             .iter()
             .enumerate()
             .map(|(k, (t, s))| {
                 let pts = s
                     .frames
                     .iter()
-                    .filter_map(|f| f.estimate.map(|e| e.position()))
+                    .map(|f| f.estimate.map(|e| e.position()))
                     .collect();
                 (format!("{method} T={t}"), method_color(k), pts)
             })

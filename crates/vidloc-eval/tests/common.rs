@@ -109,6 +109,6 @@ pub fn draw_everything(dir: &std::path::Path, style: &PlotStyle) {
         m
     };
     let rows = window_study(&[(1, full(&a)), (10, b)]).unwrap();
-    plot_window_study(&dir.join("window.png"), &rows, style).unwrap();
+    plot_window_study(&dir.join("window.png"), &rows, None, style).unwrap();
     assert_png(&dir.join("window.png"));
 }

@@ -1,6 +1,6 @@
-//! Roll, pitch, yaw of known rotations and angle unwrapping.
+//! Roll, pitch, yaw of known rotations (the figures' angle wrapping is tested in `plots::series`).
 
-use vidloc_eval::euler::{roll_pitch_yaw_deg, unwrap_deg};
+use vidloc_eval::euler::roll_pitch_yaw_deg;
 use vidloc_geometry::Quat;
 
 #[test]
@@ -11,13 +11,4 @@ fn single_axis_rotations() {
     assert!(close(about([0.0, 0.0, 1.0], 90.0), [0.0, 0.0, 90.0]));
     assert!(close(about([0.0, 1.0, 0.0], 30.0), [0.0, 30.0, 0.0]));
     assert!(close(about([1.0, 0.0, 0.0], -45.0), [-45.0, 0.0, 0.0]));
-}
-
-#[test]
-fn unwrapping_removes_jumps_across_180() {
-    assert_eq!(
-        unwrap_deg(&[170.0, 179.0, -179.0, -170.0]),
-        vec![170.0, 179.0, 181.0, 190.0]
-    );
-    assert_eq!(unwrap_deg(&[-170.0, 175.0]), vec![-170.0, -185.0]);
 }

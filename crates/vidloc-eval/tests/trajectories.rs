@@ -98,7 +98,12 @@ fn figures_and_their_csv_for_every_test_sequence() {
     ] {
         assert_png(&out.join(f));
     }
-    assert_eq!(study.files.len(), 2 * 2 + 5 + 2);
+    // Per traversal a figure (PNG and SVG) and its CSV; the CDF and histogram (PNG and SVG), three
+    // CSVs; the table (CSV and Markdown).
+    assert_eq!(study.files.len(), 2 * 3 + 7 + 2);
+    for f in &study.files {
+        assert!(f.is_file(), "{} recorded but missing", f.display());
+    }
     let csv = std::fs::read_to_string(out.join("trajectory_2014-12-05-08-38-33.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(

@@ -10,8 +10,8 @@ use vidloc_data::progress::bar;
 use vidloc_data::{Dataset, Split};
 use vidloc_eval::plots::PlotStyle;
 use vidloc_eval::protocol::{
-    EvalOptions, SceneEvaluation, TrainedRun, WindowStudy, choose_window, evaluate_scene, trajectory_claims,
-    window_length_study,
+    EvalOptions, SceneEvaluation, TrainedRun, WindowStudy, choose_window, evaluate_scene, posenet_reference,
+    trajectory_claims, window_length_study,
 };
 use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
 use vidloc_eval::{EvalError, MethodResult, slug};
@@ -186,6 +186,7 @@ pub(crate) fn run_scene(
                 vidloc,
                 &dataset,
                 &plan.eval.study_windows,
+                posenet_reference(&evaluation).as_ref(),
                 &dir,
                 &PlotStyle::detect(),
             )?)

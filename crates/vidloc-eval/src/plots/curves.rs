@@ -5,9 +5,10 @@
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{PlotStyle, chart_builder, draw_mesh, method_color, padded_range, render};
+use super::{DrawResult, Figure, PlotStyle, chart_builder, draw_mesh, method_color, padded_range, render};
 use crate::EvalError;
 
 /// One epoch's point of the curves.
@@ -26,18 +27,35 @@ pub struct CurvePoint {
 /// Draws three panels stacked — training loss, validation median translation, validation median
 /// rotation — against steps. Panels without values (no validation) say so in their caption.
 pub fn plot_training_curves(path: &Path, points: &[CurvePoint], style: &PlotStyle) -> Result<(), EvalError> {
-    let xmax = points.iter().map(|p| p.step).fold(1.0, f64::max);
-    type Get = fn(&CurvePoint) -> Option<f64>;
-    let panels: [(&str, &str, Get); 3] = [
-        ("training loss", "loss", |p| Some(p.train_loss)),
-        ("validation median translation", "translation error", |p| {
-            p.val_translation
-        }),
-        ("validation median rotation", "rotation error (°)", |p| {
-            p.val_rotation_deg
-        }),
-    ];
-    render(path, (800, 900), |root| {
+    render(path, &Curves { points, style })
+}
+
+struct Curves<'a> {
+    points: &'a [CurvePoint],
+    style: &'a PlotStyle,
+}
+
+impl Figure for Curves<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 1050)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (points, style) = (self.points, self.style);
+        let xmax = points.iter().map(|p| p.step).fold(1.0, f64::max);
+        type Get = fn(&CurvePoint) -> Option<f64>;
+        let panels: [(&str, &str, Get); 3] = [
+            ("training loss", "loss", |p| Some(p.train_loss)),
+            ("validation median translation", "translation error", |p| {
+                p.val_translation
+            }),
+            ("validation median rotation", "rotation error (°)", |p| {
+                p.val_rotation_deg
+            }),
+        ];
         for (k, (area, (title, y_desc, get))) in root.split_evenly((3, 1)).iter().zip(panels).enumerate() {
             let series: Vec<(f64, f64)> = points
                 .iter()
@@ -56,5 +74,5 @@ pub fn plot_training_curves(path: &Path, points: &[CurvePoint], style: &PlotStyl
             chart.draw_series(series.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
         }
         Ok(())
-    })
+    }
 }

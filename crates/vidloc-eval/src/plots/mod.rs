@@ -1,12 +1,18 @@
-//! PNG figures (plotters, bitmap backend). Text needs a TrueType font, which is read at run time
-//! from the usual system locations (or `$VIDLOC_FONT`); when none is found every figure is still
-//! drawn, without captions, tick labels or legends — never a panic, never a missing file.
-//! Each PNG is rendered to a temporary file beside its destination and renamed into place.
+//! Figures, each written twice by the same drawing code: a PNG (plotters' bitmap backend) and an
+//! SVG beside it (its vector backend), so a paper can take either. Every figure is a [`Figure`],
+//! drawn on any plotters backend. Text needs a TrueType font, which is read at run time from the
+//! usual system locations (or `$VIDLOC_FONT`); when none is found every figure is still drawn,
+//! without captions, tick labels or legends — never a panic, never a missing file. Fonts are sized
+//! for a figure printed at column width, legends sit beside the plotting area (never over the
+//! data), and series are drawn as runs that break at jumps and angle wraps ([`series`]).
+//! Each file is rendered to a temporary file beside its destination and renamed into place.
 
 mod axes;
 mod curves;
 mod density;
 mod errors;
+mod legend;
+pub mod series;
 mod trajectory;
 mod window;
 
@@ -16,7 +22,7 @@ pub use density::plot_density;
 pub use errors::{HISTOGRAM_BINS, error_histogram, plot_error_cdf, plot_error_histogram};
 pub(crate) use trajectory::{draw_top_view, floor_axes};
 pub use trajectory::{equal_scale, plot_estimated_top_view, plot_top_view};
-pub use window::plot_window_study;
+pub use window::{WindowReference, plot_window_study};
 
 use std::error::Error;
 use std::path::Path;
@@ -65,45 +71,80 @@ impl PlotStyle {
     }
 }
 
-type DrawResult = Result<(), Box<dyn Error>>;
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(crate) type DrawResult = Result<(), Box<dyn Error>>;
 
-/// Render a PNG of `size` pixels with `draw`, atomically.
-pub(crate) fn render<F>(path: &Path, size: (u32, u32), draw: F) -> Result<(), EvalError>
-where
-    F: FnOnce(&Area<'_>) -> DrawResult,
-{
+/// Font sizes (pixels): figures are 800–1700 pixels wide, so these read at 7–9 pt when a figure
+/// is printed one or two columns wide.
+pub(crate) const CAPTION_FONT: u32 = 28;
+/// Axis names.
+pub(crate) const AXIS_FONT: u32 = 24;
+/// Tick labels.
+pub(crate) const TICK_FONT: u32 = 21;
+/// Legend entries.
+pub(crate) const LEGEND_FONT: u32 = 21;
+
+/// A figure drawn on any plotters backend: the PNG and the SVG of [`render`] come from the same
+/// [`Figure::draw`].
+pub(crate) trait Figure {
+    /// Size in pixels.
+    fn size(&self) -> (u32, u32);
+    /// Draw on `root` (already filled white).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static;
+}
+
+/// The SVG written beside a figure's PNG at `png`.
+pub fn svg_path(png: &Path) -> std::path::PathBuf {
+    png.with_extension("svg")
+}
+
+/// Render `figure` to the PNG `path` and the SVG beside it ([`svg_path`]), each atomically.
+pub(crate) fn render(path: &Path, figure: &impl Figure) -> Result<(), EvalError> {
+    let plot_error = |p: &Path, e: Box<dyn Error>| EvalError::Plot {
+        path: p.to_path_buf(),
+        message: e.to_string(),
+    };
     vidloc_data::atomic::write_via_path(
         path,
         |tmp| {
             let drawn = (|| -> DrawResult {
-                let root = BitMapBackend::new(tmp, size).into_drawing_area();
+                let root = BitMapBackend::new(tmp, figure.size()).into_drawing_area();
                 root.fill(&WHITE)?;
-                draw(&root)?;
+                figure.draw(&root)?;
                 root.present()?;
                 Ok(())
             })();
-            drawn.map_err(|e| EvalError::Plot {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })
+            drawn.map_err(|e| plot_error(path, e))
         },
         |e| EvalError::io(path, e),
-    )
+    )?;
+    let svg = svg_path(path);
+    let mut text = String::new();
+    (|| -> DrawResult {
+        let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
+        root.fill(&WHITE)?;
+        figure.draw(&root)?;
+        root.present()?;
+        Ok(())
+    })()
+    .map_err(|e| plot_error(&svg, e))?;
+    crate::atomic::write_string_atomic(&svg, &text)
 }
 
 /// A chart on `area` with a caption and label areas when `style.labels`.
-pub(crate) fn chart_builder<'a, 'b>(
-    area: &'a Area<'b>,
+pub(crate) fn chart_builder<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
     style: &PlotStyle,
     caption: &str,
-) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+) -> ChartBuilder<'a, 'b, DB> {
     let mut b = ChartBuilder::on(area);
-    b.margin(8);
+    b.margin(10);
     if style.labels {
-        b.caption(caption, ("sans-serif", 18))
-            .x_label_area_size(36)
-            .y_label_area_size(56);
+        if !caption.is_empty() {
+            b.caption(caption, ("sans-serif", CAPTION_FONT));
+        }
+        b.x_label_area_size(56).y_label_area_size(86);
     } else {
         b.x_label_area_size(4).y_label_area_size(4);
     }
@@ -111,44 +152,31 @@ pub(crate) fn chart_builder<'a, 'b>(
 }
 
 /// Draw the grid, and tick labels and axis names when `style.labels`.
-pub(crate) fn draw_mesh<X, Y>(
-    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
+pub(crate) fn draw_mesh<DB, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
     style: &PlotStyle,
     x_desc: &str,
     y_desc: &str,
 ) -> DrawResult
 where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let mut mesh = chart.configure_mesh();
+    mesh.light_line_style(RGBColor(235, 235, 235));
     if style.labels {
-        mesh.x_desc(x_desc).y_desc(y_desc).x_labels(8).y_labels(8);
+        mesh.x_desc(x_desc)
+            .y_desc(y_desc)
+            .x_labels(7)
+            .y_labels(7)
+            .label_style(("sans-serif", TICK_FONT))
+            .axis_desc_style(("sans-serif", AXIS_FONT));
     } else {
         mesh.x_labels(0).y_labels(0);
     }
     mesh.draw()?;
-    Ok(())
-}
-
-/// Draw the series legend when `style.labels`.
-pub(crate) fn draw_legend<'a, 'b: 'a, X, Y>(
-    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
-    style: &PlotStyle,
-) -> DrawResult
-where
-    X: Ranged<ValueType = f64>,
-    Y: Ranged<ValueType = f64>,
-{
-    if style.labels {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
-    }
     Ok(())
 }
 
@@ -165,11 +193,6 @@ pub(crate) fn method_color(k: usize) -> RGBColor {
         RGBColor(23, 190, 207),
     ];
     PALETTE[k % PALETTE.len()]
-}
-
-/// A legend entry: a short line in `color`.
-pub(crate) fn legend_line(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
 }
 
 /// A padded `[lo, hi]` range of `values` (never empty).

@@ -30,5 +30,5 @@ pub use scene::{
     read_pose_logs,
 };
 pub use select::{WindowChoice, choose_window};
-pub use study::{WINDOW_CSV, WINDOW_MD, WINDOW_PNG, WindowStudy, window_length_study};
+pub use study::{WINDOW_CSV, WINDOW_MD, WINDOW_PNG, WindowStudy, posenet_reference, window_length_study};
 pub use write::{write_all, write_scene};

@@ -5,10 +5,12 @@ use std::path::Path;
 use vidloc_data::Dataset;
 use vidloc_data::progress::bar;
 
+use super::names::{POSENET, is_method};
+use super::scene::SceneEvaluation;
 use crate::pipeline::{PoseRegressor, window_lengths};
-use crate::plots::{PlotStyle, plot_window_study};
+use crate::plots::{PlotStyle, WindowReference, plot_window_study};
 use crate::window::{window_markdown, write_window_csv};
-use crate::{EvalError, WindowRow, write_string_atomic};
+use crate::{EvalError, MethodMetrics, WindowRow, write_string_atomic};
 
 /// The file names of the study, in its output directory.
 pub const WINDOW_CSV: &str = "window_length.csv";
@@ -27,11 +29,14 @@ pub struct WindowStudy {
 }
 
 /// Evaluate `model` on the test split with clips of each of `lengths` and write
-/// `window_length.csv`, `.md` (with the notes) and `.png` into `out`.
+/// `window_length.csv`, `.md` (with the notes) and `.png` / `.svg` into `out`; the figure draws
+/// `reference` (a single-frame method's median on the same frames, see [`posenet_reference`])
+/// as a horizontal line.
 pub fn window_length_study(
     model: &dyn PoseRegressor,
     dataset: &Dataset,
     lengths: &[usize],
+    reference: Option<&WindowReference>,
     out: &Path,
     style: &PlotStyle,
 ) -> Result<WindowStudy, EvalError> {
@@ -58,6 +63,22 @@ pub fn window_length_study(
         md += &format!("\nNote: {n}\n");
     }
     write_string_atomic(&out.join(WINDOW_MD), &md)?;
-    plot_window_study(&out.join(WINDOW_PNG), &rows, style)?;
+    plot_window_study(&out.join(WINDOW_PNG), &rows, reference, style)?;
     Ok(WindowStudy { rows, notes })
+}
+
+/// PoseNet's median translation error on `scene`, the window-length figure's reference line.
+pub fn posenet_reference(scene: &SceneEvaluation) -> Option<WindowReference> {
+    scene
+        .methods
+        .iter()
+        .find(|m| is_method(&m.method, POSENET))
+        .and_then(|m| {
+            MethodMetrics::of(m)
+                .median_translation_m
+                .map(|e| WindowReference {
+                    method: m.method.clone(),
+                    median_translation_m: e,
+                })
+        })
 }
