@@ -31,6 +31,7 @@ pub mod pipeline;
 pub mod plots;
 pub mod protocol;
 mod report;
+pub mod rpe;
 pub mod smoothing;
 mod spline;
 mod table;

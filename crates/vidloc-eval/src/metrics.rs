@@ -12,6 +12,7 @@ use std::path::Path;
 use vidloc_geometry::ErrorSummary;
 
 use crate::atomic::write_string_atomic;
+use crate::rpe::RpeMetrics;
 use crate::{EvalError, MethodResult};
 
 /// The numbers reported for one method on one scene.
@@ -106,14 +107,21 @@ pub struct MetricsFile {
     /// those frames and on the others (absent when no scene has any).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub ambiguity: BTreeMap<String, BTreeMap<String, AmbiguitySplit>>,
+    /// Scene name → method name → relative pose errors ([`crate::rpe`]).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub rpe: BTreeMap<String, BTreeMap<String, RpeMetrics>>,
 }
 
 impl MetricsFile {
-    /// Add (or replace) the metrics of each method on `scene`.
+    /// Add (or replace) the metrics and relative pose errors of each method on `scene`.
     pub fn add_scene(&mut self, scene: &str, methods: &[MethodResult]) {
         let entry = self.scenes.entry(scene.to_string()).or_default();
         for m in methods {
             entry.insert(m.method.clone(), MethodMetrics::of(m));
+        }
+        let entry = self.rpe.entry(scene.to_string()).or_default();
+        for m in methods {
+            entry.insert(m.method.clone(), RpeMetrics::of(m));
         }
     }
 

@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! <dir>/poses/<method-slug>/<sequence>.txt   TUM pose logs (and poses/groundtruth/)
+//! <dir>/evo/<method-slug>.txt, evo/gt.txt    the same concatenated over the scene's sequences
 //! <dir>/errors.csv                           per-frame errors of every method
 //! <dir>/plots/top_<sequence>.png             top view, one panel per method over the ground truth
 //! <dir>/plots/axes_<sequence>.png            x, y, z, roll, pitch, yaw against time
@@ -16,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use crate::atomic::write_string_atomic;
 use crate::plots::{PlotStyle, plot_error_cdf, plot_error_histogram, plot_pose_axes, plot_top_view};
-use crate::tum::{write_estimates_tum, write_truth_tum};
+use crate::tum::{concatenated, write_estimates_tum, write_truth_tum, write_tum};
 use crate::{EvalError, MethodResult, MetricsFile, SceneInfo, markdown_table, slug, write_errors_csv};
 
 /// The files written for a scene, relative to its directory.
@@ -62,6 +63,16 @@ pub fn write_scene_outputs(
             write_estimates_tum(&dir.join(&rel), s)?;
             out.pose_logs.push(rel);
         }
+    }
+    // One log per method over the whole scene (and the ground truth), for tools that take one
+    // trajectory: each sequence starts `tum::SEQUENCE_GAP_S` after the previous one ends.
+    let rel = PathBuf::from("evo").join("gt.txt");
+    write_tum(&dir.join(&rel), &concatenated(&first.sequences, true))?;
+    out.pose_logs.push(rel);
+    for m in methods {
+        let rel = PathBuf::from("evo").join(format!("{}.txt", m.slug()));
+        write_tum(&dir.join(&rel), &concatenated(&m.sequences, false))?;
+        out.pose_logs.push(rel);
     }
     write_errors_csv(&dir.join(&out.errors_csv), methods)?;
     for s in &first.sequences {

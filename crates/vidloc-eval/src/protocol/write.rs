@@ -71,6 +71,13 @@ pub fn write_all(
     let table = write_metrics_and_table(out, &metrics, &infos, &columns)?;
     report.heading("Results (median translation and rotation error on the test split)");
     report.paragraph(&table);
+    report.heading("Relative pose error (test split, pairs within each sequence)");
+    report.paragraph(
+        "The error of the motion between two frames with an estimate, Δ frames apart (per frame: \
+         Δ = 1; over 1 s: Δ = the frame rate), over every such pair of a sequence, as `evo_rpe \
+         --delta Δ --delta_unit f --all_pairs` computes it on the pose logs (`<scene>/poses/`).",
+    );
+    report.paragraph(&crate::rpe::rpe_markdown(&metrics, &infos, &columns));
     let mut cals = Vec::new();
     for s in scenes {
         cals.extend(write_scene(&out.join(slug(&s.info.name)), out, s, report, style)?);
