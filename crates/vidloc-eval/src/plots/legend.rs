@@ -117,8 +117,17 @@ where
             _ if run.len() == 1 => {
                 chart.draw_series(run.iter().map(|p| Circle::new(*p, 2, color.filled())))?;
             }
+            Mark::Line(1) => {
+                chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(1)))?;
+            }
+            // A wide polyline is drawn segment by segment: plotters joins wide segments with
+            // mitres, and a jittery series that turns back on itself gets mitre spikes far
+            // beyond its points.
             Mark::Line(w) => {
-                chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(w)))?;
+                chart.draw_series(
+                    run.windows(2)
+                        .map(|s| PathElement::new(vec![s[0], s[1]], color.stroke_width(w))),
+                )?;
             }
             Mark::Dashed(w) => {
                 chart.draw_series(DashedLineSeries::new(

@@ -18,6 +18,10 @@ use super::{
     render, sequence_of_each_method,
 };
 
+/// One panel's series of a top view: its name, colour and per-frame position (`None`: a frame
+/// without an estimate).
+pub(crate) type PanelSeries = (String, RGBColor, Vec<Option<[f64; 3]>>);
+
 /// Width of a top-view figure, pixels.
 const WIDTH: u32 = 1200;
 /// Height of the title strip above the panels, pixels.
@@ -67,7 +71,7 @@ pub(crate) fn draw_top_view(
     title: &str,
     axes: (usize, usize),
     gt: &[[f64; 3]],
-    series: &[(String, RGBColor, Vec<Option<[f64; 3]>>)],
+    series: &[PanelSeries],
     style: &PlotStyle,
 ) -> Result<(), EvalError> {
     let (ax, ay) = axes;
@@ -116,7 +120,7 @@ struct TopView<'a> {
     ranges: (Range<f64>, Range<f64>),
     cols: usize,
     gt: &'a [[f64; 3]],
-    series: &'a [(String, RGBColor, Vec<Option<[f64; 3]>>)],
+    series: &'a [PanelSeries],
     jump: f64,
     style: &'a PlotStyle,
 }
@@ -182,7 +186,7 @@ pub fn plot_top_view(
     let gt: Vec<[f64; 3]> = seqs[0].1.frames.iter().map(|f| f.truth.position()).collect();
     let (ax, ay) = floor_axes(&gt);
     let names = ["x", "y", "z"];
-    let series: Vec<(String, RGBColor, Vec<Option<[f64; 3]>>)> = seqs
+    let series: Vec<PanelSeries> = seqs
         .iter()
         .enumerate()
         .map(|(k, (m, s))| {
