@@ -5,7 +5,7 @@
 # --pixels-per-frame PIXELS` (everything else at its default) and `vidloc forest eval` at its
 # defaults. Prints one markdown row per point (training wall and CPU seconds, localization ms per
 # frame, accuracy over all test frames) and keeps every output under OUT. It picks the default
-# split settings (docs/performance-lstm-forest.md has the measured curve).
+# split settings.
 #
 # Usage: scripts/forest-defaults-curve.sh OUT [CANDIDATES:PIXELS ...]   (default: 16:5000 32:5000 128:5000)
 # Env: VIDLOC (binary; default target/release/vidloc), SEED (scene seed, 2), FRAMES (frames per

@@ -82,7 +82,7 @@ pub enum AppError {
     },
     /// The PyTorch side of the benchmark failed.
     #[error(transparent)]
-    PeerBench(#[from] vidloc_nn::bench::peer::PeerBenchError),
+    PeerBench(#[from] crate::bench::peer::PeerBenchError),
     /// A demo plan could not be read.
     #[error("demo plan {}", path.display())]
     Plan {

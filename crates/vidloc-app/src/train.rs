@@ -70,6 +70,7 @@ pub fn train_request(request: &TrainRequest, device: &Device) -> Result<(PathBuf
         resume: request.resume,
         progress: !crate::progress::is_quiet(),
         cache_dir: request.cache_dir.clone(),
+        stop: None,
     };
     let outcome = train_run(config, &options, device)?;
     Ok((run_dir, outcome))

@@ -21,9 +21,9 @@ pub enum DataError {
     /// A file (or directory) is missing, malformed or inconsistent as a whole.
     #[error("{}: {reason}", path.display())]
     File { path: PathBuf, reason: String },
-    /// An image cannot be decoded, or has the wrong pixel format.
-    #[error("{}: {reason}", path.display())]
-    Image { path: PathBuf, reason: String },
+    /// An image cannot be read or decoded, or has the wrong pixel format.
+    #[error(transparent)]
+    Image(#[from] vidloc_image::ImageError),
     /// A clip specification does not fit the sequence it is applied to.
     #[error("{what}: {reason}")]
     Clip { what: String, reason: String },
@@ -55,10 +55,7 @@ impl DataError {
         }
     }
     pub(crate) fn image(path: &Path, reason: impl Into<String>) -> DataError {
-        DataError::Image {
-            path: path.to_path_buf(),
-            reason: reason.into(),
-        }
+        DataError::Image(vidloc_image::ImageError::image(path, reason))
     }
 
     /// The file the error is about, if it is about one.
@@ -67,8 +64,8 @@ impl DataError {
             DataError::Io { path, .. }
             | DataError::Line { path, .. }
             | DataError::File { path, .. }
-            | DataError::Image { path, .. }
             | DataError::Layout { path, .. } => Some(path),
+            DataError::Image(e) => Some(e.path()),
             DataError::Clip { .. } => None,
         }
     }

@@ -32,7 +32,6 @@ pub mod holdout;
 pub mod image;
 pub mod integrity;
 pub mod lens;
-pub mod loadbench;
 mod names;
 pub mod ownsplit;
 pub mod progress;

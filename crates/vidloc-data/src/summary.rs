@@ -305,39 +305,39 @@ fn check_frame(f: &Frame) -> (Option<ImageSize>, Option<ImageSize>, Vec<DataErro
     let raw = BayerPattern::of_robotcar_path(&f.color).is_some();
     let color = match verify_image(&f.color) {
         Ok(h) if raw && raw_header_problem(&h).is_some() => {
-            problems.push(DataError::Image {
-                path: f.color.clone(),
-                reason: raw_header_problem(&h).unwrap_or_default(),
-            });
+            problems.push(DataError::image(
+                &f.color,
+                raw_header_problem(&h).unwrap_or_default(),
+            ));
             None
         }
         Ok(h) if h.bits_per_channel != 8 => {
-            problems.push(DataError::Image {
-                path: f.color.clone(),
-                reason: format!("colour image is {}-bit, expected 8-bit", h.bits_per_channel),
-            });
+            problems.push(DataError::image(
+                &f.color,
+                format!("colour image is {}-bit, expected 8-bit", h.bits_per_channel),
+            ));
             None
         }
         Ok(h) => Some((h.width, h.height)),
         Err(e) => {
-            problems.push(e);
+            problems.push(e.into());
             None
         }
     };
     let depth = f.depth.as_ref().and_then(|d| match verify_image(d) {
         Ok(h) if h.bits_per_channel != 16 || h.channels != 1 => {
-            problems.push(DataError::Image {
-                path: d.clone(),
-                reason: format!(
+            problems.push(DataError::image(
+                d,
+                format!(
                     "depth image is {}-bit with {} channel(s), expected 16-bit single-channel depth",
                     h.bits_per_channel, h.channels
                 ),
-            });
+            ));
             None
         }
         Ok(h) => Some((h.width, h.height)),
         Err(e) => {
-            problems.push(e);
+            problems.push(e.into());
             None
         }
     });

@@ -302,11 +302,11 @@ pub(crate) fn file_source(
     // A dataset sequence's frames are undistorted with its lens, as training saw them.
     let iter = frames.into_iter().enumerate().map(move |(index, f)| {
         let rgb = match f.color.as_ref().filter(|_| color) {
-            Some(p) => Some(load_rgb(p)?),
+            Some(p) => Some(load_rgb(p).map_err(DataError::from)?),
             None => None,
         };
         let depth = match f.depth.as_ref().filter(|_| depth) {
-            Some(p) => Some(load_depth_scaled(p, units)?),
+            Some(p) => Some(load_depth_scaled(p, units).map_err(DataError::from)?),
             None => None,
         };
         let (rgb, depth) = match lens {

@@ -30,6 +30,8 @@
 //!
 //! Errors name the file (and line) and the problem; a stream's errors name the frame.
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
 mod files;
 pub mod stream;
 #[cfg(feature = "video")]

@@ -20,6 +20,7 @@
 
 mod error;
 pub mod euler;
+pub mod lens;
 mod matrix;
 mod mean;
 mod metrics;
@@ -27,6 +28,7 @@ mod pose;
 mod quat;
 
 pub use error::GeometryError;
+pub use lens::Distortion;
 pub use matrix::Mat4;
 pub use mean::{mean_quaternion, mean_translation};
 pub use metrics::{

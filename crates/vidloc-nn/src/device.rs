@@ -255,7 +255,7 @@ fn select_gpu(choice: DeviceChoice) -> Result<SelectedDevice, DeviceError> {
         Err(why) if choice == DeviceChoice::Auto => Ok(SelectedDevice::flex(vec![format!(
             "{why}; using the Flex CPU backend"
         )])),
-        Err(why) => Err(DeviceError::NoPhysicalGpu(why.clone())),
+        Err(why) => Err(DeviceError::NoPhysicalGpu(why.to_string())),
     }
 }
 
@@ -269,6 +269,11 @@ mod gpu {
 
     use super::{AdapterFacts, AdapterType};
 
+    /// Why no physical GPU came up: every adapter's rejection or bring-up failure, `; `-joined.
+    #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+    #[error("{0}")]
+    pub(super) struct NoGpu(String);
+
     /// The graphics APIs to look on, best first (burn's own order: Vulkan, then the platform's).
     const APIS: [wgpu::Backend; 4] = [
         wgpu::Backend::Vulkan,
@@ -279,8 +284,8 @@ mod gpu {
 
     /// The process's GPU, or why there is none; computed on first use, since burn registers a
     /// wgpu runtime only once per selector.
-    pub(super) fn physical_gpu() -> &'static Result<(Device, AdapterFacts), String> {
-        static GPU: OnceLock<Result<(Device, AdapterFacts), String>> = OnceLock::new();
+    pub(super) fn physical_gpu() -> &'static Result<(Device, AdapterFacts), NoGpu> {
+        static GPU: OnceLock<Result<(Device, AdapterFacts), NoGpu>> = OnceLock::new();
         GPU.get_or_init(bring_up)
     }
 
@@ -291,10 +296,12 @@ mod gpu {
         kind: DeviceKind,
     }
 
-    fn bring_up() -> Result<(Device, AdapterFacts), String> {
+    fn bring_up() -> Result<(Device, AdapterFacts), NoGpu> {
         let all = enumerate();
         if all.is_empty() {
-            return Err("wgpu found no adapter (no Vulkan or OpenGL driver could be loaded)".to_string());
+            return Err(NoGpu(
+                "wgpu found no adapter (no Vulkan or OpenGL driver could be loaded)".to_string(),
+            ));
         }
         let mut rejected: Vec<String> = Vec::new();
         let mut physical: Vec<&Candidate> = Vec::new();
@@ -314,10 +321,10 @@ mod gpu {
         for c in physical {
             match init(c) {
                 Ok(ok) => return Ok(ok),
-                Err(e) => failures.push(e),
+                Err(NoGpu(e)) => failures.push(e),
             }
         }
-        Err(failures.join("; "))
+        Err(NoGpu(failures.join("; ")))
     }
 
     /// Discrete first; a stable sort keeps the API order within a type.
@@ -332,17 +339,17 @@ mod gpu {
     }
 
     /// Brings `c` up as burn's wgpu runtime and checks the adapter it actually came up on.
-    fn init(c: &Candidate) -> Result<(Device, AdapterFacts), String> {
-        let api =
-            burn_api(c.api).ok_or_else(|| format!("{}: unsupported graphics API", c.facts.describe()))?;
+    fn init(c: &Candidate) -> Result<(Device, AdapterFacts), NoGpu> {
+        let api = burn_api(c.api)
+            .ok_or_else(|| NoGpu(format!("{}: unsupported graphics API", c.facts.describe())))?;
         let (device, setup) = Device::wgpu_options()
             .device_kind(c.kind.clone())
             .graphics_api(api)
             .init_with_setup()
-            .map_err(|e| format!("{}: {e}", c.facts.describe()))?;
+            .map_err(|e| NoGpu(format!("{}: {e}", c.facts.describe())))?;
         let actual = facts(&setup.adapter.get_info());
         if let Some(reason) = actual.software_reason() {
-            return Err(actual.rejection(reason));
+            return Err(NoGpu(actual.rejection(reason)));
         }
         Ok((device, actual))
     }

@@ -29,13 +29,13 @@ pub fn store_spec(config: &TrainConfig, frame: &Frame) -> Result<StoreSpec, Data
 pub fn frame_size(config: &TrainConfig, frame: &Frame) -> Result<(u32, u32), DataError> {
     let mode = config.data.input;
     if mode.uses_color() {
-        image_size(&frame.color)
+        Ok(image_size(&frame.color)?)
     } else {
         let path = frame.depth.as_ref().ok_or_else(|| DataError::File {
             path: frame.color.clone(),
             reason: format!("frame has no depth image but input mode {mode} needs one"),
         })?;
-        image_size(path)
+        Ok(image_size(path)?)
     }
 }
 

@@ -49,7 +49,6 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         out: args.out,
         resume: args.resume,
         cache_dir: args.cache,
-        stop: None,
     };
     let (run_dir, outcome) = train_request(&request, &selected.device)?;
     if let Some(last) = outcome.epochs.last() {

@@ -5,7 +5,7 @@
 //! prediction, `vidloc predict` on a dataset sequence) then sees one pinhole geometry, the one
 //! that [`crate::Dataset::color_intrinsics`] describes.
 //!
-//! * [`Distortion`] ([`model`]): the models COLMAP and nerfstudio write, with OpenCV's
+//! * [`Distortion`] (in `vidloc-geometry`, [`vidloc_geometry::lens`]): the models COLMAP and nerfstudio write, with OpenCV's
 //!   formulas: distorting a normalized point and undistorting one iteratively, as
 //!   `cv2.undistortPoints` / `cv2.fisheye.undistortPoints` do.
 //! * [`Undistorter`] ([`remap`]): the remap table of one camera at one image size, built once and
@@ -17,8 +17,7 @@
 //! Golden values: `tests/golden/undistort_golden.py` (OpenCV) writes the JSON that
 //! `tests/lens.rs` compares against.
 
-pub mod model;
 pub mod remap;
 
-pub use model::Distortion;
+pub use vidloc_geometry::lens::Distortion;
 pub use remap::{CameraLens, LensError, Undistorter};

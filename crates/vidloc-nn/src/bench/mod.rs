@@ -1,19 +1,16 @@
 //! Reference workloads timed the same way as `peer-bench/bench.py` (PyTorch), so the two can be
 //! compared line by line: identical workload names and shapes, the same warm-up and repetition
-//! counts, min and median wall time per call, throughput = batch / median. The CLI's
-//! `vidloc bench` prints one JSON line per workload and, where PyTorch is available, the ratio.
+//! counts, min and median wall time per call, throughput = batch / median. `vidloc bench`
+//! (vidloc-app) runs PyTorch's side beside them and prints the ratios.
 
-mod compare;
 mod conv;
 mod lstm;
-pub mod peer;
 mod timing;
 
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
-pub use compare::{Comparison, Event, compare};
-pub use timing::{BenchResult, time_workload};
+pub use timing::{BenchResult, median, time_workload};
 
 /// Which group of workloads to run (bench.py's command-line words).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

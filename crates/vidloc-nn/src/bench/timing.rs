@@ -20,7 +20,7 @@ pub struct BenchResult {
 pub const FRAMEWORK: &str = "vidloc-burn-flex";
 
 /// The median of an ascending `sorted` slice (mean of the middle two for an even count).
-pub(super) fn median(sorted: &[f64]) -> f64 {
+pub fn median(sorted: &[f64]) -> f64 {
     let n = sorted.len();
     if n % 2 == 1 {
         sorted[n / 2]

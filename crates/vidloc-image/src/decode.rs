@@ -1,7 +1,7 @@
 //! Decoding image files into plain pixel buffers, within a pixel limit.
 //!
 //! Why a limit: a PNG of 20000×20000 grey compresses to 389 KB and decodes to 400 MB (1.6 GB
-//! of resident memory was measured, issue #23). Every decode here reads the image's size from its
+//! of resident memory was measured). Every decode here reads the image's size from its
 //! header first and refuses one over [`DecodeLimits::max_pixels`] before any pixel buffer is
 //! allocated: 40 megapixels by default, far above any camera frame (a 4K frame is 8.3) and far
 //! below a bomb. [`rgb_from_bytes_limited`] takes the limit as an argument (the service's own); file
@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use ::image::{DynamicImage, ImageDecoder, ImageReader};
 
-use crate::DataError;
+use crate::ImageError;
 
 /// Largest depth sample meaning a reading; 65535 and 0 mean "no reading".
 const NO_READING: u16 = 65535;
@@ -140,16 +140,16 @@ fn decode_limited<R: std::io::BufRead + std::io::Seek>(
     Ok(DynamicImage::from_decoder(decoder)?)
 }
 
-fn reader(path: &Path) -> Result<ImageReader<std::io::BufReader<std::fs::File>>, DataError> {
-    let reader = ImageReader::open(path).map_err(|e| DataError::io(path, e))?;
-    reader.with_guessed_format().map_err(|e| DataError::io(path, e))
+fn reader(path: &Path) -> Result<ImageReader<std::io::BufReader<std::fs::File>>, ImageError> {
+    let reader = ImageReader::open(path).map_err(|e| ImageError::io(path, e))?;
+    reader.with_guessed_format().map_err(|e| ImageError::io(path, e))
 }
 
 /// The header of an image file (size, channels, bit depth); decodes no pixels.
-pub fn image_header(path: &Path) -> Result<ImageHeader, DataError> {
+pub fn image_header(path: &Path) -> Result<ImageHeader, ImageError> {
     let decoder = reader(path)?
         .into_decoder()
-        .map_err(|e| DataError::image(path, format!("cannot decode image: {e}")))?;
+        .map_err(|e| ImageError::image(path, format!("cannot decode image: {e}")))?;
     let (width, height) = decoder.dimensions();
     let color = decoder.color_type();
     let channels = color.channel_count();
@@ -162,7 +162,7 @@ pub fn image_header(path: &Path) -> Result<ImageHeader, DataError> {
 }
 
 /// Width and height of an image file, from its header.
-pub fn image_size(path: &Path) -> Result<(u32, u32), DataError> {
+pub fn image_size(path: &Path) -> Result<(u32, u32), ImageError> {
     image_header(path).map(|h| (h.width, h.height))
 }
 
@@ -188,33 +188,33 @@ fn incomplete(bytes: &[u8]) -> Option<&'static str> {
 }
 
 /// Reads `path` whole and refuses an incomplete PNG or JPEG (see [`incomplete`]).
-fn read_complete(path: &Path) -> Result<Vec<u8>, DataError> {
-    let bytes = std::fs::read(path).map_err(|e| DataError::io(path, e))?;
+fn read_complete(path: &Path) -> Result<Vec<u8>, ImageError> {
+    let bytes = std::fs::read(path).map_err(|e| ImageError::io(path, e))?;
     match incomplete(&bytes) {
-        Some(reason) => Err(DataError::image(path, reason.to_string())),
+        Some(reason) => Err(ImageError::image(path, reason.to_string())),
         None => Ok(bytes),
     }
 }
 
 /// Checks that the image file is complete (see [`incomplete`]) and returns its header: what
 /// `vidloc dataset check` runs on every image.
-pub fn verify_image(path: &Path) -> Result<ImageHeader, DataError> {
+pub fn verify_image(path: &Path) -> Result<ImageHeader, ImageError> {
     read_complete(path)?;
     image_header(path)
 }
 
 /// Decodes an image file within [`DecodeLimits::process`].
-pub(super) fn decode(path: &Path) -> Result<DynamicImage, DataError> {
+pub(super) fn decode(path: &Path) -> Result<DynamicImage, ImageError> {
     let bytes = read_complete(path)?;
     let reader = ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
-        .map_err(|e| DataError::io(path, e))?;
-    decode_limited(reader, DecodeLimits::process()).map_err(|e| DataError::image(path, e.to_string()))
+        .map_err(|e| ImageError::io(path, e))?;
+    decode_limited(reader, DecodeLimits::process()).map_err(|e| ImageError::image(path, e.to_string()))
 }
 
 /// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB, as it is (a raw
 /// camera mosaic too: [`super::load_rgb`] is the loader that demosaics those).
-pub(super) fn load_plain_rgb(path: &Path) -> Result<RgbImage, DataError> {
+pub(super) fn load_plain_rgb(path: &Path) -> Result<RgbImage, ImageError> {
     let img = decode(path)?.into_rgb8();
     Ok(RgbImage {
         width: img.width(),
@@ -224,18 +224,18 @@ pub(super) fn load_plain_rgb(path: &Path) -> Result<RgbImage, DataError> {
 }
 
 /// Decodes a 16-bit millimetre depth PNG (7-Scenes, synthetic) into metres.
-pub fn load_depth_m(path: &Path) -> Result<DepthImage, DataError> {
+pub fn load_depth_m(path: &Path) -> Result<DepthImage, ImageError> {
     load_depth_scaled(path, 1000.0)
 }
 
 /// Decodes a 16-bit single-channel depth PNG whose samples are `units_per_metre` per metre
 /// (1000 for 7-Scenes, 5000 for TUM RGB-D) into metres; 0 and 65535 become 0 (no reading).
-pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage, DataError> {
+pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage, ImageError> {
     let img = match decode(path)? {
         DynamicImage::ImageLuma16(img) => img,
         other => {
             let c = other.color();
-            return Err(DataError::image(
+            return Err(ImageError::image(
                 path,
                 format!(
                     "depth image is {}-bit with {} channel(s), expected 16-bit single-channel depth",
@@ -304,7 +304,7 @@ pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbI
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::image::load_rgb;
+    use crate::load_rgb;
 
     fn encoded(format: ::image::ImageFormat) -> Vec<u8> {
         let img =
@@ -411,7 +411,7 @@ mod tests {
             started.elapsed()
         );
         assert_eq!(
-            e,
+            e.to_string(),
             "image of 20000x20000 pixels (400.0 megapixels) is over the decoding limit of 40.0 megapixels (40000000 pixels)"
         );
         let dir = tempfile::tempdir().unwrap();
@@ -434,7 +434,7 @@ mod tests {
         let jpeg = encoded(::image::ImageFormat::Jpeg);
         for bytes in [&png, &jpeg] {
             let tight = DecodeLimits { max_pixels: 767 };
-            let e = rgb_from_bytes_limited(bytes, tight).unwrap_err();
+            let e = rgb_from_bytes_limited(bytes, tight).unwrap_err().to_string();
             assert!(e.contains("32x24") && e.contains("(767 pixels)"), "{e}");
             let exact = DecodeLimits { max_pixels: 768 };
             assert_eq!(rgb_from_bytes_limited(bytes, exact).unwrap().width, 32);

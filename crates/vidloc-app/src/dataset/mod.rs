@@ -2,7 +2,9 @@
 //! loader benchmark, pose statistics, export), reached by the binary through this crate only.
 
 pub use vidloc_data::image::InputMode;
-pub use vidloc_data::loadbench::{LoadBenchRequest, bench_dataset};
+mod loadbench;
+
+pub use loadbench::{LoadBenchRequest, bench_dataset};
 pub use vidloc_data::robotcar::{PoseSource, RobotCarCamera, RobotCarOptions};
 pub use vidloc_data::summary::{check, summarize};
 pub use vidloc_data::tum::DEFAULT_TOLERANCE_S;

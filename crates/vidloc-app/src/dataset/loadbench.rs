@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cache::{LoadBench, bench_load};
-use crate::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
-use crate::{DataError, Dataset, Split};
+use vidloc_data::cache::{LoadBench, bench_load};
+use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
+use vidloc_data::{DataError, Dataset, Split};
 
 /// What to measure.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,13 +43,13 @@ pub fn bench_dataset(dataset: &Dataset, request: &LoadBenchRequest) -> Result<Lo
         .next()
         .ok_or_else(|| DataError::file(root, format!("the {} split has no frames", request.split)))?;
     let (w, h) = if request.mode.uses_color() {
-        image_size(&first.color)?
+        image_size(&first.color).map_err(DataError::from)?
     } else {
         let depth = first
             .depth
             .as_ref()
             .ok_or_else(|| DataError::file(root, "the dataset has no depth images"))?;
-        image_size(depth)?
+        image_size(depth).map_err(DataError::from)?
     };
     let spec = StoreSpec::shorter_side(w, h, request.shorter_side, request.mode);
     let view = View {

@@ -18,7 +18,7 @@
 use std::path::Path;
 
 use super::{ImageHeader, RgbImage};
-use crate::DataError;
+use crate::ImageError;
 
 /// The colour filter layout of the 2×2 tile, named by its four pixels in reading order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -125,7 +125,7 @@ pub fn demosaic_bilinear(raw: &[u8], width: u32, height: u32, pattern: BayerPatt
 }
 
 /// Decodes a raw 8-bit single-channel Bayer PNG and demosaics it.
-pub fn load_bayer(path: &Path, pattern: BayerPattern) -> Result<RgbImage, DataError> {
+pub fn load_bayer(path: &Path, pattern: BayerPattern) -> Result<RgbImage, ImageError> {
     let img = super::decode::decode(path)?;
     let c = img.color();
     let header = ImageHeader {
@@ -135,7 +135,7 @@ pub fn load_bayer(path: &Path, pattern: BayerPattern) -> Result<RgbImage, DataEr
         bits_per_channel: (c.bits_per_pixel() / c.channel_count() as u16) as u8,
     };
     if let Some(reason) = raw_header_problem(&header) {
-        return Err(DataError::image(path, reason));
+        return Err(ImageError::image(path, reason));
     }
     let gray = img.into_luma8();
     Ok(demosaic_bilinear(

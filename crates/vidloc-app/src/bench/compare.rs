@@ -8,11 +8,10 @@
 
 use std::path::Path;
 
-use burn::tensor::Device;
+use vidloc_nn::Device;
 
 use super::peer::{PeerBenchError, run_peer_bench, speed_ratio};
-use super::timing::median;
-use super::{BenchResult, BenchSettings, WorkloadGroup, run_group};
+use vidloc_nn::bench::{BenchResult, BenchSettings, WorkloadGroup, median, run_group};
 
 /// What the comparison reports while it runs, in order.
 pub enum Event<'a> {

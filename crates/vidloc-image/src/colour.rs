@@ -7,11 +7,11 @@ use std::path::Path;
 use super::RgbImage;
 use super::bayer::{BayerPattern, load_bayer};
 use super::decode::load_plain_rgb;
-use crate::DataError;
+use crate::ImageError;
 
 /// Decodes a colour image (PNG or JPEG, any channel layout) into 8-bit RGB. A raw image of a
 /// RobotCar camera (recognised by its directory, see [`super::bayer`]) is demosaiced.
-pub fn load_rgb(path: &Path) -> Result<RgbImage, DataError> {
+pub fn load_rgb(path: &Path) -> Result<RgbImage, ImageError> {
     match BayerPattern::of_robotcar_path(path) {
         Some(pattern) => load_bayer(path, pattern),
         None => load_plain_rgb(path),

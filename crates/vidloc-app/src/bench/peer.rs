@@ -6,7 +6,7 @@ use std::process::Command;
 
 use thiserror::Error;
 
-use super::{BenchResult, BenchSettings, WorkloadGroup};
+use vidloc_nn::bench::{BenchResult, BenchSettings, WorkloadGroup};
 
 #[derive(Debug, Error)]
 pub enum PeerBenchError {

@@ -1,11 +1,16 @@
 //! `vidloc bench`: the reference workloads (in `vidloc_nn::bench`, beside the kernels they
-//! time) and the choice of the PyTorch interpreter that runs the peer side in the same go.
+//! time), the PyTorch side run in the same go ([`peer`]) and the comparison of the two
+//! ([`compare`]).
 
-pub use vidloc_nn::bench::{BenchResult, BenchSettings, Comparison, Event, WorkloadGroup, compare};
+mod compare;
+pub mod peer;
+
+pub use compare::{Comparison, Event, compare};
+pub use vidloc_nn::bench::{BenchResult, BenchSettings, WorkloadGroup};
 
 use std::path::{Path, PathBuf};
 
-use vidloc_nn::bench::peer::python_has_torch;
+use peer::python_has_torch;
 
 use crate::AppError;
 
