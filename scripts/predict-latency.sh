@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Streaming latency of VidLoc per frame (vidloc_nn::predict::latency, through the stream_latency
+# Streaming latency of VidLoc per frame (vidloc_nn::inference::latency, through the stream_latency
 # example): freshly initialised networks (the arithmetic of a trained one), seeded random frames,
 # the time of Relocalizer::push from the decoded frame to the pose; warm-up pushes fill the window
 # first, so every timed frame runs the BiLSTM over a full window. One JSON line per row, after

@@ -22,7 +22,7 @@ pub enum AppError {
         path: PathBuf,
         /// Why.
         #[source]
-        source: vidloc_nn::predict::InferenceError,
+        source: vidloc_nn::inference::InferenceError,
     },
     /// Training a network failed.
     #[error("training {}", run.display())]

@@ -3,9 +3,9 @@
 //! progress bar, and hand every record to the caller (who may print it). The work is
 //! [`vidloc_predict::predict`] / [`vidloc_predict::predict_forest`].
 
-pub use vidloc_frames::SourceOptions;
 pub use vidloc_data::image::DecodeLimits;
-pub use vidloc_nn::predict::StreamOptions;
+pub use vidloc_frames::SourceOptions;
+pub use vidloc_nn::inference::StreamOptions;
 pub use vidloc_predict::{FrameRecord, PredictOptions, PredictSummary};
 
 use std::path::{Path, PathBuf};
@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use vidloc_forest::{LocalizeConfig, TemporalConfig};
 use vidloc_nn::Device;
-use vidloc_nn::predict::TrainedModel;
+use vidloc_nn::inference::TrainedModel;
 use vidloc_predict::{ForestPredictOptions, predict, predict_forest};
 
 use crate::AppError;

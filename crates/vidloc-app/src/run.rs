@@ -13,7 +13,7 @@ use vidloc_eval::uncertainty::MixtureComponent;
 use vidloc_geometry::CamToWorld;
 use vidloc_nn::Device;
 use vidloc_nn::config::ModelKind;
-use vidloc_nn::predict::TrainedModel;
+use vidloc_nn::inference::TrainedModel;
 
 use crate::AppError;
 

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use vidloc_nn::Device;
-use vidloc_nn::predict::TrainedModel;
+use vidloc_nn::inference::TrainedModel;
 use vidloc_serve::Service;
 
 use crate::AppError;

@@ -9,7 +9,7 @@ use common::{error_line, s, text, tiny_room, vidloc};
 use std::path::{Path, PathBuf};
 
 use vidloc_nn::Device;
-use vidloc_nn::predict::TrainedModel;
+use vidloc_nn::inference::TrainedModel;
 
 fn trained_run(dir: &Path) -> (PathBuf, PathBuf) {
     let data = tiny_room(dir, 3);

@@ -498,10 +498,7 @@ fn hostile_videos_single_images_and_a_failed_run_over_an_old_output() {
     let valid = std::fs::read(&video).unwrap();
     let boxes = |f: fn(&[u8]) -> Option<Vec<u8>>| f(&valid).unwrap();
     for (name, bytes) in [
-        (
-            "empty-stts.mp4",
-            boxes(vidloc_frames::video::boxes::empty_stts),
-        ),
+        ("empty-stts.mp4", boxes(vidloc_frames::video::boxes::empty_stts)),
         (
             "overflowing-stts.mp4",
             boxes(vidloc_frames::video::boxes::overflowing_stts),

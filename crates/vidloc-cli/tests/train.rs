@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use vidloc_nn::predict::TrainedModel;
+use vidloc_nn::inference::TrainedModel;
 
 /// A config for the tiny room; `extra` is appended (TOML).
 fn config(dir: &Path, data: &Path, kind: &str, epochs: usize, extra: &str) -> PathBuf {

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::prelude::*;
 use vidloc_nn::backbone::Backbone;
+use vidloc_nn::inference::TrainedModel;
 use vidloc_nn::model::Network;
-use vidloc_nn::predict::TrainedModel;
 
 fn config(dir: &Path, data: &Path, kind: &str, epochs: usize, extra: &str) -> PathBuf {
     let path = dir.join(format!("{kind}.toml"));

@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore};
 use vidloc_data::colmap::{colmap_distortion, read_camera_models};
-use vidloc_frames::{SourceOptions, open};
 use vidloc_data::image::{DepthImage, InputMode, RgbImage, StoreSpec, load_rgb};
 use vidloc_data::lens::{CameraLens, Distortion, Undistorter};
 use vidloc_data::sevenscenes::write_color_png;
 use vidloc_data::summary::summarize;
 use vidloc_data::{Dataset, Intrinsics, Split};
+use vidloc_frames::{SourceOptions, open};
 
 fn golden() -> Value {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/undistort_golden.json");

@@ -54,7 +54,10 @@ pub fn load_rgbd(
     })?;
     let depth = load_depth_scaled(depth_path, units_per_metre).map_err(vidloc_data::DataError::from)?;
     check_size(depth_path, depth.width, depth.height, intrinsics)?;
-    rgbd_image(depth, load_rgb(&frame.color).map_err(vidloc_data::DataError::from)?)
+    rgbd_image(
+        depth,
+        load_rgb(&frame.color).map_err(vidloc_data::DataError::from)?,
+    )
 }
 
 /// The forest's image of a decoded frame: depth in metres, and the colour image resized onto

@@ -2,8 +2,8 @@
 //! times, close to the originals (H.264 is lossy: the test bounds the mean error); a video in
 //! another codec or a file that is no MP4 is refused naming the file and what to do.
 
-use vidloc_frames::{self as frames, SourceOptions, video};
 use vidloc_data::image::RgbImage;
+use vidloc_frames::{self as frames, SourceOptions, video};
 
 /// A smooth pattern moving one pixel per frame (what a codec keeps well).
 fn frame(i: usize, w: u32, h: u32) -> RgbImage {

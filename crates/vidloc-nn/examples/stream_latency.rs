@@ -1,4 +1,4 @@
-//! Per-frame latency of streaming VidLoc (`vidloc_nn::predict::latency`): one JSON line with
+//! Per-frame latency of streaming VidLoc (`vidloc_nn::inference::latency`): one JSON line with
 //! p50/p99/mean/max per frame, frames/s sustained and the median of each stage.
 //!
 //! ```text
@@ -15,8 +15,8 @@ use std::process::ExitCode;
 
 use burn::prelude::Device;
 use vidloc_nn::config::TrainConfig;
-use vidloc_nn::predict::StreamOptions;
-use vidloc_nn::predict::latency::{LatencyOptions, fresh_model, measure};
+use vidloc_nn::inference::StreamOptions;
+use vidloc_nn::inference::latency::{LatencyOptions, fresh_model, measure};
 
 fn main() -> ExitCode {
     match run() {

@@ -8,26 +8,30 @@
 //!   for all gates of both directions per step).
 //! * [`heads`], [`model`], [`loss`]: PoseNet (CNN + FC), VidLoc (CNN → BiLSTM → linear, or a
 //!   mixture density output) and the paper's pose loss / mixture NLL.
-//! * [`config`], [`train`]: TOML-configured training with checkpoints, resume and metrics.
+//! * [`config`] (the `vidloc-config` crate, re-exported), [`train`]: TOML-configured training
+//!   with checkpoints, resume and metrics.
 //! * [`checkpoint`]: the run-directory layout; [`pipeline`]: the frame → tensor chain shared by
 //!   training and prediction (so that prediction never depends on `train`).
-//! * [`predict`]: inference on sequences (windows, MC dropout, mixtures) for evaluation, and the
-//!   frame-at-a-time [`predict::Relocalizer`] (streaming with a lag) of `vidloc predict`/`serve`.
+//! * [`inference`]: inference on sequences (windows, MC dropout, mixtures) for evaluation, and the
+//!   frame-at-a-time [`inference::Relocalizer`] (streaming with a lag) of `vidloc predict`/`serve`.
 //! * [`device`]: picks Flex (CPU) or a physical wgpu GPU; [`bench`]: the reference workloads.
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 pub mod backbone;
 pub mod bench;
 pub mod checkpoint;
-pub mod config;
 pub mod device;
 pub mod heads;
+pub mod inference;
 pub mod loss;
 pub mod lstm;
 pub mod model;
 pub mod pipeline;
-pub mod predict;
 pub mod train;
 pub mod weights;
+
+/// The training configuration (the `vidloc-config` crate: burn-free, so that every crate that
+/// reads a recipe sees the same types).
+pub use vidloc_config as config;
 
 /// burn's compute device, re-exported so that crates above this one (the application layer, the
 /// CLI) pass devices around without depending on burn themselves.

@@ -12,8 +12,8 @@ use vidloc_data::image::RgbImage;
 use vidloc_data::{Frame, PoseStats, Sequence, Split};
 use vidloc_geometry::CamToWorld;
 use vidloc_nn::config::{ModelKind, TrainConfig};
+use vidloc_nn::inference::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel, Uncertainty};
 use vidloc_nn::model::{Network, PoseNormalizer};
-use vidloc_nn::predict::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel, Uncertainty};
 
 const W: u32 = 40;
 const H: u32 = 30;

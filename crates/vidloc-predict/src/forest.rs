@@ -21,12 +21,12 @@ mod temporal;
 
 use std::path::Path;
 
-use vidloc_frames::FrameSource;
 use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
 use vidloc_forest::RgbdImage;
 use vidloc_forest::dataset::{frame_seed, rgbd_image};
 use vidloc_forest::{Forest, LocalizeConfig, MotionPrior, TemporalConfig};
-use vidloc_nn::predict::InputFrame;
+use vidloc_frames::FrameSource;
+use vidloc_nn::inference::InputFrame;
 
 use crate::run::{Localizer, Outcome, check_score, run_source};
 use crate::{FrameRecord, PredictError, PredictSummary, UncertaintyRecord};

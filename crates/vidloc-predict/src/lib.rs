@@ -1,7 +1,7 @@
 //! Applying a trained run to frames it has never seen — the library behind `vidloc predict`.
 //!
 //! Frames come from [`vidloc_frames`] (folders, list files, dataset sequences, standard
-//! input), go through [`vidloc_nn::predict::Relocalizer`] one at a time (streaming with a lag,
+//! input), go through [`vidloc_nn::inference::Relocalizer`] one at a time (streaming with a lag,
 //! or the offline protocol of `vidloc eval`) and come out as
 //!
 //! ```text
@@ -44,7 +44,7 @@ pub use run::{PredictOptions, PredictSummary, method_name, percentile, predict};
 #[derive(Debug, thiserror::Error)]
 pub enum PredictError {
     #[error(transparent)]
-    Model(#[from] vidloc_nn::predict::InferenceError),
+    Model(#[from] vidloc_nn::inference::InferenceError),
     #[error(transparent)]
     Data(#[from] vidloc_data::DataError),
     #[error(transparent)]

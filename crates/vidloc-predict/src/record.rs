@@ -6,7 +6,7 @@ use serde::Serialize;
 use vidloc_eval::bayesian::aggregate_samples;
 use vidloc_eval::tum::tum_line;
 use vidloc_geometry::{CamToWorld, frame_error};
-use vidloc_nn::predict::Uncertainty;
+use vidloc_nn::inference::Uncertainty;
 
 use crate::run::Outcome;
 

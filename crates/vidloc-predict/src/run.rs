@@ -6,14 +6,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use vidloc_frames::FrameSource;
 use vidloc_eval::plots::{PlotStyle, plot_estimated_axes, plot_estimated_top_view};
 use vidloc_eval::protocol::names;
 use vidloc_eval::tum::TUM_HEADER;
 use vidloc_eval::{MethodMetrics, MethodResult, MetricsFile, sequence_result, write_scene_outputs};
+use vidloc_frames::FrameSource;
 use vidloc_geometry::CamToWorld;
 use vidloc_nn::config::ModelKind;
-use vidloc_nn::predict::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel};
+use vidloc_nn::inference::{Estimate, InputFrame, Relocalizer, StreamOptions, TrainedModel};
 
 use crate::growing::GrowingFile;
 use crate::outputs::{AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, SCORE_DIR, TOP_VIEW_PLOT};
@@ -105,7 +105,7 @@ impl Localizer for Relocalizer {
         // The relocalizer knows the frame by its index only; the file (or stream frame) is named
         // here.
         let estimate = Relocalizer::push(self, &frame).map_err(|e| match e {
-            vidloc_nn::predict::InferenceError::Usage(reason) => {
+            vidloc_nn::inference::InferenceError::Usage(reason) => {
                 PredictError::Usage(format!("{name}: {reason}"))
             }
             other => other.into(),

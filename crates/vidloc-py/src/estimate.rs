@@ -3,7 +3,7 @@
 //! [`UncertaintyRecord`] `vidloc predict` writes, so the Python dict has the same keys).
 
 use vidloc_forest::RansacPose;
-use vidloc_nn::predict::Estimate;
+use vidloc_nn::inference::Estimate;
 use vidloc_predict::UncertaintyRecord;
 
 use crate::pose::PoseParts;
@@ -54,7 +54,7 @@ fn json(record: &UncertaintyRecord) -> String {
 mod tests {
     use super::*;
     use vidloc_geometry::{CamToWorld, Pose};
-    use vidloc_nn::predict::Uncertainty;
+    use vidloc_nn::inference::Uncertainty;
 
     #[test]
     fn the_uncertainty_is_the_records_json() {

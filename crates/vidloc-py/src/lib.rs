@@ -3,7 +3,7 @@
 //! Python users hand frames over as NumPy arrays and get poses back without files or a server;
 //! the work is the library the CLI runs, never a re-implementation:
 //!
-//! * `vidloc.Relocalizer` is [`vidloc_nn::predict::Relocalizer`] on a run loaded as `vidloc
+//! * `vidloc.Relocalizer` is [`vidloc_nn::inference::Relocalizer`] on a run loaded as `vidloc
 //!   predict` loads it (frames of a distorted training camera undistorted with the run's lens, as
 //!   `vidloc predict` and `vidloc serve` do), so a streamed sequence gives `vidloc predict`'s
 //!   poses bit for bit;

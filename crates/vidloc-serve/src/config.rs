@@ -6,7 +6,7 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use vidloc_nn::predict::StreamOptions;
+use vidloc_nn::inference::StreamOptions;
 
 use crate::ServeError;
 

@@ -11,9 +11,9 @@
 //!                                             latency histogram, live sessions, memory budget)
 //! ```
 //!
-//! Each session is one camera stream with its own [`vidloc_nn::predict::Relocalizer`] (feature
+//! Each session is one camera stream with its own [`vidloc_nn::inference::Relocalizer`] (feature
 //! ring buffer and window; `estimate` is the pose of frame `frame_index − lag`, `null` during a
-//! session's first `lag` frames; see [`vidloc_nn::predict::stream`]). Sessions idle for longer
+//! session's first `lag` frames; see [`vidloc_nn::inference::stream`]). Sessions idle for longer
 //! than the TTL are dropped.
 //!
 //! Errors are one-line JSON `{"error": "..."}` for every status ([`errors`]), and the server
@@ -62,7 +62,7 @@ use std::time::Duration;
 
 use tokio::net::TcpListener;
 use tokio::sync::mpsc;
-use vidloc_nn::predict::{InferenceError, TrainedModel};
+use vidloc_nn::inference::{InferenceError, TrainedModel};
 
 pub use auth::tokens_equal;
 pub use config::{Limits, ServeConfig, Timeouts};

@@ -16,7 +16,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{delete, get, post};
 use serde::{Deserialize, Serialize};
 use tokio::sync::{mpsc, oneshot};
-use vidloc_nn::predict::Estimate;
+use vidloc_nn::inference::Estimate;
 use vidloc_predict::{PoseRecord, UncertaintyRecord};
 
 use crate::auth;

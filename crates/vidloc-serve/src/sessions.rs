@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use vidloc_nn::predict::{Relocalizer, StreamOptions, TrainedModel};
+use vidloc_nn::inference::{Relocalizer, StreamOptions, TrainedModel};
 
 /// Opaque session id (32 hex digits).
 pub type SessionId = String;

@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use tokio::sync::{mpsc, oneshot};
 use vidloc_data::lens::CameraLens;
-use vidloc_nn::predict::{Estimate, InferenceError, InputFrame, Relocalizer, StreamOptions, TrainedModel};
+use vidloc_nn::inference::{Estimate, InferenceError, InputFrame, Relocalizer, StreamOptions, TrainedModel};
 
 use crate::decode::Decoded;
 use crate::metrics::Metrics;

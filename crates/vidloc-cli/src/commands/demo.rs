@@ -16,7 +16,7 @@ use super::device::DeviceArgs;
 #[derive(Args)]
 pub struct DemoArgs {
     /// Output directory (datasets, runs, figures, metrics.json, table.md, report.md).
-    #[arg(short, long, default_value = "out/demo")]
+    #[arg(short, long, value_name = "DIR", default_value = "out/demo")]
     out: PathBuf,
     /// A smaller, faster demo (about a minute on two cores) for smoke tests: fewer and
     /// shorter sequences, smaller images, fewer epochs (`configs/demo/quick.toml`). Its numbers

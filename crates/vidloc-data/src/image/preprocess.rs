@@ -11,9 +11,9 @@ use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb};
 use super::tensor::{InputMode, Normalization, to_chw};
 use super::{ColorJitter, DepthImage, JitterDraw, RgbImage, load_depth_scaled, load_rgb};
+use super::{CropMode, cover_size, crop_origin, resize_depth_nearest, resize_rgb};
 use crate::lens::CameraLens;
 use crate::{DataError, Frame};
 

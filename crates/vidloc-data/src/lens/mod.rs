@@ -19,5 +19,5 @@
 
 pub mod remap;
 
-pub use vidloc_geometry::lens::Distortion;
 pub use remap::{CameraLens, LensError, Undistorter};
+pub use vidloc_geometry::lens::Distortion;

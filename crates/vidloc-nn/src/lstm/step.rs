@@ -1,5 +1,5 @@
 //! The BiLSTM's output at **one** step of a window, for streaming
-//! ([`crate::predict::Relocalizer`]): per new frame a stream needs the output at one step of
+//! ([`crate::inference::Relocalizer`]): per new frame a stream needs the output at one step of
 //! the window of its last `T` frames, and [`FusedBiLstm::forward`] would redo all of the window.
 //!
 //! What can be reused from frame to frame, and what cannot:

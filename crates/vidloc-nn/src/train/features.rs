@@ -13,7 +13,7 @@
 //! The network that is trained and checkpointed is still the whole network (backbone + head):
 //! the loss depends on the head alone, so the backbone gets no gradient, Adam leaves it untouched
 //! and the saved backbone is bit-identical to its source. Prediction
-//! ([`crate::predict::TrainedModel`]) loads it like any other run.
+//! ([`crate::inference::TrainedModel`]) loads it like any other run.
 //!
 //! **Disk cache.** The features are written to the frame cache directory
 //! (`features-<hash>.f32` + `.json`) and read back by any later run whose key matches: the

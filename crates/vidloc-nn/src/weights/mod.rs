@@ -7,11 +7,13 @@
 mod efficientnet;
 mod error;
 mod googlenet;
-pub mod locate;
 mod small;
 mod state_dict;
 
 use std::path::Path;
+
+/// Where a config's weights file is found (in `vidloc-config`, which resolves it on load).
+pub use vidloc_config::locate;
 
 use crate::backbone::{Backbone, ConvBn, Network};
 

@@ -12,7 +12,7 @@ use vidloc_forest::{
     Forest, LocalizeConfig, MotionPrior, RansacHypotheses, RgbdImage, TemporalConfig, TemporalSource,
 };
 use vidloc_geometry::Pose;
-use vidloc_nn::predict::InputFrame;
+use vidloc_nn::inference::InputFrame;
 
 use super::frame_image;
 use crate::run::{Localizer, Outcome};

@@ -10,7 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vidloc_nn::device::{DeviceChoice, select_device};
-use vidloc_nn::predict::{InputFrame, Relocalizer, StreamOptions, TrainedModel};
+use vidloc_nn::inference::{InputFrame, Relocalizer, StreamOptions, TrainedModel};
 
 use crate::estimate::EstimateData;
 use crate::py::errors::{IntoPy, must_exist};

@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use burn::prelude::Device;
 use vidloc_data::PoseStats;
 use vidloc_nn::config::{ModelKind, TrainConfig};
+use vidloc_nn::inference::{StreamOptions, TrainedModel};
 use vidloc_nn::model::{Network, PoseNormalizer};
-use vidloc_nn::predict::{StreamOptions, TrainedModel};
 use vidloc_serve::{ServeConfig, serve};
 
 pub fn model() -> TrainedModel {

@@ -44,10 +44,10 @@
 //! frame size, as in training), and must carry depth when the run reads depth.
 //!
 //! ```no_run
-//! # fn demo(frames: Vec<vidloc_nn::predict::InputFrame>) -> Result<(), vidloc_nn::predict::InferenceError> {
+//! # fn demo(frames: Vec<vidloc_nn::inference::InputFrame>) -> Result<(), vidloc_nn::inference::InferenceError> {
 //! use std::sync::Arc;
 //! use burn::prelude::Device;
-//! use vidloc_nn::predict::{Relocalizer, StreamOptions, TrainedModel};
+//! use vidloc_nn::inference::{Relocalizer, StreamOptions, TrainedModel};
 //!
 //! let model = Arc::new(TrainedModel::load("runs/vidloc-room".as_ref(), &Device::flex())?);
 //! let options = StreamOptions { lag: 5, ..StreamOptions::default() };

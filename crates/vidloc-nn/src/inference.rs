@@ -3,8 +3,8 @@
 //!
 //! ```no_run
 //! # use burn::prelude::Device;
-//! # fn demo(seq: &vidloc_data::Sequence) -> Result<(), vidloc_nn::predict::InferenceError> {
-//! use vidloc_nn::predict::TrainedModel;
+//! # fn demo(seq: &vidloc_data::Sequence) -> Result<(), vidloc_nn::inference::InferenceError> {
+//! use vidloc_nn::inference::TrainedModel;
 //! let model = TrainedModel::load("runs/room".as_ref(), &Device::flex())?;
 //! let poses = model.predict_sequence(seq)?;            // one CamToWorld per frame
 //! let study = model.predict_sequence_with_window(seq, 50)?;
