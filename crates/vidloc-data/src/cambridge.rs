@@ -109,12 +109,7 @@ pub(crate) fn scan(root: &Path) -> Result<Scan, DataError> {
         }
         for (name, mut frames) in by_seq {
             frames.sort_by_key(|f| f.index);
-            sequences.push(Sequence {
-                name,
-                split,
-                frames,
-                lens: None,
-            });
+            sequences.push(Sequence::new(name, split, frames));
         }
     }
     Ok(Scan::color_only(sequences, None, problems))

@@ -93,16 +93,7 @@ pub fn colmap_distortion(model: &str, extra: &[f64]) -> Result<Option<Distortion
             p2: at(3),
             k3: 0.0,
         },
-        "FULL_OPENCV" => Distortion::FullOpenCv {
-            k1: at(0),
-            k2: at(1),
-            p1: at(2),
-            p2: at(3),
-            k3: at(4),
-            k4: at(5),
-            k5: at(6),
-            k6: at(7),
-        },
+        "FULL_OPENCV" => Distortion::full_opencv(std::array::from_fn(at)),
         "OPENCV_FISHEYE" => Distortion::Fisheye {
             k1: at(0),
             k2: at(1),

@@ -249,12 +249,7 @@ pub(crate) fn sequences(
                 f.sequence = name.clone();
                 f.split = split;
             }
-            Sequence {
-                name,
-                split,
-                frames,
-                lens: None,
-            }
+            Sequence::new(name, split, frames)
         })
         .collect();
     out.sort_by(|a, b| a.split.cmp(&b.split).then_with(|| natural_cmp(&a.name, &b.name)));

@@ -221,16 +221,7 @@ fn distortion(json: &Value, path: &Path, text: &str) -> Result<Option<Distortion
             }
             Distortion::OpenCv { k1, k2, p1, p2, k3 }
         }
-        "FULL_OPENCV" => Distortion::FullOpenCv {
-            k1,
-            k2,
-            p1,
-            p2,
-            k3,
-            k4,
-            k5,
-            k6,
-        },
+        "FULL_OPENCV" => Distortion::full_opencv([k1, k2, p1, p2, k3, k4, k5, k6]),
         "PINHOLE" | "SIMPLE_PINHOLE" => {
             if let Some(k) = nonzero(&DISTORTION_KEYS[..8]) {
                 return refuse(k, &format!("camera_model {model_name} has no distortion"));

@@ -350,15 +350,7 @@ pub fn read_sequence(
             _ => DataError::file(&rgb_list, "sequence has no frames"),
         });
     }
-    Ok((
-        Sequence {
-            lens: None,
-            name: name.to_string(),
-            split,
-            frames,
-        },
-        notes,
-    ))
+    Ok((Sequence::new(name, split, frames), notes))
 }
 
 /// Reads a TUM root (one sequence directory, or a directory of them).

@@ -78,6 +78,19 @@ pub struct Sequence {
     pub lens: Option<crate::lens::CameraLens>,
 }
 
+impl Sequence {
+    /// A sequence as a reader finds it: no lens yet ([`crate::Dataset::scan`] sets it for a
+    /// distorted camera).
+    pub fn new(name: impl Into<String>, split: Split, frames: Vec<Frame>) -> Sequence {
+        Sequence {
+            name: name.into(),
+            split,
+            frames,
+            lens: None,
+        }
+    }
+}
+
 /// Pinhole intrinsics of a camera at a given image size, pixels.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Intrinsics {

@@ -62,7 +62,26 @@ pub enum Distortion {
     Fisheye { k1: f64, k2: f64, k3: f64, k4: f64 },
 }
 
+/// The names of OpenCV's `distCoeffs` of the rational model, in its order.
+const RATIONAL_NAMES: [&str; 8] = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+
 impl Distortion {
+    /// OpenCV's rational model (COLMAP `FULL_OPENCV`) from its `distCoeffs` in OpenCV's order,
+    /// `k1 k2 p1 p2 k3 k4 k5 k6`.
+    pub fn full_opencv(c: [f64; 8]) -> Distortion {
+        let [k1, k2, p1, p2, k3, k4, k5, k6] = c;
+        Distortion::FullOpenCv {
+            k1,
+            k2,
+            p1,
+            p2,
+            k3,
+            k4,
+            k5,
+            k6,
+        }
+    }
+
     /// COLMAP's / nerfstudio's name of the model.
     pub fn model_name(&self) -> &'static str {
         match self {
@@ -86,25 +105,10 @@ impl Distortion {
                 }
                 c
             }
-            Distortion::FullOpenCv {
-                k1,
-                k2,
-                p1,
-                p2,
-                k3,
-                k4,
-                k5,
-                k6,
-            } => vec![
-                ("k1", k1),
-                ("k2", k2),
-                ("p1", p1),
-                ("p2", p2),
-                ("k3", k3),
-                ("k4", k4),
-                ("k5", k5),
-                ("k6", k6),
-            ],
+            Distortion::FullOpenCv { .. } => {
+                let c = self.radial_tangential().unwrap_or_default(); // `Some` for this model
+                RATIONAL_NAMES.into_iter().zip(c).collect()
+            }
             Distortion::Fisheye { k1, k2, k3, k4 } => vec![("k1", k1), ("k2", k2), ("k3", k3), ("k4", k4)],
         }
     }

@@ -271,15 +271,7 @@ fn build_sequence(
     if frames.is_empty() && problems.is_empty() {
         problems.push(DataError::file(&ts_path, "traversal has no frames"));
     }
-    Ok((
-        Sequence {
-            lens: None,
-            name: name.to_string(),
-            split,
-            frames,
-        },
-        problems,
-    ))
+    Ok((Sequence::new(name, split, frames), problems))
 }
 
 fn distance(a: Vec3, b: Vec3) -> f64 {

@@ -237,13 +237,5 @@ fn read_sequence(root: &Path, n: u32, split: Split, hz: f64) -> (Option<Sequence
         }
         return (None, problems);
     }
-    (
-        Some(Sequence {
-            name,
-            split,
-            frames,
-            lens: None,
-        }),
-        problems,
-    )
+    (Some(Sequence::new(name, split, frames)), problems)
 }

@@ -128,6 +128,8 @@ pub fn train<'py>(
 /// artefacts into ``out``; returns the results table (Markdown).
 #[pyfunction]
 #[pyo3(signature = (runs, data, out, mc_samples = 20, window = None, seed = 0, mean_pose = false))]
+// The arguments are Python's keyword arguments, one per `vidloc eval` flag.
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     py: Python<'_>,
     runs: Vec<PathBuf>,

@@ -7,6 +7,9 @@ use pyo3::prelude::*;
 
 use crate::py::numpy_io::matrices;
 
+/// Translation and rotation errors, one value per frame each.
+type ErrorArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// Per-frame errors of ``estimates`` against ``ground_truth``, both ``(N, 4, 4)``
 /// camera-to-world arrays (an all-NaN matrix: no estimate for the frame). Returns
 /// ``(translation, rotation_deg)``, two ``(N,)`` arrays: distance between camera centres and
@@ -16,7 +19,7 @@ pub fn pose_errors<'py>(
     py: Python<'py>,
     estimates: &Bound<'py, PyAny>,
     ground_truth: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<ErrorArrays<'py>> {
     let parse = |argument: &str, obj: &Bound<'py, PyAny>| -> PyResult<Vec<_>> {
         matrices(argument, obj)?
             .iter()
