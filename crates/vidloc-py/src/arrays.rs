@@ -103,11 +103,16 @@ pub fn rgb_image(argument: &str, shape: &[usize], data: Vec<u8>) -> Result<RgbIm
 pub fn depth_from_millimetres(
     argument: &str,
     shape: &[usize],
-    data: Vec<u16>,
+    data: &[u16],
 ) -> Result<DepthImage, ArrayError> {
     check(argument, Expected::Depth, shape, "uint16")?;
     let (width, height) = size(argument, Expected::Depth, shape, "uint16")?;
-    Ok(depth_from_units(width, height, data, DEPTH_UNITS_PER_METRE))
+    Ok(depth_from_units(
+        width,
+        height,
+        data.iter().copied(),
+        DEPTH_UNITS_PER_METRE,
+    ))
 }
 
 /// A depth map from a checked `(H, W)` `float32` array in metres; NaN, infinite and non-positive
@@ -161,7 +166,7 @@ mod tests {
 
     #[test]
     fn millimetre_depth_is_the_png_conversion_and_metres_lose_their_invalid_values() {
-        let d = depth_from_millimetres("depth", &[1, 4], vec![0, 1000, 1234, 65535]).unwrap();
+        let d = depth_from_millimetres("depth", &[1, 4], &[0, 1000, 1234, 65535]).unwrap();
         assert_eq!((d.width, d.height), (4, 1));
         assert_eq!(d.data, vec![0.0, 1.0, (1234.0f64 / 1000.0) as f32, 0.0]);
         let m = depth_from_metres("depth", &[2, 2], vec![1.5, f32::NAN, -1.0, f32::INFINITY]).unwrap();

@@ -62,8 +62,16 @@ pub fn depth(argument: &str, obj: &Bound<'_, PyAny>) -> PyResult<DepthImage> {
     let (shape, dtype) = (a.shape().to_vec(), dtype_name(a));
     arrays::check(argument, Expected::Depth, &shape, &dtype).py_err()?;
     if dtype == "uint16" {
-        let typed = a.cast::<PyArray2<u16>>()?;
-        arrays::depth_from_millimetres(argument, &shape, elements(typed)?).py_err()
+        // Converted straight from NumPy's buffer when it is C-contiguous (no copy of the samples).
+        let ro = a.cast::<PyArray2<u16>>()?.try_readonly()?;
+        match ro.as_slice() {
+            Ok(samples) => arrays::depth_from_millimetres(argument, &shape, samples),
+            Err(_) => {
+                let samples: Vec<u16> = ro.as_array().iter().copied().collect();
+                arrays::depth_from_millimetres(argument, &shape, &samples)
+            }
+        }
+        .py_err()
     } else {
         let typed = a.cast::<PyArray2<f32>>()?;
         arrays::depth_from_metres(argument, &shape, elements(typed)?).py_err()
