@@ -5,7 +5,7 @@
 # --pixels-per-frame PIXELS` (everything else at its default) and `vidloc forest eval` at its
 # defaults. Prints one markdown row per point (training wall and CPU seconds, localization ms per
 # frame, accuracy over all test frames) and keeps every output under OUT. It picks the default
-# split settings.
+# split settings (docs/forest.md, "The split candidates").
 #
 # Usage: scripts/forest-defaults-curve.sh OUT [CANDIDATES:PIXELS ...]   (default: 16:5000 32:5000 128:5000)
 # Env: VIDLOC (binary; default target/release/vidloc), SEED (scene seed, 2), FRAMES (frames per
@@ -31,7 +31,7 @@ for point in "${POINTS[@]}"; do
   mkdir -p "$dir"
   load="$(cut -d' ' -f1 /proc/loadavg)"
   /usr/bin/time -f "%e %U %S" -o "$dir/train.time" "$VIDLOC" forest train --data "$OUT/room" \
-    --out "$dir/ours.forest" --seed 1 --features-per-node "$candidates" --pixels-per-frame "$pixels" \
+    --output "$dir/ours.forest" --seed 1 --features-per-node "$candidates" --pixels-per-frame "$pixels" \
     > "$dir/train.log" 2>&1
   "$VIDLOC" forest eval --model "$dir/ours.forest" --data "$OUT/room" --out "$dir/eval" --seed 1 \
     > "$dir/eval.log" 2>&1

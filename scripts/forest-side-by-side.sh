@@ -6,7 +6,7 @@
 #   same     — both at the same trees / depth / frames / pixels / candidates / hypotheses / batch
 #              / inlier threshold (relocforests' defaults, except 1000 growth pixels per frame)
 #   defaults — each at its own defaults (relocforests: 5000 pixels, 5 candidates; vidloc: 5000
-#              pixels, 128 candidates, leaves refilled with every pixel)
+#              pixels, 16 candidates, leaves refilled with every pixel)
 # Prints one markdown table per setting (accuracy over all test frames, a frame without an
 # estimate = ∞; training wall and CPU seconds; localization ms per frame) and keeps every output
 # under OUT. Run it on a quiet machine: the times are the point.

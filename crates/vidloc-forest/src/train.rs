@@ -56,7 +56,10 @@ impl Default for TreeConfig {
     fn default() -> Self {
         TreeConfig {
             max_depth: 16,
-            features_per_node: 128,
+            // The measured best accuracy/time point (docs/forest.md, "The split candidates"):
+            // 16 candidates were as accurate as 32 and 128 on the side-by-side room and on the
+            // harder walk, at a sixth of 128's training time.
+            features_per_node: 16,
             split_samples: 8192,
             min_samples_leaf: 8,
             // Shotton's ±130 pixel·metres at the 7-Scenes focal length of 585 px.

@@ -100,6 +100,8 @@ pub struct ForestPlan {
     pub refill_frames: usize,
     pub refill_pixels_per_frame: usize,
     pub max_depth: usize,
+    /// Candidate split features tried at each node ([`TreeConfig::features_per_node`]).
+    pub features_per_node: usize,
     pub localize_pixels: usize,
     /// A pose needs at least this many inliers …
     pub min_inliers: usize,
@@ -245,6 +247,7 @@ impl Plan {
             refill_pixels_per_frame: self.forest.refill_pixels_per_frame,
             tree: TreeConfig {
                 max_depth: self.forest.max_depth,
+                features_per_node: self.forest.features_per_node,
                 ..TreeConfig::default()
             },
             seed,
