@@ -33,14 +33,16 @@ fn cpu() -> PyResult<vidloc_nn::Device> {
 }
 
 fn epoch_dict<'py>(py: Python<'py>, m: &EpochMetrics) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("epoch", m.epoch)?;
-    d.set_item("train_loss", m.train_loss)?;
-    d.set_item("val_median_translation_m", m.val_median_translation_m)?;
-    d.set_item("val_median_rotation_deg", m.val_median_rotation_deg)?;
-    d.set_item("seconds", m.seconds)?;
-    d.set_item("frames_per_second", m.frames_per_second)?;
-    d.set_item("steps", m.steps)?;
+    let d = py_dict!(
+        py,
+        "epoch" => m.epoch,
+        "train_loss" => m.train_loss,
+        "val_median_translation_m" => m.val_median_translation_m,
+        "val_median_rotation_deg" => m.val_median_rotation_deg,
+        "seconds" => m.seconds,
+        "frames_per_second" => m.frames_per_second,
+        "steps" => m.steps,
+    );
     Ok(d)
 }
 

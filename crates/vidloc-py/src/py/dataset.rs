@@ -67,13 +67,15 @@ fn open(path: &Path) -> PyResult<Dataset> {
 
 fn intrinsics_dict<'py>(py: Python<'py>, k: Option<Intrinsics>) -> PyResult<Option<Bound<'py, PyDict>>> {
     let Some(k) = k else { return Ok(None) };
-    let d = PyDict::new(py);
-    d.set_item("fx", k.fx)?;
-    d.set_item("fy", k.fy)?;
-    d.set_item("cx", k.cx)?;
-    d.set_item("cy", k.cy)?;
-    d.set_item("width", k.width)?;
-    d.set_item("height", k.height)?;
+    let d = py_dict!(
+        py,
+        "fx" => k.fx,
+        "fy" => k.fy,
+        "cx" => k.cx,
+        "cy" => k.cy,
+        "width" => k.width,
+        "height" => k.height,
+    );
     Ok(Some(d))
 }
 

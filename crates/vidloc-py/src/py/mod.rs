@@ -2,6 +2,15 @@
 //! submodule wraps one part of the library; `python/vidloc/__init__.py` re-exports them with the
 //! pure-Python conveniences (the `metrics` module, progress bars).
 
+/// A new `dict` of `"key" => value` pairs (any values PyO3 converts); `?` on a failed insert.
+macro_rules! py_dict {
+    ($py:expr, $($key:literal => $value:expr),+ $(,)?) => {{
+        let d = pyo3::types::PyDict::new($py);
+        $(d.set_item($key, $value)?;)+
+        d
+    }};
+}
+
 mod app;
 mod dataset;
 mod errors;

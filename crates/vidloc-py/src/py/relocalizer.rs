@@ -183,10 +183,12 @@ impl PyRelocalizer {
     #[getter]
     fn last_timing<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = self.inner.last_step_timing();
-        let d = PyDict::new(py);
-        d.set_item("prepare_ms", t.prepare_ms)?;
-        d.set_item("backbone_ms", t.backbone_ms)?;
-        d.set_item("head_ms", t.head_ms)?;
+        let d = py_dict!(
+            py,
+            "prepare_ms" => t.prepare_ms,
+            "backbone_ms" => t.backbone_ms,
+            "head_ms" => t.head_ms,
+        );
         Ok(d)
     }
 
