@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 
 use common::{
     closed_within, create, grey_png, metric, model_with_hidden, noise_png, parse_reply, png, quantile,
-    request, rss_kib, start, start_with,
+    request, rss_kib, settled_metric, start, start_with,
 };
 use vidloc_serve::{Limits, ServeConfig, Timeouts};
 
@@ -109,7 +109,11 @@ fn bodies(n: usize, size: usize, budget: usize, rss_bound_mib: u64) {
     assert!(ok > 0, "some bodies fit the budget");
     assert!(busy + reset > 0, "{n} bodies do not all fit {budget} bytes");
     assert!(budget_peak <= budget as f64, "{budget_peak} > {budget}");
-    assert_eq!(metric(addr, "vidloc_memory_in_use_bytes"), 0.0, "all returned");
+    assert_eq!(
+        settled_metric(addr, "vidloc_memory_in_use_bytes", 0.0),
+        0.0,
+        "all returned"
+    );
     assert!(
         peak / 1024 <= rss_bound_mib,
         "peak RSS {} MiB over {rss_bound_mib} MiB",

@@ -9,7 +9,7 @@ use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
-use common::{closed_within, create, grey_png, json, metric, png, raw, request, start};
+use common::{closed_within, create, grey_png, json, metric, png, raw, request, settled_metric, start};
 use vidloc_serve::{Limits, ServeConfig, Timeouts};
 
 /// Asserts a one-line JSON error with `status` whose message contains `message`.
@@ -226,7 +226,7 @@ fn oversized_bodies_and_images_are_refused_before_reading_or_decoding() {
     );
     assert_eq!(ok.status, 200, "{}", ok.body);
     assert_eq!(
-        metric(addr, "vidloc_memory_in_use_bytes"),
+        settled_metric(addr, "vidloc_memory_in_use_bytes", 0.0),
         0.0,
         "everything returned"
     );
@@ -394,5 +394,5 @@ fn a_chunked_body_without_content_length_is_read_up_to_the_limit() {
     assert_eq!(r.status, 200, "{}", r.body);
     let r = chunked(&vec![7u8; 100 << 10]);
     assert_error(&r, 413, "more than declared or allowed", "chunked over the limit");
-    assert_eq!(metric(addr, "vidloc_memory_in_use_bytes"), 0.0);
+    assert_eq!(settled_metric(addr, "vidloc_memory_in_use_bytes", 0.0), 0.0);
 }

@@ -216,6 +216,20 @@ pub fn metric(addr: SocketAddr, name: &str) -> f64 {
         .unwrap_or_else(|| panic!("no {name} in {body}"))
 }
 
+/// `name`'s value once it equals `expected`, or its last value after two seconds: the server
+/// returns a request's memory when the request's task ends, which may be just after the client
+/// has read the answer.
+pub fn settled_metric(addr: SocketAddr, name: &str, expected: f64) -> f64 {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
+    loop {
+        let value = metric(addr, name);
+        if value == expected || std::time::Instant::now() >= deadline {
+            return value;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
 /// A grey PNG of `width × height` written row by row (a decompression bomb when large: 20000²
 /// is about 400 KB), never holding its pixels.
 pub fn grey_png(width: u32, height: u32) -> Vec<u8> {
