@@ -63,14 +63,16 @@ is_temporary() {
 
 # Bytes that legitimately differ between two identical runs, masked: burn's random parameter ids
 # in .bpk records (and so the .bpk digests in a checkpoint's checksums.json, and that manifest's
-# own digest), the training time in a forest model's header (format 2: bytes 76..84) and so the
-# model's closing checksum (its last 16 bytes).
+# own digest; the optimizer's record, keyed by those ids, is not compared at all, so neither is
+# its size in checksums.json, which varies between runs), the training time in a forest model's
+# header (format 2: bytes 76..84) and so the model's closing checksum (its last 16 bytes).
 masked() {
     case "$1" in
         *.bpk) perl -0777 -pe 's/hparam_id\x1b.{8}/hparam_id\x1b\0\0\0\0\0\0\0\0/gs' "$1" ;;
         *.forest) perl -0777 -pe 'substr($_, 76, 8) = "\0" x 8; substr($_, -16) = "\0" x 16' "$1" ;;
         */checksums.json | checksums.json)
-            jq -S 'del(.manifest) | .files |= with_entries(if (.key | endswith(".bpk")) then .value.digest = "" else . end)' "$1" ;;
+            jq -S 'del(.manifest) | .files |= with_entries(if (.key | endswith(".bpk")) then .value.digest = "" else . end)
+                | if .files["optimizer.bpk"] then .files["optimizer.bpk"].bytes = 0 else . end' "$1" ;;
         *) cat "$1" ;;
     esac
 }

@@ -57,6 +57,19 @@ MAX_SIDE = 640
 # transforms.json captures
 
 
+def write_split(out, n, chunk, test_every, what, metres=None):
+    """Writes OUT/split.txt: chunks of CHUNK consecutive frames, every TEST_EVERY-th chunk test;
+    `what` describes the frames, `metres` (a sentence) says why the poses are metric (then the
+    file says `scale 1`). Returns the length of the last chunk."""
+    last = n - (math.ceil(n / chunk) - 1) * chunk
+    note = f"; {metres}" if metres else ""
+    with open(os.path.join(out, "split.txt"), "w") as f:
+        f.write(f"# {n} frames of {what}: chunks of {chunk} consecutive frames (the last one {last}), "
+                f"every {test_every}-th chunk is test{note}\n"
+                f"chunk {chunk}\ntest_every {test_every}\n" + ("scale 1\n" if metres else ""))
+    return last
+
+
 def rotate_cw(k, w, h, dist, c2w_gl):
     """The same shot with the image rotated 90 degrees clockwise (a roll of the camera about its
     optical axis). Pixel (u, v) of the w x h image goes to (h - v, u) of the h x w image, so in
@@ -139,12 +152,9 @@ def transforms(src, out, name, chunk, test_every, portrait, tall=False):
         json.dump(doc, f, indent=2)
         f.write("\n")
     n = len(out_frames)
-    with open(os.path.join(out, "split.txt"), "w") as f:
-        f.write(f"# {n} frames of one video: chunks of {chunk} consecutive frames "
-                f"(the last one {n - (math.ceil(n / chunk) - 1) * chunk}), every {test_every}-th chunk is test\n")
-        f.write(f"chunk {chunk}\ntest_every {test_every}\n")
+    last = write_split(out, n, chunk, test_every, "one video")
     print(f"{out}: {n} frames {w}x{h}, fx {k[0]:.2f} fy {k[1]:.2f} cx {k[2]:.2f} cy {k[3]:.2f}, "
-          f"distortion {dist}, chunks of {chunk}, last {n - (math.ceil(n / chunk) - 1) * chunk}")
+          f"distortion {dist}, chunks of {chunk}, last {last}")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -253,11 +263,7 @@ def kitti(seq, out, name, chunk, test_every):
                 f"# Number of images: {len(lines)}, poses: KITTI odometry ground truth (GPS/INS)\n")
         f.writelines(lines)
     n = len(lines)
-    last = n - (math.ceil(n / chunk) - 1) * chunk
-    with open(os.path.join(out, "split.txt"), "w") as f:
-        f.write(f"# {n} frames of one drive: chunks of {chunk} consecutive frames (the last one {last}), "
-                f"every {test_every}-th chunk is test; KITTI's ground truth is in metres\n"
-                f"chunk {chunk}\ntest_every {test_every}\nscale 1\n")
+    last = write_split(out, n, chunk, test_every, "one drive", "KITTI's ground truth is in metres")
     print(f"{out}: {n} frames {w}x{h}, fx {fx:.2f} fy {fy:.2f} cx {cx:.2f} cy {cy:.2f}, chunks of {chunk}, last {last}")
 
 
@@ -310,12 +316,8 @@ def kitti_odometry(image_dir, poses_file, calib_file, out, name, chunk, test_eve
                 "poses: KITTI odometry ground truth (GPS/INS)\n")
         f.writelines(lines)
     n = len(lines)
-    last = n - (math.ceil(n / chunk) - 1) * chunk
-    with open(os.path.join(out, "split.txt"), "w") as f:
-        f.write(f"# {n} frames of one drive (KITTI frames {frames[0]}..{frames[-1]}): chunks of {chunk} "
-                f"consecutive frames (the last one {last}), every {test_every}-th chunk is test; "
-                "KITTI's ground truth is in metres\n"
-                f"chunk {chunk}\ntest_every {test_every}\nscale 1\n")
+    last = write_split(out, n, chunk, test_every, f"one drive (KITTI frames {frames[0]}..{frames[-1]})",
+                       "KITTI's ground truth is in metres")
     print(f"{out}: {n} frames {w}x{h}, fx {fx:.2f} fy {fy:.2f} cx {cx:.2f} cy {cy:.2f}, chunks of {chunk}, last {last}")
 
 
@@ -390,12 +392,8 @@ def sevenscenes_phone(src, out, name, first, count, chunk, test_every, tall, len
         json.dump(doc, f, indent=2)
         f.write("\n")
     n = len(frames)
-    last = n - (math.ceil(n / chunk) - 1) * chunk
-    with open(os.path.join(out, "split.txt"), "w") as f:
-        f.write(f"# {n} frames of 7-Scenes redkitchen (frames {first}..{first + count - 1}, 30 Hz): chunks of "
-                f"{chunk} consecutive frames (the last one {last}), every {test_every}-th chunk is test; "
-                "7-Scenes poses are in metres\n"
-                f"chunk {chunk}\ntest_every {test_every}\nscale 1\n")
+    last = write_split(out, n, chunk, test_every, f"7-Scenes redkitchen (frames {first}..{first + count - 1}, 30 Hz)",
+                       "7-Scenes poses are in metres")
     print(f"{out}: {n} frames {w}x{h}, fx {fx:.2f} cx {cx:.2f} cy {cy:.2f}, lens {lens}, chunks of {chunk}, last {last}")
 
 

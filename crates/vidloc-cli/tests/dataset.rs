@@ -1,4 +1,4 @@
-//! `vidloc dataset info|check|bench-load|pose-stats` on the real fixture and on broken datasets.
+//! `vidloc dataset info|check|bench-load|cache|pose-stats` on the real fixture and on broken datasets.
 
 mod common;
 
@@ -331,6 +331,52 @@ fn bench_load_reports_both_passes() {
             .any(|l| l.starts_with("cached pass") && l.ends_with("frames/s")),
         "{s}"
     );
+}
+
+#[test]
+fn cache_lists_the_entries_and_clean_removes_the_stale_ones() {
+    let (_t, root) = scene();
+    // The load bench writes its cache where training would (it uses a throw-away one unless told).
+    let cache = root.join(".vidloc-cache");
+    let bench = vidloc(&[
+        "dataset",
+        "bench-load",
+        s(&root),
+        "--shorter-side",
+        "6",
+        "--crop",
+        "4",
+        "--cache",
+        s(&cache),
+    ]);
+    assert!(bench.status.success(), "{}", text(&bench.stderr));
+    let list = |extra: &[&str]| {
+        let mut args = vec!["dataset", "cache", "--data", s(&root)];
+        args.extend_from_slice(extra);
+        let out = vidloc(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stdout)
+    };
+    let listing = list(&[]);
+    assert!(
+        listing.contains("1 entries") && listing.contains("current"),
+        "{listing}"
+    );
+    assert!(listing.contains("train rgb 8x6 (3 frames)"), "{listing}");
+    // An edited training image makes the cache stale; --clean removes it.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    write_color_png(&frame(&root, 1, 0, "color.png"), 8, 6, &[10; 8 * 6 * 3]).unwrap();
+    let listing = list(&[]);
+    assert!(
+        listing.contains("stale") && listing.contains("`--clean` removes them"),
+        "{listing}"
+    );
+    let cleaned = list(&["--clean"]);
+    assert!(cleaned.contains("removed 1 entries"), "{cleaned}");
+    assert!(list(&[]).contains("0 entries"));
+    // --all needs --clean.
+    let out = vidloc(&["dataset", "cache", "--data", s(&root), "--all"]);
+    assert_eq!(out.status.code(), Some(2));
 }
 
 #[test]

@@ -57,6 +57,8 @@ const KNOWN_FLAGS: &[&str] = &[
     "--shorter-side",
     "--crop",
     "--format",
+    "--clean",
+    "--all",
     // forest
     "--trees",
     "--depth",

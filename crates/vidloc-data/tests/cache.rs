@@ -186,3 +186,22 @@ fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
     let (_, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
     assert_eq!(status, CacheStatus::Loaded);
 }
+
+#[test]
+fn the_cache_does_not_depend_on_how_the_dataset_root_is_spelled() {
+    let (tmp, root) = common::small_scene();
+    let spec = StoreSpec {
+        width: 8,
+        height: 6,
+        mode: InputMode::Rgb,
+    };
+    let cache_dir = tmp.path().join("cache");
+    let ds = Dataset::open(&root).unwrap();
+    FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    // The same dataset through a link (as through a relative path or another mount point).
+    let link = tmp.path().join("link");
+    std::os::unix::fs::symlink(&root, &link).unwrap();
+    let through_link = Dataset::open(&link).unwrap();
+    let (_, status) = FrameStore::open_or_build(&through_link, Split::Train, &spec, &cache_dir).unwrap();
+    assert_eq!(status, CacheStatus::Loaded);
+}

@@ -1,8 +1,12 @@
 //! `vidloc dataset`: the dataset readers' options and the dataset commands (check, summary,
-//! loader benchmark, pose statistics, export), reached by the binary through this crate only.
+//! loader benchmark, cache inventory, pose statistics, export), reached by the binary through this
+//! crate only.
 
 pub use vidloc_data::image::InputMode;
+mod cache;
 mod loadbench;
+
+pub use cache::{CacheCleanup, cache_report, default_cache_dir};
 
 pub use loadbench::{LoadBenchRequest, bench_dataset};
 pub use vidloc_data::robotcar::{PoseSource, RobotCarCamera, RobotCarOptions};

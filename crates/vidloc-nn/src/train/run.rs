@@ -167,7 +167,7 @@ pub fn train(
     let cache_dir = options
         .cache_dir
         .clone()
-        .unwrap_or_else(|| dataset.root.join(".vidloc-cache"));
+        .unwrap_or_else(|| vidloc_data::cache::default_cache_dir(&dataset));
     let saved_stats = if resume_from.is_some() {
         Some(PoseStats::load(&stats_path)?)
     } else {

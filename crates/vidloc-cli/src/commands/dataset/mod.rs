@@ -1,8 +1,9 @@
 //! `vidloc dataset`: detect a dataset's layout, summarise it, validate every file, measure the
-//! loader, write the training pose statistics, and export it as TUM RGB-D folders (the work is
-//! in `vidloc_app::dataset`).
+//! loader, list and clean its caches, write the training pose statistics, and export it as TUM
+//! RGB-D folders (the work is in `vidloc_app::dataset`).
 
 mod bench_load;
+mod cache;
 mod source;
 
 use std::path::PathBuf;
@@ -12,6 +13,7 @@ use clap::{Args, Subcommand};
 use vidloc_app::dataset::{Dataset, PoseStats, Split, check, export_tum, summarize};
 
 use bench_load::BenchLoadArgs;
+use cache::CacheArgs;
 use source::DataArgs;
 
 /// Inspect and validate datasets (7-Scenes, Cambridge Landmarks, TUM RGB-D, Oxford RobotCar,
@@ -33,6 +35,9 @@ enum DatasetCommand {
     /// Measure loader throughput in frames/s: a first pass that decodes every frame and writes
     /// the cache, a pass reading the cache file, and an epoch from the loaded store.
     BenchLoad(BenchLoadArgs),
+    /// List the cache directory's decoded frames and backbone features (split, resolution, size;
+    /// current, stale, orphaned or partial) and, with --clean, remove what no run can read again.
+    Cache(CacheArgs),
     /// Compute translation mean/std over the training split and write them as JSON.
     PoseStats(PoseStatsArgs),
     /// Write the dataset in another layout: `--format tum` gives one TUM RGB-D folder per split
@@ -78,6 +83,7 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         DatasetCommand::BenchLoad(a) => bench_load::run(&a),
+        DatasetCommand::Cache(a) => cache::run(&a),
         DatasetCommand::Export(a) => {
             let ds = Dataset::open_with(&a.dataset.dir(), &a.dataset.options()?)?;
             let ExportFormat::Tum = a.format;

@@ -15,13 +15,15 @@
 //!
 //! Both are written atomically, the `.json` last, so a cache is either complete or absent. A
 //! cache whose key does not match the dataset as it is now (files edited, frames added) is
-//! rebuilt. The header holds the XXH3-128 digest of the `.frames` file ([`crate::integrity`]):
+//! rebuilt, and the entries it supersedes are removed ([`inventory::remove_superseded`]: a
+//! directory holds one cache per split, resolution and mode of a dataset). The header holds the XXH3-128 digest of the `.frames` file ([`crate::integrity`]):
 //! a damaged cache (a flipped byte, a truncation, an unreadable header) is rebuilt too, and
-//! [`CacheStatus::Rebuilt`] says why, for the caller's warning. [`FrameStore`] is the in-memory form, read in one `read` call.
+//! [`CacheStatus::Rebuilt`] says why, for the caller's warning. [`FrameStore`] is the in-memory
+//! form, read in one `read` call. [`inventory`] lists and cleans a cache directory.
 
 use std::ops::Range;
-use std::path::{Path, PathBuf};
-use std::time::{Instant, UNIX_EPOCH};
+use std::path::Path;
+use std::time::Instant;
 
 use rand::RngCore;
 use rayon::prelude::*;
@@ -29,31 +31,17 @@ use rayon::prelude::*;
 use crate::atomic::{write_atomic, write_bytes_atomic};
 use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
 use crate::integrity::{Digest, check_content};
-use crate::lens::CameraLens;
 use crate::text::read_to_string;
 use crate::{DataError, Dataset, Frame, Split};
 
-/// Bumped whenever the file format changes (2: the content digest in the header).
-const FORMAT_VERSION: u32 = 2;
+pub mod inventory;
+mod key;
+
+pub use inventory::default_cache_dir;
+pub use key::{CacheKey, content_hash};
+
 /// Frames decoded per parallel batch while building (bounds memory held beyond the store).
 const BATCH: usize = 256;
-
-/// What identifies a cache.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CacheKey {
-    pub version: u32,
-    /// Canonical dataset root.
-    pub dataset_root: PathBuf,
-    pub split: Split,
-    pub store: StoreSpec,
-    pub frame_count: usize,
-    /// FNV-1a hash (hex) of every frame's image paths, sizes and modification times.
-    pub frames_hash: String,
-    /// The colour camera the frames were undistorted for; absent for a pinhole camera (so the
-    /// key, and the file name, of a pinhole dataset's cache are what they were before lenses).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub color_lens: Option<CameraLens>,
-}
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Header {
@@ -99,93 +87,11 @@ pub struct FrameStore {
     sequences: Vec<(String, Range<usize>)>,
 }
 
-/// 64-bit FNV-1a.
-struct Fnv(u64);
-
-impl Fnv {
-    fn new() -> Fnv {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.write(&v.to_le_bytes());
-    }
-}
-
-/// 64-bit FNV-1a of `bytes`, 16 hex digits: the content hash the caches are keyed by.
-pub fn content_hash(bytes: &[u8]) -> String {
-    let mut h = Fnv::new();
-    h.write(bytes);
-    format!("{:016x}", h.0)
-}
-
-fn hash_file(h: &mut Fnv, path: &Path) -> Result<(), DataError> {
-    let meta = std::fs::metadata(path).map_err(|e| DataError::io(path, e))?;
-    let mtime = meta
-        .modified()
-        .ok()
-        .and_then(|t| t.duration_since(UNIX_EPOCH).ok())
-        .map_or(0, |d| d.as_nanos());
-    h.write(path.as_os_str().as_encoded_bytes());
-    h.write_u64(meta.len());
-    h.write(&mtime.to_le_bytes());
-    Ok(())
-}
-
 fn frame_bytes(spec: &StoreSpec) -> usize {
     let plane = spec.width as usize * spec.height as usize;
     let color = if spec.mode.uses_color() { 3 * plane } else { 0 };
     let depth = if spec.mode.uses_depth() { 2 * plane } else { 0 };
     color + depth
-}
-
-impl CacheKey {
-    /// The key of a split of `dataset` at `store`, from the files as they are now.
-    pub fn new(dataset: &Dataset, split: Split, store: &StoreSpec) -> Result<CacheKey, DataError> {
-        let mut h = Fnv::new();
-        let mut count = 0;
-        for f in dataset.frames(split) {
-            if store.mode.uses_color() {
-                hash_file(&mut h, &f.color)?;
-            }
-            if let Some(d) = f.depth.as_ref().filter(|_| store.mode.uses_depth()) {
-                hash_file(&mut h, d)?;
-            }
-            h.write(f.sequence.as_bytes());
-            h.write_u64(f.index as u64);
-            count += 1;
-        }
-        h.write_u64(dataset.depth_units_per_metre().to_bits());
-        let dataset_root = dataset
-            .root
-            .canonicalize()
-            .unwrap_or_else(|_| dataset.root.clone());
-        Ok(CacheKey {
-            version: FORMAT_VERSION,
-            dataset_root,
-            split,
-            store: *store,
-            frame_count: count,
-            frames_hash: format!("{:016x}", h.0),
-            color_lens: dataset.color_lens(),
-        })
-    }
-
-    /// File stem of the cache in its directory.
-    fn stem(&self, scene: &str) -> String {
-        let mut h = Fnv::new();
-        h.write(serde_json::to_string(self).unwrap_or_default().as_bytes());
-        let s = &self.store;
-        format!(
-            "{scene}-{}-{}-{}x{}-{:016x}",
-            self.split, s.mode, s.width, s.height, h.0
-        )
-    }
 }
 
 /// Encodes one stored frame into its cache bytes.
@@ -275,6 +181,7 @@ impl FrameStore {
         let json =
             serde_json::to_string_pretty(&header).map_err(|e| DataError::file(&json_path, e.to_string()))?;
         write_bytes_atomic(&json_path, json.as_bytes())?;
+        inventory::remove_superseded(cache_dir, &header.key)?;
         Ok((store, CacheStatus::after_lookup(damaged)))
     }
 
