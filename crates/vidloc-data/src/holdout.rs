@@ -192,11 +192,24 @@ fn part_label(part: &SequencePart, dataset: &Dataset) -> String {
 }
 
 fn describe_parts(parts: &[SequencePart], dataset: &Dataset) -> String {
-    parts
-        .iter()
-        .map(|p| part_label(p, dataset))
-        .collect::<Vec<_>>()
-        .join(", ")
+    let labels: Vec<String> = parts.iter().map(|p| part_label(p, dataset)).collect();
+    name_list(&labels)
+}
+
+/// Names joined by ", ", the middle elided beyond eight (a scene of 500 walks is named by its
+/// first six, its last and the count, so that a log line stays a line).
+pub fn name_list<S: AsRef<str>>(names: &[S]) -> String {
+    const LISTED: usize = 8;
+    let n = names.len();
+    let join = |names: &[S]| names.iter().map(AsRef::as_ref).collect::<Vec<_>>().join(", ");
+    if n <= LISTED {
+        return join(names);
+    }
+    format!(
+        "{}, …, {} ({n} in all)",
+        join(&names[..LISTED - 2]),
+        names[n - 1].as_ref()
+    )
 }
 
 /// Frames of a sequence of `n` frames held out by a tail of `fraction`.

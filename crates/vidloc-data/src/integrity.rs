@@ -60,6 +60,11 @@ impl Digest {
         Ok((Digest(hasher.digest128()), len))
     }
 
+    /// A digest computed from the pieces of a content, in order ([`DigestBuilder::update`]).
+    pub fn builder() -> DigestBuilder {
+        DigestBuilder(Box::new(Xxh3::new()))
+    }
+
     /// Parses 32 lowercase hex digits (the only form written).
     pub fn parse(text: &str) -> Option<Digest> {
         let canonical = text.len() == 32 && text.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f'));
@@ -67,6 +72,22 @@ impl Digest {
             .then(|| u128::from_str_radix(text, 16).ok())
             .flatten()
             .map(Digest)
+    }
+}
+
+/// The digest of a content written piece by piece: the same as [`Digest::of`] of the pieces
+/// joined.
+pub struct DigestBuilder(Box<Xxh3>);
+
+impl DigestBuilder {
+    /// Adds the next piece.
+    pub fn update(&mut self, bytes: &[u8]) {
+        self.0.update(bytes);
+    }
+
+    /// The digest of everything added.
+    pub fn finish(&self) -> Digest {
+        Digest(self.0.digest128())
     }
 }
 

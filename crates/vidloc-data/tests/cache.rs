@@ -30,16 +30,16 @@ fn cached_tensors_equal_decoded_tensors() {
     let direct = load_frames_chw(&Preprocess { store: spec, view }, &frames, 1000.0, 0).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     for (i, d) in direct.iter().enumerate() {
-        let t = loaded.tensor(i, &view, &mut rng);
+        let t = loaded.tensor(i, &view, &mut rng).unwrap();
         assert_eq!(t.len(), 4 * 4 * 4);
         // Depth is cached in whole millimetres.
         assert!(t.iter().zip(d).all(|(a, b)| (a - b).abs() < 1e-3), "frame {i}");
-        assert_eq!(built.stored(i), loaded.stored(i));
+        assert_eq!(built.stored(i).unwrap(), loaded.stored(i).unwrap());
     }
     // A clip tensor is the frames' tensors one after another under one draw.
-    let clip = loaded.clip_tensor(&[2, 0], &view, &mut rng);
+    let clip = loaded.clip_tensor(&[2, 0], &view, &mut rng).unwrap();
     assert_eq!(clip.len(), 2 * 64);
-    assert_eq!(&clip[..64], loaded.tensor(2, &view, &mut rng).as_slice());
+    assert_eq!(&clip[..64], loaded.tensor(2, &view, &mut rng).unwrap().as_slice());
 }
 
 #[test]
@@ -64,7 +64,7 @@ fn changed_images_invalidate_the_cache() {
     .unwrap();
     let (store, status) = FrameStore::open_or_build(&ds, Split::Test, &spec, &cache_dir).unwrap();
     assert_eq!(status, CacheStatus::Built);
-    assert!(store.stored(0).rgb.unwrap().data.iter().all(|&v| v == 7));
+    assert!(store.stored(0).unwrap().rgb.unwrap().data.iter().all(|&v| v == 7));
     // Another resolution or mode is another cache.
     let other = StoreSpec {
         width: 4,
@@ -104,7 +104,7 @@ fn a_truncated_cache_is_rebuilt() {
     let (store, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
     assert!(matches!(status, CacheStatus::Rebuilt(_)), "{status:?}");
     // Depth ramp of frame 1 (pixel p: 0.5 + 0.01 p + 0.1 m, pixel 0 invalid) survives in mm.
-    let d = store.stored(1).depth.unwrap();
+    let d = store.stored(1).unwrap().depth.unwrap();
     assert_eq!(d.data[0], 0.0);
     assert!((d.data[10] - 0.7).abs() < 1e-6);
 }
@@ -143,7 +143,9 @@ fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
         mode: InputMode::Rgbd,
     };
     let cache_dir = tmp.path().join("cache");
-    let (built, _) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    // The frames as decoded, in memory (a store reads its cache file, which this test damages).
+    let built = FrameStore::decode(&ds, Split::Train, &spec).unwrap();
     let file_with = |ext: &str| {
         std::fs::read_dir(&cache_dir)
             .unwrap()
@@ -172,7 +174,7 @@ fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
             ),
             other => panic!("{other:?}"),
         }
-        assert!((0..store.len()).all(|i| store.stored(i) == built.stored(i)));
+        assert!((0..store.len()).all(|i| store.stored(i).unwrap() == built.stored(i).unwrap()));
         assert_eq!(std::fs::read(&frames).unwrap(), original, "rewritten");
     }
     // An unreadable header too.
@@ -204,4 +206,36 @@ fn the_cache_does_not_depend_on_how_the_dataset_root_is_spelled() {
     let through_link = Dataset::open(&link).unwrap();
     let (_, status) = FrameStore::open_or_build(&through_link, Split::Train, &spec, &cache_dir).unwrap();
     assert_eq!(status, CacheStatus::Loaded);
+}
+
+#[test]
+fn a_store_reads_its_frames_from_the_cache_file_and_errs_when_it_is_cut_short() {
+    let (tmp, root) = common::small_scene();
+    let spec = StoreSpec {
+        width: 8,
+        height: 6,
+        mode: InputMode::Rgbd,
+    };
+    let cache_dir = tmp.path().join("cache");
+    let ds = Dataset::open(&root).unwrap();
+    let (store, _) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
+    let decoded = FrameStore::decode(&ds, Split::Train, &spec).unwrap();
+    assert_eq!(store.size_bytes(), decoded.size_bytes());
+    for i in 0..store.len() {
+        assert_eq!(store.stored(i).unwrap(), decoded.stored(i).unwrap(), "frame {i}");
+    }
+    // The frames are read as asked: a file truncated under an open store is an error naming it.
+    let data = std::fs::read_dir(&cache_dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "frames"))
+        .unwrap();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&data)
+        .unwrap()
+        .set_len(10)
+        .unwrap();
+    let err = store.stored(2).unwrap_err().to_string();
+    assert!(err.contains(data.file_name().unwrap().to_str().unwrap()), "{err}");
 }

@@ -221,3 +221,15 @@ fn rules_parse_from_and_print_to_their_config_strings() {
     }
     assert_eq!(ValidationRule::default(), ValidationRule::Auto);
 }
+
+#[test]
+fn long_name_lists_are_elided_in_the_middle() {
+    use vidloc_data::holdout::name_list;
+    let names: Vec<String> = (1..=500).map(|i| format!("seq-{i:02}")).collect();
+    assert_eq!(
+        name_list(&names),
+        "seq-01, seq-02, seq-03, seq-04, seq-05, seq-06, …, seq-500 (500 in all)"
+    );
+    assert_eq!(name_list(&names[..8]), names[..8].join(", "));
+    assert_eq!(name_list::<&str>(&[]), "");
+}

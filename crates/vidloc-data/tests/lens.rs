@@ -564,7 +564,7 @@ fn a_distorted_transforms_dataset_decodes_undistorted_everywhere() {
     };
     // The frame cache (training, validation, feature caches).
     let store = FrameStore::decode(&ds, Split::Train, &spec).unwrap();
-    let cached = store.stored(0).rgb.unwrap();
+    let cached = store.stored(0).unwrap().rgb.unwrap();
     let (max, _) = compare(&cached.data, &want);
     assert!(max <= 1, "frame store differs from cv2.undistort by {max}");
     // Prediction on the dataset's sequence (what vidloc-nn's predict calls).
@@ -614,7 +614,10 @@ fn the_cache_key_changes_with_the_distortion() {
     assert_eq!(status, CacheStatus::Built);
     // The pinhole dataset decodes exactly as before.
     let frame = &pinhole.sequences[0].frames[0];
-    assert_eq!(plain.stored(0).rgb.unwrap(), load_rgb(&frame.color).unwrap());
+    assert_eq!(
+        plain.stored(0).unwrap().rgb.unwrap(),
+        load_rgb(&frame.color).unwrap()
+    );
     assert_eq!(
         spec.decode_sequence_frame(&pinhole.sequences[0], 0, 1000.0)
             .unwrap(),
@@ -630,7 +633,7 @@ fn the_cache_key_changes_with_the_distortion() {
         CacheStatus::Built,
         "a pinhole cache is not reused for a distorted lens"
     );
-    assert_ne!(undistorted.stored(0), plain.stored(0));
+    assert_ne!(undistorted.stored(0).unwrap(), plain.stored(0).unwrap());
     let (_, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
     assert_eq!(status, CacheStatus::Loaded);
     // Reopened without the distortion, prediction decodes the files as they are again.

@@ -543,7 +543,7 @@ impl FrameSource<'_> {
                 let stored = spec.decode_sequence_frame(seq, i, *units)?;
                 Ok(view.tensor(&stored, spec.mode, &mut no_rng))
             }
-            FrameSource::Store { store, range, view } => Ok(store.tensor(range.start + i, view, &mut no_rng)),
+            FrameSource::Store { store, range, view } => store.tensor(range.start + i, view, &mut no_rng),
         }
     }
 }

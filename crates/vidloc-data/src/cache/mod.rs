@@ -18,11 +18,14 @@
 //! rebuilt, and the entries it supersedes are removed ([`inventory::remove_superseded`]: a
 //! directory holds one cache per split, resolution and mode of a dataset). The header holds the XXH3-128 digest of the `.frames` file ([`crate::integrity`]):
 //! a damaged cache (a flipped byte, a truncation, an unreadable header) is rebuilt too, and
-//! [`CacheStatus::Rebuilt`] says why, for the caller's warning. [`FrameStore`] is the in-memory
-//! form, read in one `read` call. [`inventory`] lists and cleans a cache directory.
+//! [`CacheStatus::Rebuilt`] says why, for the caller's warning. [`FrameStore`] reads a cached split
+//! frame by frame from its file (positioned reads, from any thread), so a process holds none of it:
+//! the kernel's page cache keeps what fits in memory (a split of 100 000 frames is 1.5 GB at
+//! 64×48 RGB-D, 44 GB at 7-Scenes' 341×256). [`inventory`] lists and cleans a cache directory.
 
+use std::borrow::Cow;
 use std::ops::Range;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rand::RngCore;
@@ -30,7 +33,7 @@ use rayon::prelude::*;
 
 use crate::atomic::{write_atomic, write_bytes_atomic};
 use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
-use crate::integrity::{Digest, check_content};
+use crate::integrity::{ALGORITHM, Digest, mismatch};
 use crate::text::read_to_string;
 use crate::{DataError, Dataset, Frame, Split};
 
@@ -78,13 +81,45 @@ pub enum Lookup<T> {
     Damaged(String),
 }
 
-/// The decoded frames of one split at one resolution and input mode, in memory.
-#[derive(Debug, Clone)]
+/// The decoded frames of one split at one resolution and input mode.
+#[derive(Debug)]
 pub struct FrameStore {
     spec: StoreSpec,
     frame_bytes: usize,
-    bytes: Vec<u8>,
+    count: usize,
+    frames: Frames,
     sequences: Vec<(String, Range<usize>)>,
+}
+
+/// Where a store's frames are.
+#[derive(Debug)]
+enum Frames {
+    /// In memory: a split decoded without a cache ([`FrameStore::decode`]).
+    Memory(Vec<u8>),
+    /// In the cache file (checked against its digest when opened), read frame by frame. The
+    /// file is never changed in place: a rebuild replaces it by a rename, which an open store
+    /// does not see (it keeps reading the file it opened).
+    File { file: std::fs::File, path: PathBuf },
+}
+
+/// Fills `buf` from `file` at byte `offset` without moving a shared cursor (threads read at once).
+#[cfg(unix)]
+fn read_exact_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+    std::os::unix::fs::FileExt::read_exact_at(file, buf, offset)
+}
+
+#[cfg(windows)]
+fn read_exact_at(file: &std::fs::File, mut buf: &mut [u8], mut offset: u64) -> std::io::Result<()> {
+    while !buf.is_empty() {
+        match std::os::windows::fs::FileExt::seek_read(file, buf, offset)? {
+            0 => return Err(std::io::ErrorKind::UnexpectedEof.into()),
+            n => {
+                buf = &mut buf[n..];
+                offset += n as u64;
+            }
+        }
+    }
+    Ok(())
 }
 
 fn frame_bytes(spec: &StoreSpec) -> usize {
@@ -126,29 +161,37 @@ fn sequence_ranges(dataset: &Dataset, split: Split) -> Vec<(String, Range<usize>
 impl FrameStore {
     /// Decodes every frame of a split (in parallel) into memory, without touching disk.
     pub fn decode(dataset: &Dataset, split: Split, spec: &StoreSpec) -> Result<FrameStore, DataError> {
-        let frames: Vec<&Frame> = dataset.frames(split).collect();
-        let fb = frame_bytes(spec);
-        let units = dataset.depth_units_per_metre();
-        let lens = dataset.color_lens();
-        let mut bytes = Vec::with_capacity(frames.len() * fb);
-        for batch in frames.chunks(BATCH) {
-            let encoded: Vec<Vec<u8>> = batch
-                .par_iter()
-                .map(|f| {
-                    let stored = spec.decode_frame_undistorted(f, units, lens.as_ref())?;
-                    let mut out = Vec::with_capacity(fb);
-                    encode(&stored, &mut out);
-                    Ok(out)
-                })
-                .collect::<Result<_, DataError>>()?;
-            for e in encoded {
-                bytes.extend_from_slice(&e);
-            }
-        }
+        let mut bytes = Vec::with_capacity(dataset.frame_count(split) * frame_bytes(spec));
+        let count = decode_batches(dataset, split, spec, |batch| {
+            bytes.extend_from_slice(batch);
+            Ok(())
+        })?;
         Ok(FrameStore {
             spec: *spec,
-            frame_bytes: fb,
-            bytes,
+            frame_bytes: frame_bytes(spec),
+            count,
+            frames: Frames::Memory(bytes),
+            sequences: sequence_ranges(dataset, split),
+        })
+    }
+
+    /// A store reading the `count` frames of `path`.
+    fn open_file(
+        path: &Path,
+        spec: &StoreSpec,
+        count: usize,
+        dataset: &Dataset,
+        split: Split,
+    ) -> Result<FrameStore, DataError> {
+        let file = std::fs::File::open(path).map_err(|e| DataError::io(path, e))?;
+        Ok(FrameStore {
+            spec: *spec,
+            frame_bytes: frame_bytes(spec),
+            count,
+            frames: Frames::File {
+                file,
+                path: path.to_path_buf(),
+            },
             sequences: sequence_ranges(dataset, split),
         })
     }
@@ -171,17 +214,35 @@ impl FrameStore {
             Lookup::Damaged(reason) => Some(reason),
         };
         std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
-        let store = FrameStore::decode(dataset, split, spec)?;
-        write_atomic(&data_path, |w| w.write_all(&store.bytes))?;
+        // Decoded batch by batch into the file: never the whole split in memory.
+        let mut digest = Digest::builder();
+        let mut failure = None;
+        let mut count = 0;
+        write_atomic(&data_path, |w| {
+            let written = decode_batches(dataset, split, spec, |batch| {
+                digest.update(batch);
+                w.write_all(batch).map_err(|e| DataError::io(&data_path, e))
+            });
+            match written {
+                Ok(n) => count = n,
+                Err(e) => failure = Some(e),
+            }
+            match failure {
+                Some(_) => Err(std::io::Error::other("decoding failed")),
+                None => Ok(()),
+            }
+        })
+        .or_else(|e| failure.take().map_or(Err(e), Err))?;
         let header = Header {
             key,
-            frame_bytes: store.frame_bytes,
-            content: Digest::of(&store.bytes),
+            frame_bytes: frame_bytes(spec),
+            content: digest.finish(),
         };
         let json =
             serde_json::to_string_pretty(&header).map_err(|e| DataError::file(&json_path, e.to_string()))?;
         write_bytes_atomic(&json_path, json.as_bytes())?;
         inventory::remove_superseded(cache_dir, &header.key)?;
+        let store = FrameStore::open_file(&data_path, spec, count, dataset, split)?;
         Ok((store, CacheStatus::after_lookup(damaged)))
     }
 
@@ -208,31 +269,33 @@ impl FrameStore {
         if header.key != *key || header.frame_bytes != frame_bytes(&key.store) {
             return Ok(Lookup::Absent);
         }
-        let bytes = std::fs::read(data_path).map_err(|e| DataError::io(data_path, e))?;
-        if let Err(damage) = check_content(
-            &bytes,
-            header.frame_bytes * key.frame_count,
-            header.content,
-            data_path,
-        ) {
-            return Ok(Lookup::Damaged(damage.to_string()));
+        // The whole file is read once, for its digest, and then frame by frame as asked.
+        let (digest, len) = Digest::of_file(data_path)?;
+        let expected_len = header.frame_bytes * key.frame_count;
+        if len != expected_len as u64 || digest != header.content {
+            let detail = format!(
+                "{len} bytes read, {expected_len} written with {ALGORITHM} {}",
+                header.content
+            );
+            return Ok(Lookup::Damaged(mismatch(data_path, detail).to_string()));
         }
-        Ok(Lookup::Found(FrameStore {
-            spec: key.store,
-            frame_bytes: header.frame_bytes,
-            bytes,
-            sequences: sequence_ranges(dataset, split),
-        }))
+        Ok(Lookup::Found(FrameStore::open_file(
+            data_path,
+            &key.store,
+            key.frame_count,
+            dataset,
+            split,
+        )?))
     }
 
     /// Number of frames.
     pub fn len(&self) -> usize {
-        self.bytes.len().checked_div(self.frame_bytes).unwrap_or(0)
+        self.count
     }
 
     /// Whether there are no frames.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.count == 0
     }
 
     /// Resolution and mode of the stored frames.
@@ -246,20 +309,32 @@ impl FrameStore {
         &self.sequences
     }
 
-    /// Bytes in memory.
+    /// Bytes of the stored frames (in memory or in the cache file).
     pub fn size_bytes(&self) -> usize {
-        self.bytes.len()
+        self.count * self.frame_bytes
     }
 
-    fn frame(&self, i: usize) -> &[u8] {
-        &self.bytes[i * self.frame_bytes..(i + 1) * self.frame_bytes]
+    /// Frame `i`'s bytes. Panics if `i ≥ len()`.
+    fn frame(&self, i: usize) -> Result<Cow<'_, [u8]>, DataError> {
+        assert!(i < self.count, "frame {i} of a store of {} frames", self.count);
+        let fb = self.frame_bytes;
+        match &self.frames {
+            Frames::Memory(bytes) => Ok(Cow::Borrowed(&bytes[i * fb..(i + 1) * fb])),
+            Frames::File { file, path } => {
+                let mut buf = vec![0; fb];
+                read_exact_at(file, &mut buf, (i * fb) as u64).map_err(|e| DataError::io(path, e))?;
+                Ok(Cow::Owned(buf))
+            }
+        }
     }
 
-    /// Frame `i` as images (8-bit colour, depth in metres). Panics if `i ≥ len()`.
-    pub fn stored(&self, i: usize) -> StoredFrame {
+    /// Frame `i` as images (8-bit colour, depth in metres). Panics if `i ≥ len()`; an error when
+    /// the cache file cannot be read.
+    pub fn stored(&self, i: usize) -> Result<StoredFrame, DataError> {
         let (w, h) = (self.spec.width, self.spec.height);
         let plane = w as usize * h as usize;
-        let mut bytes = self.frame(i);
+        let frame = self.frame(i)?;
+        let mut bytes: &[u8] = &frame;
         let rgb = self.spec.mode.uses_color().then(|| {
             let (c, rest) = bytes.split_at(3 * plane);
             bytes = rest;
@@ -277,23 +352,60 @@ impl FrameStore {
                 .map(|b| u16::from_le_bytes([b[0], b[1]]) as f32 / 1000.0)
                 .collect(),
         });
-        StoredFrame { rgb, depth }
+        Ok(StoredFrame { rgb, depth })
     }
 
     /// Frame `i`'s `C×H×W` tensor under `view` (augmentation drawn from `rng`).
-    pub fn tensor(&self, i: usize, view: &View, rng: &mut dyn RngCore) -> Vec<f32> {
-        view.tensor(&self.stored(i), self.spec.mode, rng)
+    pub fn tensor(&self, i: usize, view: &View, rng: &mut dyn RngCore) -> Result<Vec<f32>, DataError> {
+        Ok(view.tensor(&self.stored(i)?, self.spec.mode, rng))
     }
 
     /// A clip's `T×C×H×W` tensor: one crop position and one jitter draw for the whole clip.
-    pub fn clip_tensor(&self, indices: &[usize], view: &View, rng: &mut dyn RngCore) -> Vec<f32> {
+    pub fn clip_tensor(
+        &self,
+        indices: &[usize],
+        view: &View,
+        rng: &mut dyn RngCore,
+    ) -> Result<Vec<f32>, DataError> {
         let draw = view.draw(self.spec.width, self.spec.height, rng);
         let mut out = Vec::new();
         for &i in indices {
-            out.extend(view.tensor_drawn(&self.stored(i), self.spec.mode, &draw));
+            out.extend(view.tensor_drawn(&self.stored(i)?, self.spec.mode, &draw));
         }
-        out
+        Ok(out)
     }
+}
+
+/// Decodes the frames of a split in parallel batches of [`BATCH`], handing each batch's bytes
+/// (frames in split order) to `sink`; the number of frames.
+fn decode_batches(
+    dataset: &Dataset,
+    split: Split,
+    spec: &StoreSpec,
+    mut sink: impl FnMut(&[u8]) -> Result<(), DataError>,
+) -> Result<usize, DataError> {
+    let frames: Vec<&Frame> = dataset.frames(split).collect();
+    let fb = frame_bytes(spec);
+    let units = dataset.depth_units_per_metre();
+    let lens = dataset.color_lens();
+    let mut batch_bytes = Vec::with_capacity(BATCH.min(frames.len()) * fb);
+    for batch in frames.chunks(BATCH) {
+        let encoded: Vec<Vec<u8>> = batch
+            .par_iter()
+            .map(|f| {
+                let stored = spec.decode_frame_undistorted(f, units, lens.as_ref())?;
+                let mut out = Vec::with_capacity(fb);
+                encode(&stored, &mut out);
+                Ok(out)
+            })
+            .collect::<Result<_, DataError>>()?;
+        batch_bytes.clear();
+        for e in &encoded {
+            batch_bytes.extend_from_slice(e);
+        }
+        sink(&batch_bytes)?;
+    }
+    Ok(frames.len())
 }
 
 /// Loader throughput measured by [`bench_load`].
@@ -304,7 +416,8 @@ pub struct LoadBench {
     pub first_pass_fps: f64,
     /// Cached pass: read the cache file and make every tensor.
     pub cached_pass_fps: f64,
-    /// In-memory epoch: make every tensor from the store already loaded (no I/O).
+    /// Epoch from the open store: every tensor made from the stored frames (the cache file, by
+    /// now in the page cache), nothing decoded or checked.
     pub in_memory_fps: f64,
     /// Whether the first pass found an existing cache (then it was not a decoding pass).
     pub first_pass_was_cached: bool,
@@ -322,30 +435,28 @@ pub fn bench_load(
     cache_dir: &Path,
     seed: u64,
 ) -> Result<LoadBench, DataError> {
-    let epoch = |store: &FrameStore| {
-        let checksum: f64 = (0..store.len())
+    let epoch = |store: &FrameStore| -> Result<(), DataError> {
+        let sums: Vec<f64> = (0..store.len())
             .into_par_iter()
             .map(|i| {
                 let mut rng = frame_rng(seed, i as u64);
-                store
-                    .tensor(i, view, &mut rng)
-                    .iter()
-                    .map(|&v| v as f64)
-                    .sum::<f64>()
+                let t = store.tensor(i, view, &mut rng)?;
+                Ok(t.iter().map(|&v| v as f64).sum::<f64>())
             })
-            .sum();
-        std::hint::black_box(checksum);
+            .collect::<Result<_, DataError>>()?;
+        std::hint::black_box(sums.iter().sum::<f64>());
+        Ok(())
     };
     let pass = || -> Result<(f64, CacheStatus, FrameStore), DataError> {
         let t = Instant::now();
         let (store, status) = FrameStore::open_or_build(dataset, split, spec, cache_dir)?;
-        epoch(&store);
+        epoch(&store)?;
         Ok((store.len() as f64 / t.elapsed().as_secs_f64(), status, store))
     };
     let (first, status, _) = pass()?;
     let (cached, _, store) = pass()?;
     let t = Instant::now();
-    epoch(&store);
+    epoch(&store)?;
     let in_memory = store.len() as f64 / t.elapsed().as_secs_f64();
     Ok(LoadBench {
         frames: store.len(),

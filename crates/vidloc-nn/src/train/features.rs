@@ -24,6 +24,7 @@
 //! the same data with another head, learning rate or clip length computes nothing, and other
 //! weights recompute. Both files are written atomically, the `.json` last.
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use burn::prelude::*;
@@ -31,7 +32,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, Lookup, content_hash};
 use vidloc_data::image::View;
-use vidloc_data::integrity::{Digest, check_content};
+use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
 use vidloc_data::{DataError, Dataset, Split};
 
 use crate::backbone::Backbone;
@@ -44,6 +45,8 @@ use crate::train::samples::EpochData;
 
 /// Frames per backbone pass when features are computed.
 const FRAMES_PER_PASS: usize = 64;
+/// Feature values per piece when the cache file is written or read (1 MiB).
+const VALUES_PER_PIECE: usize = 1 << 18;
 
 /// How the frames are presented to the backbone for the cache.
 #[derive(Debug, Clone, Copy)]
@@ -80,7 +83,7 @@ impl FeatureCache {
         views: &FeatureViews,
         rng: &mut impl Rng,
         device: &Device,
-    ) -> FeatureCache {
+    ) -> Result<FeatureCache, DataError> {
         let frames = store.len();
         let dim = backbone.out_dim();
         let channels = store.spec().mode.channels();
@@ -97,7 +100,7 @@ impl FeatureCache {
                 let end = (start + FRAMES_PER_PASS).min(frames);
                 let mut pixels = Vec::with_capacity((end - start) * channels * w * h);
                 for i in start..end {
-                    let mut frame = store.tensor(i, view, rng);
+                    let mut frame = store.tensor(i, view, rng)?;
                     if view_index > 0 && views.channel_gain > 0.0 {
                         let a = views.channel_gain;
                         let gains = std::array::from_fn(|_| rng.random_range(1.0 - a..=1.0 + a));
@@ -111,12 +114,12 @@ impl FeatureCache {
                 values.extend(features.try_into_vec_as::<f32>().expect("float tensor data"));
             }
         }
-        FeatureCache {
+        Ok(FeatureCache {
             dim,
             frames,
             views: count,
             values,
-        }
+        })
     }
 
     /// Mean over dimensions of the per-dimension mean and standard deviation of the features
@@ -222,17 +225,40 @@ impl FeatureCache {
         if header.key != *key {
             return Lookup::Absent;
         }
-        let Ok(bytes) = std::fs::read(data_path) else {
+        let expected = header.dim * header.frames * key.views * 4;
+        let Ok(mut file) = std::fs::File::open(data_path) else {
             return Lookup::Absent;
         };
-        let expected = header.dim * header.frames * key.views * 4;
-        if let Err(damage) = check_content(&bytes, expected, header.content, data_path) {
-            return Lookup::Damaged(damage.to_string());
+        let len = file.metadata().map_or(0, |m| m.len());
+        let damaged = |detail: String| Lookup::Damaged(mismatch(data_path, detail).to_string());
+        if len != expected as u64 {
+            return damaged(format!("{len} bytes, {expected} written"));
         }
-        let values = bytes
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect();
+        // In pieces (whole values: both sizes are multiples of 4), so that the features are never
+        // held twice.
+        let mut digest = Digest::builder();
+        let mut values = Vec::with_capacity(expected / 4);
+        let mut piece = vec![0u8; 4 * VALUES_PER_PIECE];
+        let mut left = expected;
+        while left > 0 {
+            let n = left.min(piece.len());
+            if let Err(e) = file.read_exact(&mut piece[..n]) {
+                return damaged(format!("unreadable after {} bytes: {e}", expected - left));
+            }
+            digest.update(&piece[..n]);
+            values.extend(
+                piece[..n]
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            );
+            left -= n;
+        }
+        if digest.finish() != header.content {
+            return damaged(format!(
+                "{expected} bytes read, written with {ALGORITHM} {}",
+                header.content
+            ));
+        }
         Lookup::Found(FeatureCache {
             dim: header.dim,
             frames: header.frames,
@@ -242,13 +268,23 @@ impl FeatureCache {
     }
 
     fn write(&self, key: &FeatureKey, data_path: &Path, json_path: &Path) -> Result<(), DataError> {
-        let bytes: Vec<u8> = self.values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        vidloc_data::atomic::write_bytes_atomic(data_path, &bytes)?;
+        // In pieces, so that the features are never held twice.
+        let mut digest = Digest::builder();
+        vidloc_data::atomic::write_atomic(data_path, |w| {
+            let mut piece = Vec::with_capacity(4 * VALUES_PER_PIECE);
+            for values in self.values.chunks(VALUES_PER_PIECE) {
+                piece.clear();
+                piece.extend(values.iter().flat_map(|v| v.to_le_bytes()));
+                digest.update(&piece);
+                w.write_all(&piece)?;
+            }
+            Ok(())
+        })?;
         let header = FeatureHeader {
             key: key.clone(),
             dim: self.dim,
             frames: self.frames,
-            content: Digest::of(&bytes),
+            content: digest.finish(),
         };
         let json =
             serde_json::to_string_pretty(&header).map_err(|e| DataError::file(json_path, e.to_string()))?;
@@ -316,7 +352,7 @@ pub fn training_features(
     };
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     rng.set_stream(2);
-    let cache = FeatureCache::compute(&backbone, &data.store, &views, &mut rng, device);
+    let cache = FeatureCache::compute(&backbone, &data.store, &views, &mut rng, device)?;
     std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
     cache.write(&key, &data_path, &json_path)?;
     Ok((cache, CacheStatus::after_lookup(damaged), data_path))

@@ -182,7 +182,7 @@ pub fn train(
         "dataset {} ({}): training on {} ({} samples of {} frames), validating on {}; frames {}",
         dataset.name,
         dataset.root.display(),
-        data.train_sequences.join(", "),
+        vidloc_data::holdout::name_list(&data.train_sequences),
         data.samples.len(),
         if config.model.kind.is_sequence() {
             lengths_text(&config.clip.training_lengths())
@@ -321,7 +321,7 @@ pub fn train(
                 let (features, targets) = cache.batch(&data, ids, &mut augment, &train_device);
                 features::head_loss(&network, features, targets, weights, config.train.feature_dropout)
             } else {
-                let (clips, targets) = data.batch(ids, &mut augment, &train_device);
+                let (clips, targets) = data.batch(ids, &mut augment, &train_device)?;
                 match network.forward(clips, Stochastic::On) {
                     SequenceOutput::Pose(poses) => pose_loss(poses, targets, weights),
                     SequenceOutput::Mixture(mixture) => mixture_nll(&mixture, targets),

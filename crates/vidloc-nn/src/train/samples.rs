@@ -286,7 +286,12 @@ impl EpochData {
     ///
     /// - returns clips `[batch, T, C, H, W]` and targets `[batch, T, 7]`; every clip draws one crop
     ///   position and one colour jitter from `rng` for all its frames.
-    pub fn batch(&self, ids: &[usize], rng: &mut impl Rng, device: &Device) -> (Tensor<5>, Tensor<3>) {
+    pub fn batch(
+        &self,
+        ids: &[usize],
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Result<(Tensor<5>, Tensor<3>), DataError> {
         let t = self.samples[ids[0]].len();
         let mode = self.store.spec().mode;
         let (w, h) = (self.view.width as usize, self.view.height as usize);
@@ -294,7 +299,7 @@ impl EpochData {
         let mut targets = Vec::with_capacity(ids.len() * t * POSE_DIM);
         for &id in ids {
             let clip = &self.samples[id];
-            let mut clip_pixels = self.store.clip_tensor(clip, &self.view, rng);
+            let mut clip_pixels = self.store.clip_tensor(clip, &self.view, rng)?;
             if self.channel_gain > 0.0 {
                 let a = self.channel_gain;
                 let gains = std::array::from_fn(|_| rng.random_range(1.0 - a..=1.0 + a));
@@ -310,7 +315,7 @@ impl EpochData {
             device,
         );
         let targets = Tensor::from_data(TensorData::new(targets, [ids.len(), t, POSE_DIM]), device);
-        (clips, targets)
+        Ok((clips, targets))
     }
 }
 
