@@ -5,8 +5,8 @@
 #
 #   synth → train PoseNet (posenet-room.toml, one epoch) → train VidLoc on its frozen backbone
 #   (vidloc-room.toml, one epoch, one feature view) → eval (both runs, 4 MC samples) →
-#   forest train (the forest's defaults: 5 trees of 500 frames, leaves refilled from every
-#   training frame)
+#   forest train (the forest's defaults: 5 trees grown and refilled on 500 frames each, so its
+#   work does not grow with the frame count; the dataset is still listed and sampled whole)
 #
 # and each stage's wall time and peak RSS (GNU time) and the disk held by the dataset, its caches
 # (decoded frames, backbone features) and the runs are written to OUT/scale.csv, one row per
