@@ -217,6 +217,32 @@ def sevenscenes(src, out, first, count):
 # KITTI odometry excerpt -> COLMAP text model
 
 
+def colmap_image_line(i, c2w, name):
+    """One image of a COLMAP images.txt (and its empty POINTS2D line) from a 3x4 camera-to-world
+    matrix in OpenCV camera axes: COLMAP stores world-to-camera as qw qx qy qz tx ty tz."""
+    r, t = c2w[:, :3], c2w[:, 3]
+    rw = r.T  # world-to-camera
+    tw = -rw @ t
+    q = mat_to_quat_xyzw(rw)
+    return (f"{i} {q[3]:.10f} {q[0]:.10f} {q[1]:.10f} {q[2]:.10f} "
+            f"{tw[0]:.8f} {tw[1]:.8f} {tw[2]:.8f} 1 {name}\n\n")
+
+
+def write_colmap_pinhole(out, camera, lines, note):
+    """OUT/sparse/0/cameras.txt (one PINHOLE camera: w, h, fx, fy, cx, cy) and images.txt (its
+    header, then `note` as a comment line, then `lines`)."""
+    w, h, fx, fy, cx, cy = camera
+    with open(os.path.join(out, "sparse", "0", "cameras.txt"), "w") as f:
+        f.write("# Camera list with one line of data per camera:\n"
+                "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n")
+        f.write(f"1 PINHOLE {w} {h} {fx:.6f} {fy:.6f} {cx:.6f} {cy:.6f}\n")
+    with open(os.path.join(out, "sparse", "0", "images.txt"), "w") as f:
+        f.write("# Image list with two lines of data per image:\n"
+                "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+                "#   POINTS2D[] as (X, Y, POINT3D_ID)\n" + note)
+        f.writelines(lines)
+
+
 def kitti(seq, out, name, chunk, test_every):
     calib = {}
     with open(os.path.join(seq, "calib.txt")) as f:
@@ -246,22 +272,9 @@ def kitti(seq, out, name, chunk, test_every):
     for i, (n, m) in enumerate(zip(names, poses), start=1):
         img = Image.open(os.path.join(seq, "image_l", n)).convert("RGB").resize((w, h), Image.LANCZOS)
         img.save(os.path.join(out, "images", name, n))
-        r, t = m[:, :3], m[:, 3]  # camera-to-world, OpenCV camera axes (KITTI's cam0)
-        rw = r.T  # world-to-camera
-        tw = -rw @ t
-        q = mat_to_quat_xyzw(rw)
-        lines.append(f"{i} {q[3]:.10f} {q[0]:.10f} {q[1]:.10f} {q[2]:.10f} "
-                     f"{tw[0]:.8f} {tw[1]:.8f} {tw[2]:.8f} 1 {name}/{n}\n\n")
-    with open(os.path.join(out, "sparse", "0", "cameras.txt"), "w") as f:
-        f.write("# Camera list with one line of data per camera:\n"
-                "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n")
-        f.write(f"1 PINHOLE {w} {h} {fx:.6f} {fy:.6f} {cx:.6f} {cy:.6f}\n")
-    with open(os.path.join(out, "sparse", "0", "images.txt"), "w") as f:
-        f.write("# Image list with two lines of data per image:\n"
-                "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-                "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
-                f"# Number of images: {len(lines)}, poses: KITTI odometry ground truth (GPS/INS)\n")
-        f.writelines(lines)
+        lines.append(colmap_image_line(i, m, f"{name}/{n}"))
+    write_colmap_pinhole(out, (w, h, fx, fy, cx, cy), lines,
+                         f"# Number of images: {len(lines)}, poses: KITTI odometry ground truth (GPS/INS)\n")
     n = len(lines)
     last = write_split(out, n, chunk, test_every, "one drive", "KITTI's ground truth is in metres")
     print(f"{out}: {n} frames {w}x{h}, fx {fx:.2f} fy {fy:.2f} cx {cx:.2f} cy {cy:.2f}, chunks of {chunk}, last {last}")
@@ -298,23 +311,10 @@ def kitti_odometry(image_dir, poses_file, calib_file, out, name, chunk, test_eve
             raise SystemExit(f"{n}: {img.size}, expected {(iw, ih)}")
         img.convert("RGB").resize((w, h), Image.LANCZOS).save(os.path.join(out, "images", name, n))
         m = all_poses[fr]
-        r, t = m[:, :3], m[:, 3]  # camera-to-world, OpenCV camera axes (KITTI's cam0)
-        rw = r.T  # world-to-camera
-        tw = -rw @ t
-        q = mat_to_quat_xyzw(rw)
-        lines.append(f"{i} {q[3]:.10f} {q[0]:.10f} {q[1]:.10f} {q[2]:.10f} "
-                     f"{tw[0]:.8f} {tw[1]:.8f} {tw[2]:.8f} 1 {name}/{n}\n\n")
-    with open(os.path.join(out, "sparse", "0", "cameras.txt"), "w") as f:
-        f.write("# Camera list with one line of data per camera:\n"
-                "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n")
-        f.write(f"1 PINHOLE {w} {h} {fx:.6f} {fy:.6f} {cx:.6f} {cy:.6f}\n")
-    with open(os.path.join(out, "sparse", "0", "images.txt"), "w") as f:
-        f.write("# Image list with two lines of data per image:\n"
-                "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-                "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
-                f"# Number of images: {len(lines)}, frames {frames[0]}..{frames[-1]}, "
-                "poses: KITTI odometry ground truth (GPS/INS)\n")
-        f.writelines(lines)
+        lines.append(colmap_image_line(i, m, f"{name}/{n}"))
+    write_colmap_pinhole(out, (w, h, fx, fy, cx, cy), lines,
+                         f"# Number of images: {len(lines)}, frames {frames[0]}..{frames[-1]}, "
+                         "poses: KITTI odometry ground truth (GPS/INS)\n")
     n = len(lines)
     last = write_split(out, n, chunk, test_every, f"one drive (KITTI frames {frames[0]}..{frames[-1]})",
                        "KITTI's ground truth is in metres")

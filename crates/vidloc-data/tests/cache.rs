@@ -189,6 +189,7 @@ fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
     assert_eq!(status, CacheStatus::Loaded);
 }
 
+#[cfg(unix)]
 #[test]
 fn the_cache_does_not_depend_on_how_the_dataset_root_is_spelled() {
     let (tmp, root) = common::small_scene();
