@@ -9,7 +9,6 @@
 //! * [`clips`]: windows of frames inside one sequence, for training and for evaluation.
 //! * [`image`]: decoding and preprocessing into `C×H×W` float tensors.
 //! * [`lens`]: lens distortion of own captures, removed when frames are decoded.
-//! * [`cache`]: decode a split once at the training resolution, read it back without decoding.
 //! * [`tum_export`]: any RGB-D dataset as TUM RGB-D folders (for tools that read only TUM).
 //! * [`holdout`]: which training frames validate (the one validation rule of training and
 //!   evaluation).
@@ -20,7 +19,6 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 pub mod atomic;
-pub mod cache;
 pub mod cambridge;
 pub mod clips;
 pub mod colmap;

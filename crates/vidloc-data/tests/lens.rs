@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
-use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore};
+use vidloc_cache::{CacheKey, CacheStatus, FrameStore};
 use vidloc_data::colmap::{colmap_distortion, read_camera_models};
 use vidloc_data::image::{DepthImage, InputMode, RgbImage, StoreSpec, load_rgb};
 use vidloc_data::lens::{CameraLens, Distortion, Undistorter};

@@ -516,7 +516,7 @@ pub(crate) enum FrameSource<'a> {
         units: f64,
     },
     Store {
-        store: &'a vidloc_data::cache::FrameStore,
+        store: &'a vidloc_cache::FrameStore,
         range: std::ops::Range<usize>,
         view: View,
     },

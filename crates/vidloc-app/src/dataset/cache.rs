@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use vidloc_data::cache::inventory::CacheInventory;
-pub use vidloc_data::cache::inventory::default_cache_dir;
+use vidloc_cache::inventory::CacheInventory;
+pub use vidloc_cache::inventory::default_cache_dir;
 use vidloc_data::{DataError, Dataset};
 
 /// What [`cache_report`] removes after listing.

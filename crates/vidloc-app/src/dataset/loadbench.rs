@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use vidloc_data::cache::{LoadBench, bench_load};
+use vidloc_cache::{LoadBench, bench_load};
 use vidloc_data::image::{ColorJitter, CropMode, InputMode, Normalization, StoreSpec, View, image_size};
 use vidloc_data::{DataError, Dataset, Split};
 

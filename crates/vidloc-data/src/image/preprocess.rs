@@ -1,5 +1,5 @@
 //! The preprocessing chain of one frame, in two stages so that the expensive first stage can be
-//! cached (see [`crate::cache`]):
+//! cached (by `vidloc-cache`):
 //!
 //! 1. [`StoreSpec`]: decode, undistort (a distorted lens, [`crate::lens`]), resize (aspect
 //!    preserved) to cover the stored size, centre crop to exactly that size → [`StoredFrame`]

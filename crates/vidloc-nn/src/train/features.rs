@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 use burn::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vidloc_data::cache::{CacheKey, CacheStatus, FrameStore, Lookup, content_hash};
+use vidloc_cache::{CacheKey, CacheStatus, FrameStore, Lookup, content_hash};
 use vidloc_data::image::View;
 use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
 use vidloc_data::{DataError, Dataset, Split};

@@ -18,7 +18,7 @@ use indicatif::ProgressBar;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use vidloc_data::cache::CacheStatus;
+use vidloc_cache::CacheStatus;
 use vidloc_data::{DataError, Dataset, PoseStats};
 use vidloc_geometry::{ErrorSummary, frame_error};
 
@@ -167,7 +167,7 @@ pub fn train(
     let cache_dir = options
         .cache_dir
         .clone()
-        .unwrap_or_else(|| vidloc_data::cache::default_cache_dir(&dataset));
+        .unwrap_or_else(|| vidloc_cache::default_cache_dir(&dataset));
     let saved_stats = if resume_from.is_some() {
         Some(PoseStats::load(&stats_path)?)
     } else {

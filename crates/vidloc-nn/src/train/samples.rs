@@ -13,7 +13,7 @@ use std::sync::Arc;
 use burn::prelude::*;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
-use vidloc_data::cache::{CacheStatus, FrameStore};
+use vidloc_cache::{CacheStatus, FrameStore};
 use vidloc_data::clips::{self, ClipSpec, Fit};
 use vidloc_data::holdout::{HoldOut, Validation};
 use vidloc_data::image::View;

@@ -10,18 +10,23 @@
 //!   colour lens when it is distorted, and a hash of the frame list with each file's size and
 //!   modification time) and the frame size.
 //!
-//! Frames of a distorted lens are stored undistorted ([`crate::lens`]); the lens is part of the
+//! Frames of a distorted lens are stored undistorted ([`vidloc_data::lens`]); the lens is part of the
 //! key, so a cache written before the distortion was read or changed is never reused.
 //!
 //! Both are written atomically, the `.json` last, so a cache is either complete or absent. A
 //! cache whose key does not match the dataset as it is now (files edited, frames added) is
 //! rebuilt, and the entries it supersedes are removed ([`inventory::remove_superseded`]: a
-//! directory holds one cache per split, resolution and mode of a dataset). The header holds the XXH3-128 digest of the `.frames` file ([`crate::integrity`]):
-//! a damaged cache (a flipped byte, a truncation, an unreadable header) is rebuilt too, and
-//! [`CacheStatus::Rebuilt`] says why, for the caller's warning. [`FrameStore`] reads a cached split
-//! frame by frame from its file (positioned reads, from any thread), so a process holds none of it:
-//! the kernel's page cache keeps what fits in memory (a split of 100 000 frames is 1.5 GB at
-//! 64×48 RGB-D, 44 GB at 7-Scenes' 341×256). [`inventory`] lists and cleans a cache directory.
+//! directory holds one cache per split, resolution and mode of a dataset). The header holds the
+//! XXH3-128 digest of the `.frames` file ([`vidloc_data::integrity`]): a damaged cache (a flipped
+//! byte, a truncation, an unreadable header) is rebuilt too, and [`CacheStatus::Rebuilt`] says
+//! why, for the caller's warning.
+//!
+//! [`FrameStore`] reads a cached split frame by frame from its file (positioned reads, from any
+//! thread), so a process holds none of it: the kernel's page cache keeps what fits in memory (a
+//! split of 100 000 frames is 1.5 GB at 64×48 RGB-D, 44 GB at 7-Scenes' 341×256). [`inventory`]
+//! lists and cleans a cache directory.
+
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
 
 use std::borrow::Cow;
 use std::ops::Range;
@@ -31,11 +36,11 @@ use std::time::Instant;
 use rand::RngCore;
 use rayon::prelude::*;
 
-use crate::atomic::{write_atomic, write_bytes_atomic};
-use crate::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
-use crate::integrity::{ALGORITHM, Digest, mismatch};
-use crate::text::read_to_string;
-use crate::{DataError, Dataset, Frame, Split};
+use vidloc_data::atomic::{write_atomic, write_bytes_atomic};
+use vidloc_data::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
+use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
+use vidloc_data::text::read_to_string;
+use vidloc_data::{DataError, Dataset, Frame, Split};
 
 pub mod inventory;
 mod key;

@@ -1,11 +1,13 @@
 //! The decoded-frame cache gives the same tensors as decoding, reads back without decoding, and
 //! is rebuilt when the dataset changes.
 
+// The data crate's tiny datasets.
+#[path = "../../vidloc-data/tests/common/mod.rs"]
 mod common;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use vidloc_data::cache::{CacheStatus, FrameStore, bench_load};
+use vidloc_cache::{CacheStatus, FrameStore, bench_load};
 use vidloc_data::image::{InputMode, Preprocess, StoreSpec, View, load_frames_chw};
 use vidloc_data::sevenscenes::write_color_png;
 use vidloc_data::{Dataset, Split};

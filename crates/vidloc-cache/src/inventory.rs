@@ -2,7 +2,7 @@
 //!
 //! A cache directory (`<dataset>/.vidloc-cache` by default, [`default_cache_dir`]; `--cache DIR`
 //! may share one between datasets) holds entries of two kinds, each a data file and a JSON header
-//! written after it: decoded frames (`<stem>.frames`, [`crate::cache`]) and backbone features
+//! written after it: decoded frames (`<stem>.frames`, [`crate`]) and backbone features
 //! (`features-<hash>.f32`, written by `vidloc_nn`'s frozen-backbone training). Both headers name
 //! the decoded frames they were made from by a [`CacheKey`] — the frames' header at `key`, the
 //! features' at `key.frames` — so one reader tells, for either kind, which dataset split and
@@ -26,9 +26,9 @@ use std::collections::hash_map::Entry;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use super::key::CacheKey;
-use crate::image::StoreSpec;
-use crate::{DataError, Dataset, Split};
+use crate::key::CacheKey;
+use vidloc_data::image::StoreSpec;
+use vidloc_data::{DataError, Dataset, Split};
 
 /// Where a dataset's caches live unless the user names a directory.
 pub fn default_cache_dir(dataset: &Dataset) -> PathBuf {

@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::time::UNIX_EPOCH;
 
-use crate::image::StoreSpec;
-use crate::lens::CameraLens;
-use crate::{DataError, Dataset, Split};
+use vidloc_data::image::StoreSpec;
+use vidloc_data::lens::CameraLens;
+use vidloc_data::{DataError, Dataset, Split};
 
 /// Bumped whenever the file format or the key changes (2: the content digest in the header; 3:
 /// frame files hashed by their name under the dataset root).

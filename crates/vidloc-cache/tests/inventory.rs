@@ -1,12 +1,14 @@
 //! A cache directory's inventory tells current from stale, orphaned and partial entries of both
 //! kinds, `clean` removes exactly the waste, and a rebuild removes the cache it supersedes.
 
+// The data crate's tiny datasets.
+#[path = "../../vidloc-data/tests/common/mod.rs"]
 mod common;
 
 use std::path::{Path, PathBuf};
 
-use vidloc_data::cache::inventory::{CacheInventory, EntryKind, EntryState};
-use vidloc_data::cache::{CacheStatus, FrameStore};
+use vidloc_cache::inventory::{CacheInventory, EntryKind, EntryState};
+use vidloc_cache::{CacheStatus, FrameStore};
 use vidloc_data::image::{InputMode, StoreSpec};
 use vidloc_data::sevenscenes::write_color_png;
 use vidloc_data::{Dataset, Split};
