@@ -92,6 +92,11 @@ check_partial() {
         case "$rel" in
             train.log | */train.log | report.md | */.vidloc-cache/*) continue ;;
             optimizer.bpk | */optimizer.bpk) continue ;; # keyed by the random parameter ids
+            # synth's output lock (`.<out>.lock`, flock-held): a kill cannot remove it, the next
+            # run takes it and removes it; it must hold nothing.
+            .*.lock | */.*.lock)
+                [ -s "$f" ] && fail "$out/$rel: a lock file with content"
+                continue ;;
         esac
         if [ ! -e "$ref/$rel" ]; then
             # Checkpoints of earlier epochs have no counterpart in the finished reference.
