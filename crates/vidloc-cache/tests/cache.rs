@@ -9,18 +9,18 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use vidloc_cache::{CacheStatus, FrameStore, bench_load};
 use vidloc_data::image::{InputMode, Preprocess, StoreSpec, View, load_frames_chw};
-use vidloc_data::sevenscenes::write_color_png;
 use vidloc_data::{Dataset, Split};
+
+/// Frames stored at `width × height` in `mode`.
+fn stored_at(width: u32, height: u32, mode: InputMode) -> StoreSpec {
+    StoreSpec { width, height, mode }
+}
 
 #[test]
 fn cached_tensors_equal_decoded_tensors() {
     let (tmp, root) = common::small_scene();
     let ds = Dataset::open(&root).unwrap();
-    let spec = StoreSpec {
-        width: 6,
-        height: 4,
-        mode: InputMode::Rgbd,
-    };
+    let spec = stored_at(6, 4, InputMode::Rgbd);
     let view = View::eval(4, 4);
     let cache_dir = tmp.path().join("cache");
     let (built, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
@@ -47,32 +47,16 @@ fn cached_tensors_equal_decoded_tensors() {
 #[test]
 fn changed_images_invalidate_the_cache() {
     let (tmp, root) = common::small_scene();
-    let spec = StoreSpec {
-        width: 8,
-        height: 6,
-        mode: InputMode::Rgb,
-    };
+    let spec = stored_at(8, 6, InputMode::Rgb);
     let cache_dir = tmp.path().join("cache");
     let ds = Dataset::open(&root).unwrap();
     FrameStore::open_or_build(&ds, Split::Test, &spec, &cache_dir).unwrap();
-    let png = common::frame_file(&root, 2, 0, "color.png");
-    std::thread::sleep(std::time::Duration::from_millis(20));
-    write_color_png(
-        &png,
-        common::W,
-        common::H,
-        &vec![7; (common::W * common::H * 3) as usize],
-    )
-    .unwrap();
+    common::repaint_color(&root, 2, 0, 7);
     let (store, status) = FrameStore::open_or_build(&ds, Split::Test, &spec, &cache_dir).unwrap();
     assert_eq!(status, CacheStatus::Built);
     assert!(store.stored(0).unwrap().rgb.unwrap().data.iter().all(|&v| v == 7));
     // Another resolution or mode is another cache.
-    let other = StoreSpec {
-        width: 4,
-        height: 3,
-        mode: InputMode::Rgb,
-    };
+    let other = stored_at(4, 3, InputMode::Rgb);
     assert_eq!(
         FrameStore::open_or_build(&ds, Split::Test, &other, &cache_dir)
             .unwrap()
@@ -89,19 +73,11 @@ fn changed_images_invalidate_the_cache() {
 #[test]
 fn a_truncated_cache_is_rebuilt() {
     let (tmp, root) = common::small_scene();
-    let spec = StoreSpec {
-        width: 8,
-        height: 6,
-        mode: InputMode::Depth,
-    };
+    let spec = stored_at(8, 6, InputMode::Depth);
     let cache_dir = tmp.path().join("cache");
     let ds = Dataset::open(&root).unwrap();
     FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
-    let data = std::fs::read_dir(&cache_dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.extension().is_some_and(|e| e == "frames"))
-        .unwrap();
+    let data = common::file_with_ext(&cache_dir, "frames");
     std::fs::write(&data, b"short").unwrap();
     let (store, status) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
     assert!(matches!(status, CacheStatus::Rebuilt(_)), "{status:?}");
@@ -115,11 +91,7 @@ fn a_truncated_cache_is_rebuilt() {
 fn bench_reports_both_passes() {
     let (tmp, root) = common::small_scene();
     let ds = Dataset::open(&root).unwrap();
-    let spec = StoreSpec {
-        width: 8,
-        height: 6,
-        mode: InputMode::Rgb,
-    };
+    let spec = stored_at(8, 6, InputMode::Rgb);
     let b = bench_load(
         &ds,
         Split::Train,
@@ -139,22 +111,12 @@ fn bench_reports_both_passes() {
 fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
     let (tmp, root) = common::small_scene();
     let ds = Dataset::open(&root).unwrap();
-    let spec = StoreSpec {
-        width: 6,
-        height: 4,
-        mode: InputMode::Rgbd,
-    };
+    let spec = stored_at(6, 4, InputMode::Rgbd);
     let cache_dir = tmp.path().join("cache");
     FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
     // The frames as decoded, in memory (a store reads its cache file, which this test damages).
     let built = FrameStore::decode(&ds, Split::Train, &spec).unwrap();
-    let file_with = |ext: &str| {
-        std::fs::read_dir(&cache_dir)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .find(|p| p.extension().is_some_and(|e| e == ext))
-            .unwrap()
-    };
+    let file_with = |ext: &str| common::file_with_ext(&cache_dir, ext);
     let frames = file_with("frames");
     let original = std::fs::read(&frames).unwrap();
     let damages: Vec<Vec<u8>> = vec![
@@ -195,11 +157,7 @@ fn a_damaged_cache_is_rebuilt_with_the_reason_and_never_read() {
 #[test]
 fn the_cache_does_not_depend_on_how_the_dataset_root_is_spelled() {
     let (tmp, root) = common::small_scene();
-    let spec = StoreSpec {
-        width: 8,
-        height: 6,
-        mode: InputMode::Rgb,
-    };
+    let spec = stored_at(8, 6, InputMode::Rgb);
     let cache_dir = tmp.path().join("cache");
     let ds = Dataset::open(&root).unwrap();
     FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
@@ -214,11 +172,7 @@ fn the_cache_does_not_depend_on_how_the_dataset_root_is_spelled() {
 #[test]
 fn a_store_reads_its_frames_from_the_cache_file_and_errs_when_it_is_cut_short() {
     let (tmp, root) = common::small_scene();
-    let spec = StoreSpec {
-        width: 8,
-        height: 6,
-        mode: InputMode::Rgbd,
-    };
+    let spec = stored_at(8, 6, InputMode::Rgbd);
     let cache_dir = tmp.path().join("cache");
     let ds = Dataset::open(&root).unwrap();
     let (store, _) = FrameStore::open_or_build(&ds, Split::Train, &spec, &cache_dir).unwrap();
@@ -228,11 +182,7 @@ fn a_store_reads_its_frames_from_the_cache_file_and_errs_when_it_is_cut_short() 
         assert_eq!(store.stored(i).unwrap(), decoded.stored(i).unwrap(), "frame {i}");
     }
     // The frames are read as asked: a file truncated under an open store is an error naming it.
-    let data = std::fs::read_dir(&cache_dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.extension().is_some_and(|e| e == "frames"))
-        .unwrap();
+    let data = common::file_with_ext(&cache_dir, "frames");
     std::fs::OpenOptions::new()
         .write(true)
         .open(&data)

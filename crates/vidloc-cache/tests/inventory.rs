@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 use vidloc_cache::inventory::{CacheInventory, EntryKind, EntryState};
 use vidloc_cache::{CacheStatus, FrameStore};
 use vidloc_data::image::{InputMode, StoreSpec};
-use vidloc_data::sevenscenes::write_color_png;
 use vidloc_data::{Dataset, Split};
 
 const SPEC: StoreSpec = StoreSpec {
@@ -38,15 +37,7 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 fn repaint_first_test_frame(root: &Path) {
-    std::thread::sleep(std::time::Duration::from_millis(20));
-    let png = common::frame_file(root, 2, 0, "color.png");
-    write_color_png(
-        &png,
-        common::W,
-        common::H,
-        &vec![7; (common::W * common::H * 3) as usize],
-    )
-    .unwrap();
+    common::repaint_color(root, 2, 0, 7);
 }
 
 fn states(inventory: &CacheInventory) -> Vec<(EntryState, EntryKind)> {

@@ -68,3 +68,20 @@ pub fn frame_file(root: &Path, s: u32, i: usize, suffix: &str) -> PathBuf {
     root.join(sequence_dir_name(s))
         .join(format!("frame-{i:06}.{suffix}"))
 }
+
+/// Overwrites the colour image of frame `i` of sequence `s` with grey `value`, after a pause
+/// long enough for the file's modification time to differ (caches key on it).
+pub fn repaint_color(root: &Path, s: u32, i: usize, value: u8) {
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let png = frame_file(root, s, i, "color.png");
+    write_color_png(&png, W, H, &vec![value; (W * H * 3) as usize]).unwrap();
+}
+
+/// The one file in `dir` whose extension is `ext`.
+pub fn file_with_ext(dir: &Path, ext: &str) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == ext))
+        .unwrap()
+}
