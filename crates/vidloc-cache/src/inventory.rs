@@ -26,7 +26,7 @@ use std::collections::hash_map::Entry;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use crate::key::CacheKey;
+use crate::key::{CacheKey, canonical_root};
 use vidloc_data::image::StoreSpec;
 use vidloc_data::{DataError, Dataset, Split};
 
@@ -105,6 +105,12 @@ pub struct Cleaned {
     pub bytes: u64,
 }
 
+impl std::fmt::Display for Cleaned {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "removed {} entries, {}", self.entries, megabytes(self.bytes))
+    }
+}
+
 /// The files of one stem in a directory listing.
 #[derive(Default)]
 struct Stem {
@@ -144,13 +150,9 @@ struct CurrentKeys<'a> {
 
 impl<'a> CurrentKeys<'a> {
     fn new(dataset: &'a Dataset) -> CurrentKeys<'a> {
-        let root = dataset
-            .root
-            .canonicalize()
-            .unwrap_or_else(|_| dataset.root.clone());
         CurrentKeys {
             dataset,
-            root,
+            root: canonical_root(dataset),
             keys: HashMap::new(),
         }
     }

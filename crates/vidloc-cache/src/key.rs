@@ -92,13 +92,9 @@ impl CacheKey {
             count += 1;
         }
         h.write_u64(dataset.depth_units_per_metre().to_bits());
-        let dataset_root = dataset
-            .root
-            .canonicalize()
-            .unwrap_or_else(|_| dataset.root.clone());
         Ok(CacheKey {
             version: FORMAT_VERSION,
-            dataset_root,
+            dataset_root: canonical_root(dataset),
             split,
             store: *store,
             frame_count: count,
@@ -117,4 +113,12 @@ impl CacheKey {
             self.split, s.mode, s.width, s.height, h.0
         )
     }
+}
+
+/// The dataset's root as keys name it: canonical (links and `..` resolved), as given if that fails.
+pub(crate) fn canonical_root(dataset: &Dataset) -> PathBuf {
+    dataset
+        .root
+        .canonicalize()
+        .unwrap_or_else(|_| dataset.root.clone())
 }

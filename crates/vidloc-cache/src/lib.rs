@@ -38,7 +38,7 @@ use rayon::prelude::*;
 
 use vidloc_data::atomic::{write_atomic, write_bytes_atomic};
 use vidloc_data::image::{DepthImage, RgbImage, StoreSpec, StoredFrame, View, frame_rng};
-use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
+use vidloc_data::integrity::{Digest, content_mismatch};
 use vidloc_data::text::read_to_string;
 use vidloc_data::{DataError, Dataset, Frame, Split};
 
@@ -220,6 +220,7 @@ impl FrameStore {
         };
         std::fs::create_dir_all(cache_dir).map_err(|e| DataError::io(cache_dir, e))?;
         // Decoded batch by batch into the file: never the whole split in memory.
+        // The writer speaks io::Error: a decoding error is kept aside and returned in its place.
         let mut digest = Digest::builder();
         let mut failure = None;
         let mut count = 0;
@@ -232,12 +233,11 @@ impl FrameStore {
                 Ok(n) => count = n,
                 Err(e) => failure = Some(e),
             }
-            match failure {
-                Some(_) => Err(std::io::Error::other("decoding failed")),
-                None => Ok(()),
-            }
+            failure
+                .as_ref()
+                .map_or(Ok(()), |_| Err(std::io::Error::other("decoding failed")))
         })
-        .or_else(|e| failure.take().map_or(Err(e), Err))?;
+        .map_err(|e| failure.take().unwrap_or(e))?;
         let header = Header {
             key,
             frame_bytes: frame_bytes(spec),
@@ -276,13 +276,10 @@ impl FrameStore {
         }
         // The whole file is read once, for its digest, and then frame by frame as asked.
         let (digest, len) = Digest::of_file(data_path)?;
-        let expected_len = header.frame_bytes * key.frame_count;
-        if len != expected_len as u64 || digest != header.content {
-            let detail = format!(
-                "{len} bytes read, {expected_len} written with {ALGORITHM} {}",
-                header.content
-            );
-            return Ok(Lookup::Damaged(mismatch(data_path, detail).to_string()));
+        let written = (header.frame_bytes * key.frame_count) as u64;
+        if len != written || digest != header.content {
+            let damage = content_mismatch(data_path, len, written, header.content);
+            return Ok(Lookup::Damaged(damage.to_string()));
         }
         Ok(Lookup::Found(FrameStore::open_file(
             data_path,

@@ -116,22 +116,13 @@ pub fn mismatch(path: &Path, detail: impl std::fmt::Display) -> DataError {
     DataError::file(path, format!("checksum mismatch ({detail}): the file is damaged"))
 }
 
-/// Checks bytes read back against the length and digest recorded when they were written (a
-/// cache's data file against its header): the mismatch error naming `path` otherwise.
-pub fn check_content(
-    bytes: &[u8],
-    expected_len: usize,
-    expected: Digest,
-    path: &Path,
-) -> Result<(), DataError> {
-    if bytes.len() != expected_len || Digest::of(bytes) != expected {
-        let detail = format!(
-            "{} bytes read, {expected_len} written with {ALGORITHM} {expected}",
-            bytes.len()
-        );
-        return Err(mismatch(path, detail));
-    }
-    Ok(())
+/// The error for a file read back as `read` bytes that are not the `written` bytes whose digest
+/// was `expected` (a cache's data file against its header), naming `path`.
+pub fn content_mismatch(path: &Path, read: u64, written: u64, expected: Digest) -> DataError {
+    mismatch(
+        path,
+        format!("{read} bytes read, {written} written with {ALGORITHM} {expected}"),
+    )
 }
 
 /// Appends the digest of `bytes` to them (see the module docs).

@@ -33,10 +33,6 @@ pub fn cache_report(
         CacheCleanup::Waste => inventory.clean(false)?,
         CacheCleanup::All => inventory.clean(true)?,
     };
-    report += &format!(
-        "removed {} entries, {:.1} MB\n",
-        cleaned.entries,
-        cleaned.bytes as f64 / 1e6
-    );
+    report += &format!("{cleaned}\n");
     Ok(report)
 }

@@ -32,7 +32,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vidloc_cache::{CacheKey, CacheStatus, FrameStore, Lookup, content_hash};
 use vidloc_data::image::View;
-use vidloc_data::integrity::{ALGORITHM, Digest, mismatch};
+use vidloc_data::integrity::{Digest, content_mismatch, mismatch};
 use vidloc_data::{DataError, Dataset, Split};
 
 use crate::backbone::Backbone;
@@ -230,9 +230,11 @@ impl FeatureCache {
             return Lookup::Absent;
         };
         let len = file.metadata().map_or(0, |m| m.len());
-        let damaged = |detail: String| Lookup::Damaged(mismatch(data_path, detail).to_string());
+        let damaged = |read: u64| {
+            Lookup::Damaged(content_mismatch(data_path, read, expected as u64, header.content).to_string())
+        };
         if len != expected as u64 {
-            return damaged(format!("{len} bytes, {expected} written"));
+            return damaged(len);
         }
         // In pieces (whole values: both sizes are multiples of 4), so that the features are never
         // held twice.
@@ -243,7 +245,8 @@ impl FeatureCache {
         while left > 0 {
             let n = left.min(piece.len());
             if let Err(e) = file.read_exact(&mut piece[..n]) {
-                return damaged(format!("unreadable after {} bytes: {e}", expected - left));
+                let detail = format!("unreadable after {} bytes: {e}", expected - left);
+                return Lookup::Damaged(mismatch(data_path, detail).to_string());
             }
             digest.update(&piece[..n]);
             values.extend(
@@ -254,10 +257,7 @@ impl FeatureCache {
             left -= n;
         }
         if digest.finish() != header.content {
-            return damaged(format!(
-                "{expected} bytes read, written with {ALGORITHM} {}",
-                header.content
-            ));
+            return damaged(expected as u64);
         }
         Lookup::Found(FeatureCache {
             dim: header.dim,
