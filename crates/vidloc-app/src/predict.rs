@@ -27,9 +27,9 @@ pub enum Model {
     Forest {
         path: PathBuf,
         localize: LocalizeConfig,
-        /// The temporal model (its `lag`: `None` offline) and the dataset whose training walks
-        /// give its motion prior.
-        temporal: Option<(TemporalConfig, PathBuf)>,
+        /// The temporal model (its `lag`: `None` offline) and a dataset whose training walks
+        /// give its motion prior (`None`: the prior the model recorded when it was trained).
+        temporal: Option<(TemporalConfig, Option<PathBuf>)>,
     },
 }
 
@@ -105,10 +105,13 @@ pub fn run_predict(
             ref localize,
             ref temporal,
         } => {
-            let forest = vidloc_forest::model_io::load(path).map_err(|source| AppError::Forest {
-                step: "loading",
-                source,
-            })?;
+            let forest =
+                Arc::new(
+                    vidloc_forest::model_io::load(path).map_err(|source| AppError::Forest {
+                        step: "loading",
+                        source,
+                    })?,
+                );
             let temporal = match temporal {
                 None if request.stream.lag != 0 || request.offline => {
                     return Err(AppError::Invalid(
@@ -116,7 +119,10 @@ pub fn run_predict(
                     ));
                 }
                 None => None,
-                Some((config, motion_from)) => Some((config.clone(), motion_prior(motion_from)?)),
+                Some((config, motion_from)) => Some((
+                    config.clone(),
+                    motion_prior(path, &forest, motion_from.as_deref())?,
+                )),
             };
             let options = ForestPredictOptions {
                 localize: localize.clone(),
@@ -131,14 +137,28 @@ pub fn run_predict(
                 ..request.source.clone()
             };
             with_source(&request.input, &source_options, on_record, |source, on_record| {
-                predict_forest(&forest, source, &request.out, &options, on_record)
+                predict_forest(forest.clone(), source, &request.out, &options, on_record)
             })
         }
     }
 }
 
-/// The temporal forest's motion prior from the training walks of the dataset at `data`.
-fn motion_prior(data: &Path) -> Result<vidloc_forest::MotionPrior, AppError> {
+/// The temporal forest's motion prior: from the training walks of the dataset at `data`, or
+/// the one the model at `path` recorded.
+fn motion_prior(
+    path: &Path,
+    forest: &vidloc_forest::Forest,
+    data: Option<&Path>,
+) -> Result<vidloc_forest::MotionPrior, AppError> {
+    let Some(data) = data else {
+        return forest.info.motion.ok_or_else(|| {
+            AppError::Invalid(format!(
+                "{}: the model records no motion prior (trained by an older vidloc, or on frames \
+                 without walks): pass --motion-from DIR, a dataset whose training walks give it",
+                path.display()
+            ))
+        });
+    };
     let dataset = crate::eval::open_dataset(data)?;
     vidloc_forest::dataset::temporal::training_motion_prior(&dataset).map_err(|source| AppError::Forest {
         step: "learning the motion prior of",

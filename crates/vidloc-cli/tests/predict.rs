@@ -410,7 +410,8 @@ fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
     }
 
     // With --temporal, offline and with a lag of 3, predict scores as `forest eval --temporal`
-    // does (same draws, same tracking, same motion prior from the training walks).
+    // does (same draws, same tracking, same motion prior from the training walks: given with
+    // --motion-from offline, the one the model recorded at training with the lag).
     for (name, lag) in [("offline", None), ("lag3", Some("3"))] {
         let eval_dir = dir.path().join(format!("eval-{name}"));
         let mut args = vec![
@@ -425,13 +426,13 @@ fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
             "--temporal",
         ];
         args.extend_from_slice(&LOCALIZE);
-        let mut extra = vec!["--score", "--temporal", "--motion-from", s(&data)];
+        let mut extra = vec!["--score", "--temporal"];
         match lag {
             Some(l) => {
                 args.extend_from_slice(&["--lag", l]);
                 extra.extend_from_slice(&["--lag", l]);
             }
-            None => extra.push("--offline"),
+            None => extra.extend_from_slice(&["--offline", "--motion-from", s(&data)]),
         }
         let out = vidloc(&args);
         assert!(out.status.success(), "{}", text(&out.stderr));
@@ -459,14 +460,9 @@ fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
             assert!(kind == "forest_temporal" || kind == "no_estimate", "{r}");
         }
     }
-    // --lag without --temporal is refused for a forest, and --temporal needs a motion prior.
-    for extra in [&["--lag", "2"][..], &["--temporal"][..]] {
-        let line = error_line(&forest_predict(&seq_dir, &dir.path().join("y"), extra));
-        assert!(
-            line.contains("--temporal") || line.contains("--motion-from"),
-            "{line}"
-        );
-    }
+    // --lag without --temporal is refused for a forest.
+    let line = error_line(&forest_predict(&seq_dir, &dir.path().join("y"), &["--lag", "2"]));
+    assert!(line.contains("--temporal"), "{line}");
 
     // Colour without depth is refused, naming the frame.
     let colour_only = dir.path().join("colour-only");

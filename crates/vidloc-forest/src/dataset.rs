@@ -121,10 +121,13 @@ impl FrameSource for DatasetFrames<'_> {
     }
 }
 
-/// Train a forest on the training split of `dataset`.
+/// Train a forest on the training split of `dataset`, with the motion prior of its training
+/// walks for the temporal model ([`TrainingInfo::motion`](crate::TrainingInfo::motion)).
 pub fn train_on_dataset(dataset: &Dataset, config: &ForestConfig) -> Result<Forest, ForestError> {
     let frames = DatasetFrames::new(dataset, Split::Train)?;
-    Forest::train(&frames, depth_camera(&frames.intrinsics), config)
+    let mut forest = Forest::train(&frames, depth_camera(&frames.intrinsics), config)?;
+    forest.info.motion = temporal::training_motion_prior(dataset).ok();
+    Ok(forest)
 }
 
 /// The outcome of localizing one frame.

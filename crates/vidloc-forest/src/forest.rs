@@ -23,6 +23,7 @@ use crate::ransac::{
 };
 use crate::refill::refill_leaves;
 use crate::seed::{derived_rng, derived_seed};
+use crate::temporal::MotionPrior;
 use crate::train::{Sample, TreeConfig, grow_tree};
 use crate::tree::Tree;
 
@@ -146,6 +147,10 @@ pub struct TrainingInfo {
     pub seed: u64,
     /// Wall-clock training time, seconds (loading frames included).
     pub train_seconds: f64,
+    /// The motion prior of the training walks, for the temporal model (learned from the
+    /// training frames' ground-truth poses, [`MotionPrior::learn`]); `None` in models of format
+    /// version 2 and before, and when no training walk had two frames.
+    pub motion: Option<MotionPrior>,
 }
 
 /// How a frame is localized.
@@ -205,7 +210,8 @@ const REFILL_FRAMES: u64 = 14;
 
 impl Forest {
     /// Train on `frames` seen by `camera` (see the module docs). Progress bars are drawn on
-    /// stderr when it is a terminal.
+    /// stderr when it is a terminal. The frames carry no order, so the model has no motion
+    /// prior ([`TrainingInfo::motion`]); [`crate::dataset::train_on_dataset`] adds its walks'.
     pub fn train<S: FrameSource + ?Sized>(
         frames: &S,
         camera: DepthCamera,
@@ -231,6 +237,7 @@ impl Forest {
             features_per_node: config.tree.features_per_node as u32,
             seed: config.seed,
             train_seconds: start.elapsed().as_secs_f64(),
+            motion: None,
         };
         Ok(Forest { trees, info })
     }

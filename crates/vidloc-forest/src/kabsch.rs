@@ -33,6 +33,38 @@ pub fn kabsch(src: &[Vec3], dst: &[Vec3]) -> Option<Pose> {
     for (a, b) in src.iter().zip(dst) {
         h += (Vector3::from(*a) - ca) * (Vector3::from(*b) - cb).transpose();
     }
+    solve(h, ca, cb)
+}
+
+/// [`kabsch`] minimising `Σ w_i ‖R·a_i + t − b_i‖²` (weights ≥ 0; pairs of weight 0 take no
+/// part). `None` as for [`kabsch`], or when fewer than three pairs have a positive weight.
+pub fn kabsch_weighted(src: &[Vec3], dst: &[Vec3], weights: &[f64]) -> Option<Pose> {
+    let n = src.len();
+    if n < 3 || dst.len() != n || weights.len() != n {
+        return None;
+    }
+    if weights.iter().filter(|w| **w > 0.0).count() < 3 || weights.iter().any(|w| !(*w >= 0.0)) {
+        return None;
+    }
+    let total: f64 = weights.iter().sum();
+    let centroid = |pts: &[Vec3]| {
+        let mut c = Vector3::zeros();
+        for (p, w) in pts.iter().zip(weights) {
+            c += Vector3::from(*p) * *w;
+        }
+        c / total
+    };
+    let ca = centroid(src);
+    let cb = centroid(dst);
+    let mut h = Matrix3::<f64>::zeros();
+    for ((a, b), w) in src.iter().zip(dst).zip(weights) {
+        h += (Vector3::from(*a) - ca) * ((Vector3::from(*b) - cb) * *w).transpose();
+    }
+    solve(h, ca, cb)
+}
+
+/// The rotation from the centred cross-covariance `h` and the translation between the centroids.
+fn solve(h: Matrix3<f64>, ca: Vector3<f64>, cb: Vector3<f64>) -> Option<Pose> {
     if !h.iter().all(|v| v.is_finite()) {
         return None;
     }

@@ -2,11 +2,13 @@
 //!
 //! ```text
 //! magic          8 bytes   "VLSCOREF"
-//! version        u32       2
+//! version        u32       3
 //! camera         4 × f64   fx fy cx cy of the training depth camera
 //! image size     2 × u32   width height of the training frames (from version 2)
 //! info           u32 max_depth, u32 frames_per_tree, u32 pixels_per_frame,
 //!                u32 features_per_node, u64 seed, f64 train_seconds
+//! motion prior   u8 present (0 or 1), then if present 2 × f64 translation_m rotation_deg
+//!                (from version 3)
 //! trees          u32 count, then per tree:
 //!   nodes        u32 count, then per node a tag u8:
 //!                  0 leaf:   u32 leaf index
@@ -23,7 +25,7 @@
 //! file), that every read stays inside the file, that no bytes are left over, and that every tree
 //! is well formed (children after parents, indices in range), so a damaged file is a clear error,
 //! never a panic or a silently wrong model. Version 1 files (no image size, no checksum) still
-//! load, with a warning. Saving writes a temporary file beside the target and renames it.
+//! load, with a warning; version 2 files load without a motion prior. Saving writes a temporary file beside the target and renames it.
 
 use std::fs;
 use std::path::Path;
@@ -33,12 +35,16 @@ use crate::feature::{FeatureKind, SplitFeature};
 use crate::forest::{Forest, TrainingInfo};
 use crate::image::DepthCamera;
 use crate::meanshift::Mode;
+use crate::temporal::MotionPrior;
 use crate::tree::{Node, Tree};
 
 /// First bytes of every model file.
 pub const MAGIC: &[u8; 8] = b"VLSCOREF";
-/// Format version written by this build (it also reads [`VERSION_UNSEALED`]).
-pub const VERSION: u32 = 2;
+/// Format version written by this build (it also reads [`VERSION_NO_MOTION`] and
+/// [`VERSION_UNSEALED`]).
+pub const VERSION: u32 = 3;
+/// The second version: sealed, with the image size, without the motion prior.
+pub const VERSION_NO_MOTION: u32 = 2;
 /// The first version: no image size, no checksum.
 pub const VERSION_UNSEALED: u32 = 1;
 
@@ -68,6 +74,14 @@ pub fn to_bytes(forest: &Forest) -> Vec<u8> {
     }
     b.extend_from_slice(&i.seed.to_le_bytes());
     b.extend_from_slice(&i.train_seconds.to_le_bytes());
+    match i.motion {
+        None => b.push(0),
+        Some(m) => {
+            b.push(1);
+            b.extend_from_slice(&m.translation_m.to_le_bytes());
+            b.extend_from_slice(&m.rotation_deg.to_le_bytes());
+        }
+    }
     put_u32(&mut b, forest.trees.len() as u32);
     for tree in &forest.trees {
         put_u32(&mut b, tree.nodes().len() as u32);
@@ -158,14 +172,14 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
     }
     r.pos = MAGIC.len();
     let version = r.u32()?;
-    if version != VERSION && version != VERSION_UNSEALED {
+    if ![VERSION, VERSION_NO_MOTION, VERSION_UNSEALED].contains(&version) {
         return Err(ForestError::UnsupportedVersion {
             path: path.to_path_buf(),
             found: version,
             supported: VERSION,
         });
     }
-    if version == VERSION {
+    if version != VERSION_UNSEALED {
         // Everything is read from the checked content, so nothing after it is accepted either.
         r.bytes = vidloc_data::integrity::unseal(bytes, path)?;
     }
@@ -175,7 +189,7 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
         cx: r.f64()?,
         cy: r.f64()?,
     };
-    let image_size = if version == VERSION {
+    let image_size = if version != VERSION_UNSEALED {
         let size = (r.u32()?, r.u32()?);
         if size.0 == 0 || size.1 == 0 || size.0 > 65535 || size.1 > 65535 {
             return Err(r.corrupt(format!("training image size {}×{}", size.0, size.1)));
@@ -184,7 +198,7 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
     } else {
         None
     };
-    let info = TrainingInfo {
+    let mut info = TrainingInfo {
         camera,
         image_size,
         max_depth: r.u32()?,
@@ -193,7 +207,27 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Forest, ForestError> {
         features_per_node: r.u32()?,
         seed: r.u64()?,
         train_seconds: r.f64()?,
+        motion: None,
     };
+    if version >= VERSION {
+        info.motion = match r.u8()? {
+            0 => None,
+            1 => {
+                let (translation_m, rotation_deg) = (r.f64()?, r.f64()?);
+                let usable = |x: f64| x.is_finite() && x > 0.0;
+                if !(usable(translation_m) && usable(rotation_deg)) {
+                    return Err(r.corrupt(format!(
+                        "motion prior {translation_m} m / {rotation_deg}° per frame"
+                    )));
+                }
+                Some(MotionPrior {
+                    translation_m,
+                    rotation_deg,
+                })
+            }
+            flag => return Err(r.corrupt(format!("motion prior flag {flag}"))),
+        };
+    }
     let n_trees = r.u32()? as usize;
     if n_trees == 0 {
         return Err(r.corrupt("forest has no trees".into()));

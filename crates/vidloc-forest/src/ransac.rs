@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use vidloc_geometry::{CamToWorld, Pose, Vec3};
 
-use crate::kabsch::kabsch;
+use crate::kabsch::{kabsch, kabsch_weighted};
 
 pub mod alternatives;
 mod batch;
@@ -240,15 +240,49 @@ pub fn preemptive_ransac_hypotheses(
     }
 }
 
-/// `pose` refitted on its inliers among `obs` as RANSAC's winner is, when the refitted pose is
-/// accepted: the temporal model's chosen pose refined on more pixels than RANSAC drew.
+/// `pose` refitted on its inliers among `obs` as RANSAC's winner is, then on them weighted by
+/// their residuals ([`refine_robust`]), when the refitted pose is accepted: the temporal model's
+/// chosen pose refined on more pixels than RANSAC drew. The weighted refit (the demo's aliased
+/// scene, held-out walks 13–16 of seeds 0 and 1, a forest on walks 1–12): 59.7 / 69.7 → 65.5 /
+/// 75.8 % within 5 cm / 5°, median 3.5 / 2.7 → 2.8 / 1.9 cm.
 pub fn refine_pose(obs: &Observations, config: &RansacConfig, pose: &Pose) -> Option<RansacPose> {
     if obs.len() < config.min_inliers.max(3) {
         return None;
     }
     let threshold_sq = obs.thresholds_sq(config);
-    let (pose, inliers) = refine(obs, *pose, &threshold_sq, config.refine_iterations);
-    (inliers.len() >= acceptance(config, obs.len())).then(|| accepted(pose, inliers.len(), obs.len()))
+    let (pose, _) = refine(obs, *pose, &threshold_sq, config.refine_iterations);
+    let pose = refine_robust(obs, pose, &threshold_sq, ROBUST_ITERATIONS);
+    let inliers = all_inliers(obs, &pose, &threshold_sq).len();
+    (inliers >= acceptance(config, obs.len())).then(|| accepted(pose, inliers, obs.len()))
+}
+
+/// Refits of [`refine_robust`].
+const ROBUST_ITERATIONS: usize = 5;
+
+/// `pose` refitted `iterations` times on its inliers weighted by Tukey's biweight of their
+/// residual, `(1 − r²/τ²)²` for a residual `r` under the pixel's inlier threshold `τ`: the plain
+/// refit weighs a pair at the threshold as much as one that fits exactly, and at low resolution
+/// the leaves' wrong modes that happen to lie within the threshold pull the pose by centimetres.
+fn refine_robust(obs: &Observations, mut pose: Pose, threshold_sq: &[f64], iterations: usize) -> Pose {
+    for _ in 0..iterations {
+        let rigid = Rigid::of(&pose);
+        let (mut cam, mut world, mut weights) = (Vec::new(), Vec::new(), Vec::new());
+        for (i, &t2) in threshold_sq.iter().enumerate() {
+            let p = rigid.apply(obs.cam[i]);
+            if let Some(c) = obs.best_match(i, p, t2) {
+                let w = obs.world[c];
+                let r2 = (w[0] - p[0]).powi(2) + (w[1] - p[1]).powi(2) + (w[2] - p[2]).powi(2);
+                cam.push(obs.cam[i]);
+                world.push(w);
+                weights.push((1.0 - r2 / t2).powi(2));
+            }
+        }
+        match kabsch_weighted(&cam, &world, &weights) {
+            Some(p) => pose = p,
+            None => break,
+        }
+    }
+    pose
 }
 
 /// Inlier thresholds of the coarse passes of [`track`], as multiples of the configured one.

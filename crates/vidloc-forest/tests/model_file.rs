@@ -5,7 +5,8 @@ mod common;
 use std::path::Path;
 
 use vidloc_data::integrity::{SEAL_BYTES, seal};
-use vidloc_forest::model_io::{self, VERSION, VERSION_UNSEALED};
+use vidloc_forest::MotionPrior;
+use vidloc_forest::model_io::{self, VERSION, VERSION_NO_MOTION, VERSION_UNSEALED};
 use vidloc_forest::{Forest, ForestConfig, ForestError, TreeConfig};
 
 fn small_forest() -> Forest {
@@ -32,9 +33,13 @@ fn resealed(bytes: &[u8]) -> Vec<u8> {
     content
 }
 
-/// Header bytes before the first tree's first node: 8 magic + 4 version + 32 camera + 8 image
-/// size + 16 info + 8 seed + 8 time + 4 tree count + 4 nodes.
-const ROOT: usize = 8 + 4 + 32 + 8 + 16 + 8 + 8 + 4 + 4;
+/// Offset of the motion prior's flag: 8 magic + 4 version + 32 camera + 8 image size + 16 info
+/// + 8 seed + 8 time.
+const MOTION: usize = 8 + 4 + 32 + 8 + 16 + 8 + 8;
+
+/// Header bytes before the first tree's first node of a model without a motion prior: the flag
+/// byte, 4 tree count, 4 nodes.
+const ROOT: usize = MOTION + 1 + 4 + 4;
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
     let p = dir.join(name);
@@ -124,12 +129,49 @@ fn a_version_1_model_without_checksum_or_image_size_still_loads() {
     let forest = small_forest();
     let bytes = model_io::to_bytes(&forest);
     let mut v1 = bytes[..bytes.len() - SEAL_BYTES].to_vec();
+    assert_eq!(
+        v1[MOTION], 0,
+        "a forest trained without walks has no motion prior"
+    );
+    v1.remove(MOTION);
     v1.drain(44..52);
     v1[8..12].copy_from_slice(&VERSION_UNSEALED.to_le_bytes());
     let dir = tempfile::tempdir().unwrap();
     let back = model_io::load(&write(dir.path(), "old.forest", &v1)).unwrap();
     assert_eq!(back.info.image_size, None);
     assert_eq!(back.trees, forest.trees);
+}
+
+#[test]
+fn the_motion_prior_round_trips_and_a_version_2_model_loads_without_one() {
+    let mut forest = small_forest();
+    forest.info.motion = Some(MotionPrior {
+        translation_m: 0.063,
+        rotation_deg: 9.85,
+    });
+    let bytes = model_io::to_bytes(&forest);
+    let back = model_io::from_bytes(&bytes, Path::new("m")).unwrap();
+    assert_eq!(back, forest);
+    // Version 2: the same bytes without the flag and the two numbers.
+    let mut v2 = bytes[..bytes.len() - SEAL_BYTES].to_vec();
+    assert_eq!(v2[MOTION], 1);
+    v2.drain(MOTION..MOTION + 17);
+    v2[8..12].copy_from_slice(&VERSION_NO_MOTION.to_le_bytes());
+    seal(&mut v2);
+    let back = model_io::from_bytes(&v2, Path::new("m")).unwrap();
+    assert_eq!(back.info.motion, None);
+    assert_eq!(back.trees, forest.trees);
+    // A prior that is not a positive number is damage, named.
+    let mut bad = bytes[..bytes.len() - SEAL_BYTES].to_vec();
+    bad[MOTION + 1..MOTION + 9].copy_from_slice(&(-1.0f64).to_le_bytes());
+    seal(&mut bad);
+    let msg = model_io::from_bytes(&bad, Path::new("bad.forest"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.forest") && msg.contains("motion prior"),
+        "{msg}"
+    );
 }
 
 #[test]

@@ -196,3 +196,40 @@ fn short_gaps_are_bridged_and_long_ones_have_no_estimate() {
     // The trajectory restarts after the long gap, in the right room.
     assert!((32..45).all(|t| err_m(&chosen[t], t) < 1e-9));
 }
+
+#[test]
+fn a_long_stream_forgetting_what_no_choice_reads_again_decides_as_one_keeping_everything() {
+    // Ten twin walks one after the other with gaps between them: 600 frames, longer than the
+    // motion prior's maximum gap (each gap restarts the trajectory) many times over.
+    let config = TemporalConfig {
+        max_gap: 12,
+        bridge_frames: 6,
+        ..TemporalConfig::default()
+    };
+    let mut frames = Vec::new();
+    for _ in 0..10 {
+        frames.extend(twin_walk());
+        frames.extend(std::iter::repeat_n(Vec::new(), 20));
+    }
+    for lag in [0, 3, 10] {
+        let mut whole = Lattice::new(prior(), config.clone());
+        let mut bounded = Lattice::new(prior(), config.clone());
+        let (mut expected, mut got) = (Vec::new(), Vec::new());
+        let mut next = 0;
+        for f in &frames {
+            whole.push(f.clone());
+            bounded.push(f.clone());
+            while next + lag < whole.len() {
+                expected.push(whole.decide(next, lag));
+                got.push(bounded.decide(next, lag));
+                next += 1;
+                bounded.forget_before((next).saturating_sub(config.bridge_frames));
+            }
+        }
+        assert_eq!(got, expected, "lag {lag}");
+        assert_eq!(got.len(), frames.len() - lag);
+        // What is held stays within the lag, the bridged gap and the maximum gap.
+        assert!(bounded.len() - bounded.first_held() <= lag + config.bridge_frames + config.max_gap + 2);
+        assert!(bounded.first_held() > 400, "{}", bounded.first_held());
+    }
+}

@@ -122,6 +122,9 @@ pub enum DecodeError {
         height: u32,
         max_pixels: u64,
     },
+    /// A depth image that is not 16-bit single-channel PNG.
+    #[error("depth image is {0}; expected a 16-bit single-channel PNG")]
+    NotDepth(String),
     /// The decoder failed.
     #[error("cannot decode image: {0}")]
     Image(#[from] ::image::ImageError),
@@ -321,6 +324,39 @@ pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbI
         height: img.height(),
         data: img.into_raw(),
     })
+}
+
+/// Decodes an encoded 16-bit single-channel depth PNG held in memory whose samples are
+/// `units_per_metre` per metre into metres ([`depth_from_units`]), within `limits`.
+pub fn depth_from_bytes_limited(
+    bytes: &[u8],
+    units_per_metre: f64,
+    limits: DecodeLimits,
+) -> Result<DepthImage, DecodeError> {
+    if let Some(reason) = incomplete(bytes) {
+        return Err(DecodeError::Incomplete(reason));
+    }
+    let format = ::image::guess_format(bytes).map_err(|_| DecodeError::NotPngOrJpeg)?;
+    if format != ::image::ImageFormat::Png {
+        return Err(DecodeError::NotDepth(format!("a {format:?} image")));
+    }
+    match decode_limited(
+        ImageReader::with_format(std::io::Cursor::new(bytes), format),
+        limits,
+    )? {
+        DynamicImage::ImageLuma16(img) => {
+            let (width, height) = img.dimensions();
+            Ok(depth_from_units(width, height, img.into_raw(), units_per_metre))
+        }
+        other => {
+            let c = other.color();
+            Err(DecodeError::NotDepth(format!(
+                "{}-bit with {} channel(s)",
+                c.bits_per_pixel() / c.channel_count() as u16,
+                c.channel_count()
+            )))
+        }
+    }
 }
 
 #[cfg(test)]

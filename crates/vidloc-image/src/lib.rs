@@ -22,8 +22,9 @@ mod jitter;
 
 pub use colour::load_rgb;
 pub use decode::{
-    DecodeError, DecodeLimits, DepthImage, ImageHeader, RgbImage, depth_from_units, image_header, image_size,
-    load_depth_m, load_depth_scaled, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
+    DecodeError, DecodeLimits, DepthImage, ImageHeader, RgbImage, depth_from_bytes_limited, depth_from_units,
+    image_header, image_size, load_depth_m, load_depth_scaled, rgb_from_bytes, rgb_from_bytes_limited,
+    verify_image,
 };
 pub use error::ImageError;
 pub use geometry::{

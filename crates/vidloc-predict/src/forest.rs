@@ -20,6 +20,7 @@
 mod temporal;
 
 use std::path::Path;
+use std::sync::Arc;
 
 use vidloc_eval::protocol::names::{SCORE_FOREST, SCORE_FOREST_TEMPORAL};
 use vidloc_forest::RgbdImage;
@@ -45,10 +46,13 @@ pub struct ForestPredictOptions {
     pub temporal: Option<(TemporalConfig, MotionPrior)>,
 }
 
+/// The draws' seed of the frame at a source position.
+type SeedOf = Box<dyn Fn(usize) -> u64 + Send>;
+
 /// Localizes every frame of `source` with `forest`, writing the outputs of [`crate::predict`]
 /// into `out` (method name `SCoRe Forest`).
 pub fn predict_forest(
-    forest: &Forest,
+    forest: Arc<Forest>,
     source: FrameSource,
     out: &Path,
     options: &ForestPredictOptions,
@@ -59,28 +63,85 @@ pub fn predict_forest(
         .sequence
         .as_ref()
         .map(|seq| seq.frames.iter().map(|f| f.index).collect());
-    let seed_of = move |index: usize| {
+    let seed = options.seed;
+    let seed_of: SeedOf = Box::new(move |index: usize| {
         let number = numbers.as_ref().and_then(|n: &Vec<usize>| n.get(index).copied());
-        frame_seed(options.seed, 0, number.unwrap_or(index))
-    };
-    match &options.temporal {
-        None => {
-            let mut localizer = ForestLocalizer {
+        frame_seed(seed, 0, number.unwrap_or(index))
+    });
+    let mut stream = ForestStream::with_seeds(forest, options, seed_of)?;
+    let name = stream.method().to_string();
+    run_source(
+        stream.localizer.as_mut(),
+        name,
+        source,
+        out,
+        options.score,
+        on_record,
+    )
+}
+
+/// One stream of RGB-D frames localized by a forest as they come, plain or with the temporal
+/// model: what `vidloc predict --model` runs over a source and `vidloc serve` per session.
+/// Frame `i` of the stream draws with [`frame_seed`]`(seed, 0, i)`.
+pub struct ForestStream {
+    localizer: Box<dyn Localizer>,
+    temporal: bool,
+}
+
+impl ForestStream {
+    /// A stream with the draws of `options.seed` (`options.score` is not used).
+    pub fn new(forest: Arc<Forest>, options: &ForestPredictOptions) -> Result<ForestStream, PredictError> {
+        let seed = options.seed;
+        ForestStream::with_seeds(forest, options, Box::new(move |i| frame_seed(seed, 0, i)))
+    }
+
+    fn with_seeds(
+        forest: Arc<Forest>,
+        options: &ForestPredictOptions,
+        seed: SeedOf,
+    ) -> Result<ForestStream, PredictError> {
+        let localizer: Box<dyn Localizer> = match &options.temporal {
+            None => Box::new(ForestLocalizer {
                 forest,
-                options,
-                seed: &seed_of,
+                localize: options.localize.clone(),
+                seed,
                 frames: 0,
-            };
-            let name = SCORE_FOREST.to_string();
-            run_source(&mut localizer, name, source, out, options.score, on_record)
+            }),
+            Some((config, prior)) => {
+                config.validate()?;
+                Box::new(temporal::TemporalLocalizer::new(
+                    forest,
+                    options.localize.clone(),
+                    config.clone(),
+                    *prior,
+                    seed,
+                ))
+            }
+        };
+        Ok(ForestStream {
+            localizer,
+            temporal: options.temporal.is_some(),
+        })
+    }
+
+    /// The method's name in tables and metrics.
+    pub fn method(&self) -> &'static str {
+        if self.temporal {
+            SCORE_FOREST_TEMPORAL
+        } else {
+            SCORE_FOREST
         }
-        Some((config, prior)) => {
-            config.validate()?;
-            let mut localizer =
-                temporal::TemporalLocalizer::new(forest, &options.localize, config, prior, &seed_of);
-            let name = SCORE_FOREST_TEMPORAL.to_string();
-            run_source(&mut localizer, name, source, out, options.score, on_record)
-        }
+    }
+
+    /// The outcome that became due with `frame` (RGB-D; `name` names it in errors): the
+    /// frame's own without the temporal model, frame `t − lag`'s with it (none before).
+    pub fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError> {
+        self.localizer.push(frame, name)
+    }
+
+    /// The outcomes still due at the end of the stream.
+    pub fn finish(&mut self) -> Result<Vec<Outcome>, PredictError> {
+        self.localizer.finish()
     }
 }
 
@@ -103,24 +164,23 @@ fn frame_image(
     Ok(image)
 }
 
-struct ForestLocalizer<'a> {
-    forest: &'a Forest,
-    options: &'a ForestPredictOptions,
-    /// The draws' seed of the frame at a source position.
-    seed: &'a dyn Fn(usize) -> u64,
+struct ForestLocalizer {
+    forest: Arc<Forest>,
+    localize: LocalizeConfig,
+    seed: SeedOf,
     frames: usize,
 }
 
-impl Localizer for ForestLocalizer<'_> {
+impl Localizer for ForestLocalizer {
     fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError> {
         let index = self.frames;
         self.frames += 1;
         let timestamp = frame.timestamp;
-        let image = frame_image(self.forest, frame, name, index)?;
+        let image = frame_image(&self.forest, frame, name, index)?;
         let seed = (self.seed)(index);
         let result = self
             .forest
-            .localize(&image, &self.forest.info.camera, &self.options.localize, seed);
+            .localize(&image, &self.forest.info.camera, &self.localize, seed);
         let (estimate, uncertainty) = match result {
             Ok(p) => (
                 Some(p.pose),

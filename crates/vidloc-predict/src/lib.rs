@@ -34,11 +34,11 @@ mod run;
 
 use std::path::{Path, PathBuf};
 
-pub use forest::{ForestPredictOptions, predict_forest};
+pub use forest::{ForestPredictOptions, ForestStream, predict_forest};
 pub use growing::GrowingFile;
 pub use outputs::{AXES_PLOT, FRAMES_FILE, METRICS_FILE, POSES_FILE, SCORE_DIR, TOP_VIEW_PLOT};
 pub use record::{ComponentRecord, ErrorRecord, FrameRecord, PoseRecord, UncertaintyRecord};
-pub use run::{PredictOptions, PredictSummary, method_name, percentile, predict};
+pub use run::{Outcome, PredictOptions, PredictSummary, method_name, percentile, predict};
 
 /// Why a prediction run failed.
 #[derive(Debug, thiserror::Error)]

@@ -69,7 +69,7 @@ struct Pending {
 
 /// One frame's outcome, whatever method produced it.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Outcome {
+pub struct Outcome {
     /// Index of the frame in the source.
     pub frame: usize,
     /// Seconds.
@@ -80,7 +80,8 @@ pub(crate) struct Outcome {
 }
 
 impl Outcome {
-    fn of(e: &Estimate) -> Outcome {
+    /// The outcome of a network's estimate.
+    pub fn of(e: &Estimate) -> Outcome {
         Outcome {
             frame: e.frame,
             timestamp: e.timestamp,
@@ -92,7 +93,7 @@ impl Outcome {
 
 /// What turns frames into outcomes, in frame order: a trained network's relocalizer, or a
 /// SCoRe Forest.
-pub(crate) trait Localizer {
+pub(crate) trait Localizer: Send {
     /// The outcome that became due with `frame`, read from `name` (none while a lag holds it
     /// back).
     fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError>;

@@ -62,11 +62,12 @@ use std::time::Duration;
 
 use tokio::net::TcpListener;
 use tokio::sync::mpsc;
-use vidloc_nn::inference::{InferenceError, TrainedModel};
+use vidloc_nn::inference::InferenceError;
 
 pub use auth::tokens_equal;
 pub use config::{Limits, ServeConfig, Timeouts};
 pub use metrics::{LATENCY_BUCKETS_S, Metrics};
+pub use worker::ServedModel;
 use worker::{Job, ModelInfo, WorkerConfig};
 
 /// Why the service could not run.
@@ -74,6 +75,8 @@ use worker::{Job, ModelInfo, WorkerConfig};
 pub enum ServeError {
     #[error(transparent)]
     Model(#[from] InferenceError),
+    #[error(transparent)]
+    Forest(#[from] vidloc_forest::ForestError),
     #[error("{0}")]
     Config(String),
     #[error("listening on {addr}: {error}")]
@@ -96,7 +99,7 @@ impl Service {
     /// configuration error surfaces here, before a port is opened.
     pub fn start(
         config: ServeConfig,
-        load: Box<dyn FnOnce() -> Result<TrainedModel, InferenceError> + Send>,
+        load: Box<dyn FnOnce() -> Result<ServedModel, ServeError> + Send>,
     ) -> Result<Service, ServeError> {
         config.validate()?;
         let metrics = Arc::new(Metrics::default());
@@ -118,8 +121,8 @@ impl Service {
         })
     }
 
-    /// The window every session uses.
-    pub fn window(&self) -> usize {
+    /// The window every session uses (VidLoc runs; `None` for a forest).
+    pub fn window(&self) -> Option<usize> {
         self.info.window
     }
 
@@ -163,12 +166,7 @@ impl Service {
             limits,
             timeouts: config.timeouts,
             budget: limits::MemoryBudget::new(limits.memory_budget_bytes, self.metrics.clone()),
-            decoder: decode::Decoder::new(
-                limits.decode_threads,
-                limits.max_pixels,
-                self.info.input_size,
-                self.info.lens,
-            ),
+            decoder: decode::Decoder::new(limits.decode_threads, limits.max_pixels, &self.info),
         });
         server::run(
             listener,
@@ -187,7 +185,7 @@ impl Service {
 pub async fn serve(
     listener: TcpListener,
     config: ServeConfig,
-    load: Box<dyn FnOnce() -> Result<TrainedModel, InferenceError> + Send>,
+    load: Box<dyn FnOnce() -> Result<ServedModel, ServeError> + Send>,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), ServeError> {
     let service = tokio::task::block_in_place(|| Service::start(config, load))?;

@@ -8,19 +8,17 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use axum::Router;
-use axum::body::Body;
 use axum::extract::rejection::QueryRejection;
-use axum::extract::{Path, Query, State};
-use axum::http::{HeaderMap, StatusCode, header};
+use axum::extract::{DefaultBodyLimit, Path, Query, Request, State};
+use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{delete, get, post};
 use serde::{Deserialize, Serialize};
 use tokio::sync::{mpsc, oneshot};
-use vidloc_nn::inference::Estimate;
-use vidloc_predict::{PoseRecord, UncertaintyRecord};
+use vidloc_predict::{Outcome, PoseRecord, UncertaintyRecord};
 
 use crate::auth;
-use crate::decode::check_media_type;
+use crate::decode::{check_media_type, frame_parts};
 use crate::errors::{ApiError, count, echo};
 use crate::limits::read_body;
 use crate::middleware::{head_limits, json_error_bodies};
@@ -48,17 +46,19 @@ struct EstimateJson {
     /// The frame the pose is of (within the session).
     frame: usize,
     timestamp: f64,
-    pose: PoseRecord,
+    /// `null` when the model has no estimate for the frame (a forest frame RANSAC found no pose
+    /// for; `uncertainty` says why): a failure, as in every metric.
+    pose: Option<PoseRecord>,
     uncertainty: UncertaintyRecord,
 }
 
-impl From<&Estimate> for EstimateJson {
-    fn from(e: &Estimate) -> EstimateJson {
+impl From<&Outcome> for EstimateJson {
+    fn from(e: &Outcome) -> EstimateJson {
         EstimateJson {
             frame: e.frame,
             timestamp: e.timestamp,
-            pose: PoseRecord::from(&e.pose),
-            uncertainty: UncertaintyRecord::of(&e.uncertainty),
+            pose: e.estimate.as_ref().map(PoseRecord::from),
+            uncertainty: e.uncertainty.clone(),
         }
     }
 }
@@ -90,7 +90,12 @@ struct SessionClosed {
 #[derive(Deserialize)]
 struct FrameQuery {
     timestamp: Option<f64>,
+    /// Units per metre of the depth part's samples (default 1000: millimetres; TUM: 5000).
+    depth_scale: Option<f64>,
 }
+
+/// Depth PNG units per metre when a frame does not say.
+const DEFAULT_DEPTH_SCALE: f64 = 1000.0;
 
 fn json<T: Serialize>(status: StatusCode, value: &T) -> Response {
     match serde_json::to_string(value) {
@@ -123,8 +128,7 @@ async fn post_frame(
     State(state): State<Arc<AppState>>,
     Path(session): Path<String>,
     query: Result<Query<FrameQuery>, QueryRejection>,
-    headers: HeaderMap,
-    body: Body,
+    request: Request,
 ) -> Response {
     let start = Instant::now();
     let result = async {
@@ -133,9 +137,18 @@ async fn post_frame(
         if let Some(t) = query.timestamp {
             check_timestamp(t)?;
         }
-        check_media_type(&headers)?;
+        let depth_scale = query.depth_scale.unwrap_or(DEFAULT_DEPTH_SCALE);
+        if !(depth_scale.is_finite() && depth_scale > 0.0) {
+            return Err(ApiError::new(
+                StatusCode::BAD_REQUEST,
+                format!("depth_scale {depth_scale} must be a positive number of units per metre"),
+            ));
+        }
+        let (head, body) = request.into_parts();
+        let headers = &head.headers;
+        check_media_type(headers)?;
         let (bytes, body_reservation) = read_body(
-            &headers,
+            headers,
             body,
             state.max_body_bytes,
             &state.budget,
@@ -148,7 +161,8 @@ async fn post_frame(
                 "empty body: expected a PNG or JPEG image",
             ));
         }
-        let frame = state.decoder.decode(bytes, &state.budget).await?;
+        let parts = frame_parts(head, bytes).await?;
+        let frame = state.decoder.decode(parts, depth_scale, &state.budget).await?;
         drop(body_reservation);
         let reply = run_job(&state, |reply| Job::Frame {
             session: session.clone(),
@@ -219,7 +233,12 @@ async fn not_found(State(state): State<Arc<AppState>>, uri: axum::http::Uri) -> 
 pub(crate) fn router(state: Arc<AppState>) -> Router {
     let protected = Router::new()
         .route("/v1/sessions", post(create_session))
-        .route("/v1/sessions/{id}/frames", post(post_frame))
+        // The body is read within `--max-body` and the memory budget by the handler; a
+        // multipart body is parsed from those bytes, so axum's own limit does not apply again.
+        .route(
+            "/v1/sessions/{id}/frames",
+            post(post_frame).layer(DefaultBodyLimit::disable()),
+        )
         .route("/v1/sessions/{id}", delete(delete_session))
         .route("/metrics", get(metrics_text))
         .fallback(not_found)

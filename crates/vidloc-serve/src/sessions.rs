@@ -1,15 +1,18 @@
-//! The live sessions, owned by the worker thread: one relocalizer per camera stream, the idle
-//! TTL and the rules a stream's frames follow (timestamps finite, ≥ 0 and non-decreasing).
+//! The live sessions, owned by the worker thread: one relocalizer (or forest stream) per camera
+//! stream, the idle TTL and the rules a stream's frames follow (timestamps finite, ≥ 0 and
+//! non-decreasing).
 //!
 //! An empty session costs a few hundred bytes: the relocalizer shares the model's LSTM stepper
 //! and allocates its feature ring (window × `8H` floats) on the first frame — it used to copy
-//! the recurrent weights per session (2.4 MB each, 621 MB at the default limit of 256).
+//! the recurrent weights per session (2.4 MB each, 621 MB at the default limit of 256). A
+//! temporal forest session holds the hypotheses of its lag, bridged gap and maximum gap.
 
 use std::collections::HashMap;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use vidloc_nn::inference::{Relocalizer, StreamOptions, TrainedModel};
+use vidloc_nn::inference::StreamOptions;
+
+use crate::worker::{SessionStream, Shared};
 
 /// Opaque session id (32 hex digits).
 pub type SessionId = String;
@@ -29,7 +32,9 @@ pub enum JobError {
 
 /// One camera stream.
 pub(crate) struct Session {
-    pub(crate) relocalizer: Relocalizer,
+    pub(crate) stream: SessionStream,
+    /// Frames accepted so far.
+    frames: usize,
     last_used: Instant,
     /// Timestamp of the last frame, seconds.
     last_timestamp: Option<f64>,
@@ -41,7 +46,7 @@ impl Session {
     pub(crate) fn next_timestamp(&self, given: Option<f64>) -> Result<f64, JobError> {
         let last = self.last_timestamp.unwrap_or(0.0);
         match given {
-            None => Ok((self.relocalizer.frames_pushed() as f64 / 30.0).max(last)),
+            None => Ok((self.frames as f64 / 30.0).max(last)),
             Some(t) => {
                 check_timestamp(t)?;
                 if t < last {
@@ -54,8 +59,14 @@ impl Session {
         }
     }
 
+    /// Frames accepted so far (the next frame's index).
+    pub(crate) fn frames_pushed(&self) -> usize {
+        self.frames
+    }
+
     /// Records a frame accepted at `timestamp`.
     pub(crate) fn accepted(&mut self, timestamp: f64) {
+        self.frames += 1;
         self.last_timestamp = Some(timestamp);
     }
 }
@@ -73,19 +84,14 @@ pub(crate) fn check_timestamp(t: f64) -> Result<(), JobError> {
 /// The sessions by id.
 pub(crate) struct Sessions {
     by_id: HashMap<SessionId, Session>,
-    model: Arc<TrainedModel>,
+    model: Shared,
     stream: StreamOptions,
     ttl: Duration,
     max: usize,
 }
 
 impl Sessions {
-    pub(crate) fn new(
-        model: Arc<TrainedModel>,
-        stream: StreamOptions,
-        ttl: Duration,
-        max: usize,
-    ) -> Sessions {
+    pub(crate) fn new(model: Shared, stream: StreamOptions, ttl: Duration, max: usize) -> Sessions {
         Sessions {
             by_id: HashMap::new(),
             model,
@@ -104,13 +110,13 @@ impl Sessions {
         if self.by_id.len() >= self.max {
             return Err(JobError::TooManySessions(self.max));
         }
-        let relocalizer = Relocalizer::streaming(self.model.clone(), self.stream)
-            .map_err(|e| JobError::Unusable(e.to_string()))?;
+        let stream = self.model.stream(self.stream).map_err(JobError::Unusable)?;
         let id = format!("{:032x}", rand::random::<u128>());
         self.by_id.insert(
             id.clone(),
             Session {
-                relocalizer,
+                stream,
+                frames: 0,
                 last_used: Instant::now(),
                 last_timestamp: None,
             },

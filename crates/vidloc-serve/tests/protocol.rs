@@ -12,6 +12,18 @@ use std::time::{Duration, Instant};
 use common::{closed_within, create, grey_png, json, metric, png, raw, request, settled_metric, start};
 use vidloc_serve::{Limits, ServeConfig, Timeouts};
 
+/// A multipart/form-data body (boundary `x`) of the named parts.
+fn form_data(parts: &[(&str, &[u8])]) -> Vec<u8> {
+    let mut body = Vec::new();
+    for (name, bytes) in parts {
+        body.extend_from_slice(format!("--x\r\nContent-Disposition: form-data; name=\"{name}\"\r\n\r\n").as_bytes());
+        body.extend_from_slice(bytes);
+        body.extend_from_slice(b"\r\n");
+    }
+    body.extend_from_slice(b"--x--\r\n");
+    body
+}
+
 /// Asserts a one-line JSON error with `status` whose message contains `message`.
 fn assert_error(r: &common::Reply, status: u16, message: &str, what: &str) {
     assert_eq!(r.status, status, "{what}: {}", r.body);
@@ -79,6 +91,16 @@ fn frames_are_checked_before_they_reach_the_model() {
         let r = request(addr, "POST", &frames, &[("Content-Type", media)], &good);
         assert_eq!(r.status, 200, "{media}: {}", r.body);
     }
+    // The colour image as the part `color` of a multipart body (how RGB-D frames come) works
+    // for an RGB run too; a depth part it does not read is ignored.
+    let r = request(
+        addr,
+        "POST",
+        &frames,
+        &[("Content-Type", "multipart/form-data; boundary=x")],
+        &form_data(&[("color", &good), ("depth", b"not read")]),
+    );
+    assert_eq!(r.status, 200, "multipart: {}", r.body);
     let long_id = "f".repeat(4000);
     let cases: Vec<Case> = vec![
         (
@@ -90,12 +112,28 @@ fn frames_are_checked_before_they_reach_the_model() {
             "not accepted",
         ),
         (
-            "form",
+            "a PNG sent as a multipart body",
             frames.clone(),
             vec![("Content-Type", "multipart/form-data; boundary=x")],
             good.clone(),
-            415,
-            "image/png",
+            400,
+            "bad multipart body",
+        ),
+        (
+            "a multipart body with an unknown part",
+            frames.clone(),
+            vec![("Content-Type", "multipart/form-data; boundary=x")],
+            form_data(&[("thumbnail", &good)]),
+            400,
+            "unknown part",
+        ),
+        (
+            "a multipart body without a colour part",
+            frames.clone(),
+            vec![("Content-Type", "multipart/form-data; boundary=x")],
+            form_data(&[]),
+            422,
+            "no colour image",
         ),
         (
             "negative timestamp",

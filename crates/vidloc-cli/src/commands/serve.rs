@@ -9,16 +9,26 @@ use std::process::ExitCode;
 
 use clap::Args;
 use vidloc_app::predict::StreamOptions;
-use vidloc_app::serve::{Limits, ServeConfig, Timeouts, read_token, seconds, serve};
+use vidloc_app::serve::{Limits, ServeConfig, Served, Timeouts, read_token, seconds, serve};
 
 use super::device::DeviceArgs;
+use super::forest::{LocalizeArgs, TemporalArgs};
 
-/// Serve a trained run over HTTP: sessions of camera frames in, poses out.
+/// Serve a trained run or a SCoRe Forest over HTTP: sessions of camera frames in, poses out.
 #[derive(Args)]
 pub struct ServeArgs {
     /// Run directory written by `vidloc train`.
-    #[arg(long, value_name = "DIR")]
-    run: PathBuf,
+    #[arg(
+        long,
+        value_name = "DIR",
+        required_unless_present = "model",
+        conflicts_with = "model"
+    )]
+    run: Option<PathBuf>,
+    /// A SCoRe Forest model file written by `vidloc forest train` instead of a run: frames are
+    /// RGB-D (multipart/form-data with the parts color and depth).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
     /// Address to listen on; a non-loopback address needs --token-file.
     #[arg(long, default_value = "127.0.0.1:7878")]
     listen: SocketAddr,
@@ -59,14 +69,22 @@ pub struct ServeArgs {
     /// Live sessions before new ones are refused with 503.
     #[arg(long, default_value_t = 256)]
     max_sessions: usize,
-    /// VidLoc: each answer is the pose of the frame L frames back (0: causal).
+    /// VidLoc (and --model --temporal): each answer is the pose of the frame L frames back (0:
+    /// causal).
     #[arg(long, default_value_t = 0)]
     lag: usize,
     /// VidLoc: frames the BiLSTM reads (default: the run's clip length).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "model")]
     window: Option<usize>,
+    /// Seed of the per-frame pixel and RANSAC draws (--model).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
     #[command(flatten)]
     device: DeviceArgs,
+    #[command(flatten, next_help_heading = "SCoRe Forest (--model)")]
+    localize: LocalizeArgs,
+    #[command(flatten, next_help_heading = "SCoRe Forest + temporal (--model --temporal)")]
+    temporal: TemporalArgs,
 }
 
 /// Run `vidloc serve`.
@@ -97,9 +115,22 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         },
     };
     config.validate()?;
-    let device = args.device.select()?.device;
-    serve(&args.run, config, device, |addr| {
-        eprintln!("serving {} on http://{addr}", args.run.display())
+    let served = match (&args.run, &args.model) {
+        (Some(dir), _) => Served::Run {
+            dir: dir.clone(),
+            device: args.device.select()?.device,
+        },
+        (None, Some(path)) => Served::Forest {
+            path: path.clone(),
+            localize: args.localize.config()?,
+            temporal: args.temporal.config(Some(args.lag))?,
+            seed: args.seed,
+        },
+        (None, None) => anyhow::bail!("--run or --model is required"),
+    };
+    let name = served.path().display().to_string();
+    serve(served, config, |addr| {
+        eprintln!("serving {name} on http://{addr}")
     })?;
     eprintln!("stopped");
     Ok(ExitCode::SUCCESS)

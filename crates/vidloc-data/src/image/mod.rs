@@ -15,7 +15,7 @@ pub use preprocess::{Preprocess, StoreSpec, StoredFrame, View, ViewDraw, frame_r
 pub use tensor::{InputMode, Normalization, to_chw};
 pub use vidloc_image::{
     ColorJitter, CropMode, DecodeError, DecodeLimits, DepthImage, ImageError, ImageHeader, JitterDraw,
-    RgbImage, bayer, cover_size, crop_origin, depth_from_units, image_header, image_size, load_depth_m,
-    load_depth_scaled, load_rgb, resize_depth_nearest, resize_rgb, resize_shorter_side, rgb_from_bytes,
-    rgb_from_bytes_limited, verify_image,
+    RgbImage, bayer, cover_size, crop_origin, depth_from_bytes_limited, depth_from_units, image_header,
+    image_size, load_depth_m, load_depth_scaled, load_rgb, resize_depth_nearest, resize_rgb,
+    resize_shorter_side, rgb_from_bytes, rgb_from_bytes_limited, verify_image,
 };

@@ -10,6 +10,10 @@
 //! ([`Lattice::decide`]) backtracks from the best trajectory `lag` frames later: with a lag
 //! reaching the last frame it is the offline choice ([`Lattice::offline`]). Ties keep the
 //! earliest candidate, so the choice is deterministic.
+//!
+//! A stream of any length runs in bounded memory and time per frame: a streaming choice walks
+//! back only over the frames it needs (its lag and the bridged gap before it), and frames no
+//! choice will read again are dropped with [`Lattice::forget_before`].
 
 use super::bridge::{TemporalEstimate, estimate};
 use super::{Candidate, MotionPrior, TemporalConfig};
@@ -41,6 +45,9 @@ pub struct Lattice {
     restart: Option<(f64, (usize, usize))>,
     /// `end[h]`: the best trajectory over frames `0..=h` (its last choice, if any).
     end: Vec<Best>,
+    /// Frames before this one were forgotten: index `i` of the vectors above is frame
+    /// `base + i`.
+    base: usize,
 }
 
 impl Lattice {
@@ -55,22 +62,47 @@ impl Lattice {
             best: Vec::new(),
             restart: None,
             end: Vec::new(),
+            base: 0,
         }
     }
 
-    /// Frames pushed so far.
+    /// Frames pushed so far (forgotten ones included).
     pub fn len(&self) -> usize {
-        self.frames.len()
+        self.base + self.frames.len()
     }
 
     /// Whether no frame was pushed.
     pub fn is_empty(&self) -> bool {
-        self.frames.is_empty()
+        self.len() == 0
+    }
+
+    /// The first frame still held (0 unless [`Lattice::forget_before`] dropped some).
+    pub fn first_held(&self) -> usize {
+        self.base
+    }
+
+    /// Drops the frames before `frame` that no later push reads (those within `max_gap + 2`
+    /// of the newest are kept whatever `frame` says). Frames dropped can no longer be decided
+    /// or bridged from: call it with the first frame still to be decided minus
+    /// `bridge_frames`. The choices of the frames kept are unchanged.
+    pub fn forget_before(&mut self, frame: usize) {
+        let keep_from = frame.min(self.len().saturating_sub(self.config.max_gap + 2));
+        if keep_from <= self.base {
+            return;
+        }
+        let n = keep_from - self.base;
+        self.frames.drain(..n);
+        self.score.drain(..n);
+        self.back.drain(..n);
+        self.best.drain(..n);
+        self.end.drain(..n);
+        self.base = keep_from;
     }
 
     /// Add the next frame's candidates.
     pub fn push(&mut self, candidates: Vec<Candidate>) {
-        let t = self.frames.len();
+        let t = self.len();
+        let base = self.base;
         let skip = self.config.skip_cost;
         let gap = self.config.max_gap;
         // Restarting after frame t' costs the skipped frames t'+1..t; once t' is more than
@@ -79,7 +111,7 @@ impl Lattice {
             r.0 -= skip;
         }
         if let Some(from) = t.checked_sub(gap + 2)
-            && let Some((v, h)) = self.best[from]
+            && let Some((v, h)) = self.best[from - base]
         {
             let v = v - skip * (gap + 1) as f64;
             if self.restart.is_none_or(|(r, _)| v > r) {
@@ -97,9 +129,10 @@ impl Lattice {
             }
             for g in 1..=(gap + 1).min(t) {
                 let from = t - g;
-                for (h, prev) in self.frames[from].iter().enumerate() {
-                    let v =
-                        self.score[from][h] - self.prior.cost(&prev.pose, &c.pose, g) - skip * (g - 1) as f64;
+                for (h, prev) in self.frames[from - base].iter().enumerate() {
+                    let v = self.score[from - base][h]
+                        - self.prior.cost(&prev.pose, &c.pose, g)
+                        - skip * (g - 1) as f64;
                     if v > best.0 {
                         best = (v, Back::From(from, h));
                     }
@@ -129,13 +162,16 @@ impl Lattice {
         self.end.push(end);
     }
 
-    /// The best trajectory over frames `0..=horizon`: each frame's chosen hypothesis, if any.
-    fn path(&self, horizon: usize) -> Vec<Option<usize>> {
-        let mut path = vec![None; horizon + 1];
-        let mut node = self.end[horizon].1;
-        while let Some((t, h)) = node {
-            path[t] = Some(h);
-            node = match self.back[t][h] {
+    /// The best trajectory over frames `0..=horizon`, on frames `from..=horizon` (`from` not
+    /// before the first held frame): each one's chosen hypothesis, if any (index 0: `from`).
+    fn path(&self, from: usize, horizon: usize) -> Vec<Option<usize>> {
+        let mut path = vec![None; horizon + 1 - from];
+        let mut node = self.end[horizon - self.base].1;
+        while let Some((t, h)) = node
+            && t >= from
+        {
+            path[t - from] = Some(h);
+            node = match self.back[t - self.base][h] {
                 Back::Start => None,
                 Back::From(f, g) => Some((f, g)),
             };
@@ -143,13 +179,14 @@ impl Lattice {
         path
     }
 
-    /// Every frame's estimate from the best trajectory over the whole sequence (Viterbi).
+    /// Every held frame's estimate (from the first held one on: every frame unless some were
+    /// forgotten) from the best trajectory over the whole sequence (Viterbi).
     pub fn offline(&self) -> Vec<TemporalEstimate> {
         let Some(last) = self.len().checked_sub(1) else {
             return Vec::new();
         };
-        let path = self.path(last);
-        (0..self.len())
+        let path = self.path(self.base, last);
+        (0..self.frames.len())
             .map(|t| estimate(&self.frames, &path, t, self.config.bridge_frames))
             .collect()
     }
@@ -158,10 +195,18 @@ impl Lattice {
     /// frames): from the best trajectory up to frame `t + lag`.
     ///
     /// # Panics
-    /// If frame `t` was not pushed.
+    /// If frame `t` was not pushed, or frames it may be bridged from were forgotten.
     pub fn decide(&self, t: usize, lag: usize) -> TemporalEstimate {
         assert!(t < self.len(), "frame {t} of {} decided", self.len());
+        let bridge = self.config.bridge_frames;
+        let from = t.saturating_sub(bridge);
+        assert!(
+            from >= self.base,
+            "frame {t} decided after frames before {} were forgotten",
+            self.base
+        );
         let horizon = t.saturating_add(lag).min(self.len() - 1);
-        estimate(&self.frames, &self.path(horizon), t, self.config.bridge_frames)
+        let path = self.path(from, horizon);
+        estimate(&self.frames[from - self.base..], &path, t - from, bridge)
     }
 }

@@ -16,7 +16,8 @@
 //!   neighbours when the gap is short, and no estimate otherwise.
 //!
 //! The chosen pose is then refined on more of the frame's pixels than RANSAC drew
-//! ([`TemporalConfig::refine_pixels`]): RANSAC needs few pixels to find the room, the pose's
+//! ([`TemporalConfig::refine_pixels`]), its inliers weighted by how well they fit
+//! ([`crate::ransac::refine_pose`]): RANSAC needs few pixels to find the room, the pose's
 //! precision grows with the inliers it is fitted on.
 
 pub mod bridge;
@@ -63,13 +64,14 @@ impl Default for TemporalConfig {
     /// 13–16 (observation weight 5/10/20, skip cost 1/2/4, maximum gap 10/50, bridged gaps
     /// 5/10/20 frames: median on the twin-room frames 8.7 m with gaps of 10 frames, 0.22 m with
     /// 50, 0.083 m bridging 20). The 8 hypotheses 0.3 m / 15° apart were set beforehand, not
-    /// tuned; refining on 2048 pixels is a cost choice (4096 took 1.3× the plain forest's time
-    /// per frame for 0.4 points more within 5 cm / 5°).
+    /// tuned. Refining on 4096 pixels rather than 2048 (the same held-out walks, seeds 0 and 1,
+    /// the demo's aliased forest): 80.6 / 89.4 → 80.5 / 90.3 % within 5 cm / 5°, median 1.72 /
+    /// 1.34 → 1.56 / 1.23 cm; at 64×48 that is every pixel with depth.
     fn default() -> Self {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
             track: true,
-            refine_pixels: 2048,
+            refine_pixels: 4096,
             observation_weight: 20.0,
             skip_cost: 4.0,
             max_gap: 50,

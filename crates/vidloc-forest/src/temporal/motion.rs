@@ -9,7 +9,7 @@
 use vidloc_geometry::{CamToWorld, rotation_error_deg, translation_error};
 
 /// Per-frame step scales (see the module docs).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MotionPrior {
     /// Root mean square translation per frame, metres.
     pub translation_m: f64,

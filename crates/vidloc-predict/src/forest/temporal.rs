@@ -5,6 +5,7 @@
 //! (the pending frames' images are kept until then).
 
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 use vidloc_forest::dataset::temporal::refine_seed;
 use vidloc_forest::temporal::{Lattice, candidates};
@@ -14,7 +15,7 @@ use vidloc_forest::{
 use vidloc_geometry::Pose;
 use vidloc_nn::inference::InputFrame;
 
-use super::frame_image;
+use super::{SeedOf, frame_image};
 use crate::run::{Localizer, Outcome};
 use crate::{PredictError, UncertaintyRecord};
 
@@ -26,11 +27,11 @@ struct Pending {
     image: Option<RgbdImage>,
 }
 
-pub(super) struct TemporalLocalizer<'a> {
-    forest: &'a Forest,
-    localize: &'a LocalizeConfig,
-    config: &'a TemporalConfig,
-    seed: &'a dyn Fn(usize) -> u64,
+pub(super) struct TemporalLocalizer {
+    forest: Arc<Forest>,
+    localize: LocalizeConfig,
+    config: TemporalConfig,
+    seed: SeedOf,
     lattice: Lattice,
     /// Frames not emitted yet, from frame `next` on.
     pending: VecDeque<Pending>,
@@ -39,20 +40,20 @@ pub(super) struct TemporalLocalizer<'a> {
     priors: Vec<Pose>,
 }
 
-impl<'a> TemporalLocalizer<'a> {
+impl TemporalLocalizer {
     pub(super) fn new(
-        forest: &'a Forest,
-        localize: &'a LocalizeConfig,
-        config: &'a TemporalConfig,
-        prior: &MotionPrior,
-        seed: &'a dyn Fn(usize) -> u64,
-    ) -> TemporalLocalizer<'a> {
+        forest: Arc<Forest>,
+        localize: LocalizeConfig,
+        config: TemporalConfig,
+        prior: MotionPrior,
+        seed: SeedOf,
+    ) -> TemporalLocalizer {
         TemporalLocalizer {
+            lattice: Lattice::new(prior, config.clone()),
             forest,
             localize,
             config,
             seed,
-            lattice: Lattice::new(prior.clone(), config.clone()),
             pending: VecDeque::new(),
             next: 0,
             priors: Vec::new(),
@@ -65,12 +66,18 @@ impl<'a> TemporalLocalizer<'a> {
         let frame = self.next;
         self.next += 1;
         let mut e = self.lattice.decide(frame, lag);
+        // A streaming choice never reads the frames before the bridged gap again: a stream of
+        // any length holds its lag, that gap and the motion prior's maximum gap.
+        if self.config.lag.is_some() {
+            self.lattice
+                .forget_before(self.next.saturating_sub(self.config.bridge_frames));
+        }
         if let (Some(image), Some(pose)) = (&p.image, e.pose) {
-            let forest = self.forest;
+            let forest = &self.forest;
             let draws = refine_seed((self.seed)(frame));
             let pixels = self.config.refine_pixels;
             if let Some(refined) =
-                forest.refine(image, &forest.info.camera, self.localize, pixels, &pose, draws)
+                forest.refine(image, &forest.info.camera, &self.localize, pixels, &pose, draws)
             {
                 e.pose = Some(refined.pose);
             }
@@ -106,11 +113,11 @@ impl<'a> TemporalLocalizer<'a> {
     }
 }
 
-impl Localizer for TemporalLocalizer<'_> {
+impl Localizer for TemporalLocalizer {
     fn push(&mut self, frame: InputFrame, name: &str) -> Result<Option<Outcome>, PredictError> {
         let index = self.lattice.len();
         let timestamp = frame.timestamp;
-        let image = frame_image(self.forest, frame, name, index)?;
+        let image = frame_image(&self.forest, frame, name, index)?;
         let priors = if self.config.track {
             std::mem::take(&mut self.priors)
         } else {
@@ -119,7 +126,7 @@ impl Localizer for TemporalLocalizer<'_> {
         let hypotheses = self.forest.localize_hypotheses(
             &image,
             &self.forest.info.camera,
-            self.localize,
+            &self.localize,
             &self.config.hypotheses,
             &priors,
             (self.seed)(index),

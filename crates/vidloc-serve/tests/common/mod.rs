@@ -12,7 +12,7 @@ use vidloc_data::PoseStats;
 use vidloc_nn::config::{ModelKind, TrainConfig};
 use vidloc_nn::inference::{StreamOptions, TrainedModel};
 use vidloc_nn::model::{Network, PoseNormalizer};
-use vidloc_serve::{ServeConfig, serve};
+use vidloc_serve::{ServeConfig, ServedModel, serve};
 
 pub fn model() -> TrainedModel {
     model_with_hidden(16)
@@ -68,9 +68,14 @@ pub fn start_with(config: ServeConfig, make: fn() -> TrainedModel) -> TestServer
         rt.block_on(async move {
             let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
             addr_tx.send(listener.local_addr().unwrap()).unwrap();
-            serve(listener, config, Box::new(move || Ok(make())), async move {
-                let _ = stop_rx.await;
-            })
+            serve(
+                listener,
+                config,
+                Box::new(move || Ok(ServedModel::Network(make()))),
+                async move {
+                    let _ = stop_rx.await;
+                },
+            )
             .await
             .unwrap();
         });

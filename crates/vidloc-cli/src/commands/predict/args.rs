@@ -76,8 +76,8 @@ pub struct PredictArgs {
     pub(super) localize: LocalizeArgs,
     #[command(flatten, next_help_heading = "SCoRe Forest + temporal (--model --temporal)")]
     pub(super) temporal: TemporalArgs,
-    /// A dataset whose training walks give the temporal model's motion prior (required with
-    /// --temporal).
+    /// A dataset whose training walks give the temporal model's motion prior (default: the prior
+    /// the model recorded from its training walks; needed for models trained before it did).
     #[arg(long, value_name = "DIR", requires = "temporal")]
     pub(super) motion_from: Option<PathBuf>,
 }

@@ -22,13 +22,7 @@ pub fn run(args: PredictArgs) -> anyhow::Result<ExitCode> {
         },
         (None, Some(path)) => {
             let lag = (!args.offline).then_some(args.lag);
-            let temporal = match (args.temporal.config(lag)?, &args.motion_from) {
-                (None, _) => None,
-                (Some(config), Some(data)) => Some((config, data.clone())),
-                (Some(_), None) => {
-                    anyhow::bail!("--temporal needs --motion-from DIR (the training walks' motion prior)")
-                }
-            };
+            let temporal = args.temporal.config(lag)?.map(|c| (c, args.motion_from.clone()));
             Model::Forest {
                 path: path.clone(),
                 localize: args.localize.config()?,
