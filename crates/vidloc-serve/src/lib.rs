@@ -3,7 +3,9 @@
 //!
 //! ```text
 //! POST   /v1/sessions                       → 201 {"session": ID, "lag": L, "window": T}
-//! POST   /v1/sessions/{id}/frames[?timestamp=S]   body: one PNG or JPEG image
+//! POST   /v1/sessions/{id}/frames[?timestamp=S&depth_scale=U]
+//!                                           body: one PNG or JPEG image, or multipart/form-data
+//!                                           with the parts color and depth (16-bit PNG)
 //!                                           → 200 {"session", "frame_index", "estimate", "latency_ms"}
 //! DELETE /v1/sessions/{id}                  → 200 {"session", "estimates": [the last L frames]}
 //! GET    /healthz                           → 200 {"status": "ok"}
@@ -13,8 +15,9 @@
 //!
 //! Each session is one camera stream with its own [`vidloc_nn::inference::Relocalizer`] (feature
 //! ring buffer and window; `estimate` is the pose of frame `frame_index − lag`, `null` during a
-//! session's first `lag` frames; see [`vidloc_nn::inference::stream`]). Sessions idle for longer
-//! than the TTL are dropped.
+//! session's first `lag` frames; see [`vidloc_nn::inference::stream`]), or, serving a SCoRe
+//! Forest ([`ServedModel::Forest`]), its own [`vidloc_predict::ForestStream`] (plain, or the
+//! temporal model with the service's lag). Sessions idle for longer than the TTL are dropped.
 //!
 //! Errors are one-line JSON `{"error": "..."}` for every status ([`errors`]), and the server
 //! keeps serving: 400 empty body, undecodable image (truncated JPEG, text, other formats), a bad

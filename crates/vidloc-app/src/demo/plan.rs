@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use vidloc_forest::{ForestConfig, LocalizeConfig, RansacConfig, TreeConfig};
+use vidloc_forest::{ForestConfig, LocalizeConfig, RansacConfig, TemporalConfig, TreeConfig};
 use vidloc_nn::config::{CheckpointChoice, LrSchedule, ModelKind, TrainConfig};
 use vidloc_synth::{SceneChoice, SynthOptions};
 
@@ -112,6 +112,10 @@ pub struct ForestPlan {
     /// its RANSAC winners. Default false.
     #[serde(default)]
     pub temporal: bool,
+    /// The temporal model's settings (`[forest.temporal_model]`; keys left out, or the whole
+    /// table, keep [`TemporalConfig::default`]).
+    #[serde(default)]
+    pub temporal_model: TemporalConfig,
 }
 
 /// The plan of one scene (the file's keys with that scene's overrides applied).
@@ -373,6 +377,26 @@ mod tests {
             .map(|e| e.to_string())
             .collect();
         assert!(chain.join(": ").contains("leaves"), "{chain:?}");
+        // The temporal model's table: keys given override the defaults, unknown ones are errors.
+        let temporal = format!("{FULL}\n[scene.aliased.forest.temporal_model]\nskip_cost = 2.0\n");
+        let file = PlanFile::parse(Path::new("p.toml"), &temporal).unwrap();
+        let model = file
+            .for_scene(SceneChoice::Indoor(Preset::Aliased))
+            .unwrap()
+            .forest
+            .temporal_model;
+        assert_eq!(
+            model,
+            TemporalConfig {
+                skip_cost: 2.0,
+                ..TemporalConfig::default()
+            }
+        );
+        let room = file.for_scene(SceneChoice::Indoor(Preset::Room)).unwrap();
+        assert_eq!(room.forest.temporal_model, TemporalConfig::default());
+        let typo = format!("{FULL}\n[scene.aliased.forest.temporal_model]\nskip = 2.0\n");
+        let e = PlanFile::parse(Path::new("p.toml"), &typo).unwrap_err();
+        assert!(format!("{e:?}").contains("unknown field `skip`"), "{e:?}");
         let bad_scene = format!("{FULL}\n[scene.kitchen.synth]\nframes = 3\n");
         let e = PlanFile::parse(Path::new("p.toml"), &bad_scene).unwrap_err();
         assert!(e.to_string().contains("kitchen"), "{e}");

@@ -15,7 +15,6 @@ use vidloc_eval::protocol::{
 };
 use vidloc_eval::trajectories::{TrajectorySpec, TrajectoryStudy, trajectory_study};
 use vidloc_eval::{EvalError, MethodResult, slug};
-use vidloc_forest::TemporalConfig;
 use vidloc_forest::dataset::temporal::{localize_split_temporal, training_motion_prior};
 use vidloc_forest::dataset::{localize_split, train_on_dataset};
 use vidloc_nn::Device;
@@ -270,10 +269,9 @@ fn score_forest(dataset: &Dataset, plan: &Plan, seed: u64) -> Result<Vec<MethodR
         return Ok(vec![forest_method_result(dataset, Split::Test, &estimates)?]);
     }
     let prior = training_motion_prior(dataset).map_err(forest_error("localizing with"))?;
-    let temporal = TemporalConfig::default();
-    let sequences =
-        localize_split_temporal(&forest, dataset, Split::Test, &localize, &temporal, &prior, seed)
-            .map_err(forest_error("localizing with"))?;
+    let temporal = &plan.forest.temporal_model;
+    let sequences = localize_split_temporal(&forest, dataset, Split::Test, &localize, temporal, &prior, seed)
+        .map_err(forest_error("localizing with"))?;
     Ok(vec![
         winners_method_result(dataset, Split::Test, &sequences)?,
         temporal_method_result(dataset, Split::Test, &sequences)?,

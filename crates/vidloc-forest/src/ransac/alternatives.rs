@@ -25,6 +25,7 @@ use crate::NoPose;
 
 /// How many distinct hypotheses a frame keeps, and what distinct means.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct HypothesesConfig {
     /// Hypotheses kept per frame, the winner included (at least 1).
     pub count: usize,

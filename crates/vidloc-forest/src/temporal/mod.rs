@@ -32,8 +32,10 @@ pub use bridge::{TemporalEstimate, TemporalSource};
 pub use lattice::Lattice;
 pub use motion::MotionPrior;
 
-/// How the temporal model chooses (data: `vidloc forest eval` options and the demo plan).
+/// How the temporal model chooses (data: `vidloc forest eval` options and the demo plan's
+/// `[forest.temporal_model]`, where keys left out keep their defaults).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TemporalConfig {
     /// The hypotheses each frame keeps.
     pub hypotheses: HypothesesConfig,
