@@ -43,7 +43,7 @@ pub fn kabsch_weighted(src: &[Vec3], dst: &[Vec3], weights: &[f64]) -> Option<Po
     if n < 3 || dst.len() != n || weights.len() != n {
         return None;
     }
-    if weights.iter().filter(|w| **w > 0.0).count() < 3 || weights.iter().any(|w| !(*w >= 0.0)) {
+    if weights.iter().filter(|w| **w > 0.0).count() < 3 || weights.iter().any(|w| w.is_nan() || *w < 0.0) {
         return None;
     }
     let total: f64 = weights.iter().sum();

@@ -110,7 +110,7 @@ fn ambiguous_start() -> Vec<Vec<Candidate>> {
 fn streaming_with_a_lag_covering_the_sequence_is_the_offline_choice() {
     for frames in [twin_walk(), ambiguous_start()] {
         let prior = prior();
-        let mut lattice = Lattice::new(prior.clone(), TemporalConfig::default());
+        let mut lattice = Lattice::new(prior, TemporalConfig::default());
         for f in &frames {
             lattice.push(f.clone());
         }

@@ -20,7 +20,9 @@ use crate::decode::Decoded;
 use crate::metrics::Metrics;
 use crate::sessions::{JobError, SessionId, Sessions};
 
-/// What the service localizes with.
+/// What the service localizes with. (Built once per service and moved onto the worker: the
+/// variants' sizes do not matter.)
+#[allow(clippy::large_enum_variant)]
 pub enum ServedModel {
     /// A run written by `vidloc train` (colour, RGB-D or depth frames, as it was trained).
     Network(TrainedModel),
@@ -44,10 +46,10 @@ impl Shared {
     pub(crate) fn stream(&self, options: StreamOptions) -> Result<SessionStream, String> {
         match self {
             Shared::Network(model) => Relocalizer::streaming(model.clone(), options)
-                .map(SessionStream::Network)
+                .map(|r| SessionStream::Network(Box::new(r)))
                 .map_err(|e| e.to_string()),
             Shared::Forest(forest, forest_options) => ForestStream::new(forest.clone(), forest_options)
-                .map(|s| SessionStream::Forest(Box::new(s)))
+                .map(SessionStream::Forest)
                 .map_err(|e| e.to_string()),
         }
     }
@@ -55,8 +57,8 @@ impl Shared {
 
 /// One session's localizer.
 pub(crate) enum SessionStream {
-    Network(Relocalizer),
-    Forest(Box<ForestStream>),
+    Network(Box<Relocalizer>),
+    Forest(ForestStream),
 }
 
 impl SessionStream {

@@ -42,7 +42,7 @@ impl TemporalMetrics {
         let n = frames().count();
         TemporalMetrics {
             config: config.clone(),
-            motion_prior: prior.clone(),
+            motion_prior: *prior,
             frames_choosing_a_runner_up: count(&|f| match f.estimate.source {
                 TemporalSource::Chosen(h) => h > 0 || f.hypotheses.best.is_err(),
                 _ => false,

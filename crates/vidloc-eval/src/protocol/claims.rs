@@ -2,9 +2,14 @@
 
 use std::collections::BTreeSet;
 
-use super::names::{POSENET, SCORE_FOREST, SMOOTHING, VIDLOC, is_method};
+use super::names::{POSENET, SCORE_FOREST, SCORE_FOREST_TEMPORAL, SMOOTHING, VIDLOC, is_method};
 use super::scene::SceneEvaluation;
 use crate::{AmbiguitySplit, MethodMetrics, WindowRow};
+
+/// How a claim's sentence ends.
+fn verdict(holds: bool) -> &'static str {
+    if holds { "holds" } else { "does NOT hold" }
+}
 
 /// The claims of the paper on `scene` (VidLoc at most half PoseNet's median error, VidLoc below
 /// the smoothing baseline) and, given the window-length study's rows, that the error falls as
@@ -18,7 +23,6 @@ pub fn claims(scene: &SceneEvaluation, window: Option<&[WindowRow]>) -> Vec<Stri
             .find(|m| is_method(&m.method, name))
             .and_then(|m| MethodMetrics::of(m).median_translation_m)
     };
-    let verdict = |holds: bool| if holds { "holds" } else { "does NOT hold" };
     if let (Some(v), Some(p)) = (median(VIDLOC), median(POSENET)) {
         let ratio = v / p;
         out.push(format!(
@@ -59,7 +63,6 @@ pub fn claims(scene: &SceneEvaluation, window: Option<&[WindowRow]>) -> Vec<Stri
 /// length T, over all test frames): the median translation error falls at **every** step as T
 /// grows, and it is below PoseNet's (from `scene`, the same test frames) at every T.
 pub fn trajectory_claims(scene: &SceneEvaluation, rows: &[WindowRow]) -> Vec<String> {
-    let verdict = |holds: bool| if holds { "holds" } else { "does NOT hold" };
     let medians: Vec<(usize, f64)> = rows
         .iter()
         .map(|r| (r.length, r.metrics.median_translation_m.unwrap_or(f64::INFINITY)))
@@ -91,7 +94,8 @@ pub fn trajectory_claims(scene: &SceneEvaluation, rows: &[WindowRow]) -> Vec<Str
 /// Each method's frames without an estimate and its all-frames median translation error on the
 /// ambiguous test frames `views` (sequence, frame index) and on the others: where the methods
 /// differ, and why. For the SCoRe Forest, which can refuse a frame, also whether it refused only
-/// ambiguous frames.
+/// ambiguous frames; with the temporal forest beside it, whether the temporal context resolves
+/// the twins (our step past the paper: its thesis applied to scene coordinates).
 pub fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usize)>) -> Vec<String> {
     let total = scene.methods.first().map(|m| m.frames().count()).unwrap_or(0);
     let mut out = vec![format!(
@@ -121,13 +125,35 @@ pub fn split_by_aliasing(scene: &SceneEvaluation, views: &BTreeSet<(String, usiz
                 m.method,
                 e.frames_without_estimate,
                 e.frames,
-                if e.frames_without_estimate == 0 {
-                    "holds"
-                } else {
-                    "does NOT hold"
-                }
+                verdict(e.frames_without_estimate == 0)
             ));
         }
+    }
+    let split_of = |name: &str| {
+        let m = scene.methods.iter().find(|m| is_method(&m.method, name))?;
+        Some((AmbiguitySplit::of(m, views), MethodMetrics::of(m)))
+    };
+    if let (Some((plain, plain_all)), Some((temporal, temporal_all))) =
+        (split_of(SCORE_FOREST), split_of(SCORE_FOREST_TEMPORAL))
+    {
+        let inf = f64::INFINITY;
+        let (pa, ta) = (
+            plain.ambiguous.median_translation_m.unwrap_or(inf),
+            temporal.ambiguous.median_translation_m.unwrap_or(inf),
+        );
+        let (pe, te) = (
+            plain.elsewhere.median_translation_m.unwrap_or(inf),
+            temporal.elsewhere.median_translation_m.unwrap_or(inf),
+        );
+        out.push(format!(
+            "{SCORE_FOREST_TEMPORAL}: {ta:.3} m on the twin-room frames against {SCORE_FOREST}'s {pa:.3} m, \
+             {te:.3} against {pe:.3} m on the others, {:.1} % against {:.1} % of all frames within 5 cm / 5°: \
+             claim (temporal context resolves the twins: below the plain forest on the twin-room frames, \
+             not above it elsewhere) {}.",
+            temporal_all.pct_5cm_5deg,
+            plain_all.pct_5cm_5deg,
+            verdict(ta < pa && te <= pe)
+        ));
     }
     out
 }

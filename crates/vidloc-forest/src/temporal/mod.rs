@@ -132,7 +132,7 @@ pub fn choose_sequence(
     prior: &MotionPrior,
     config: &TemporalConfig,
 ) -> Vec<TemporalEstimate> {
-    let mut lattice = Lattice::new(prior.clone(), config.clone());
+    let mut lattice = Lattice::new(*prior, config.clone());
     for f in frames {
         lattice.push(f.clone());
     }
