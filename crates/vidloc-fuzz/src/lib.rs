@@ -369,6 +369,11 @@ fn forest_model_bytes() -> Vec<u8> {
     }
     b.extend_from_slice(&7u64.to_le_bytes());
     b.extend_from_slice(&1.5f64.to_le_bytes());
+    // The motion prior (format version 3): present, 6 cm and 10° per frame.
+    b.push(1);
+    for x in [0.06f64, 10.0] {
+        b.extend_from_slice(&x.to_le_bytes());
+    }
     let u32s = |b: &mut Vec<u8>, xs: &[u32]| xs.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
     let f32s = |b: &mut Vec<u8>, xs: &[f32]| xs.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
     u32s(&mut b, &[1, 3]); // one tree, three nodes
