@@ -66,14 +66,16 @@ impl Default for TemporalConfig {
     /// 13–16 (observation weight 5/10/20, skip cost 1/2/4, maximum gap 10/50, bridged gaps
     /// 5/10/20 frames: median on the twin-room frames 8.7 m with gaps of 10 frames, 0.22 m with
     /// 50, 0.083 m bridging 20). The 8 hypotheses 0.3 m / 15° apart were set beforehand, not
-    /// tuned. Refining on 4096 pixels rather than 2048 (the same held-out walks, seeds 0 and 1,
-    /// the demo's aliased forest): 80.6 / 89.4 → 80.5 / 90.3 % within 5 cm / 5°, median 1.72 /
-    /// 1.34 → 1.56 / 1.23 cm; at 64×48 that is every pixel with depth.
+    /// tuned. The refinement's pixels (the same held-out walks, seeds 0 and 1, the demo's
+    /// aliased forest with 1000 pixels per frame; per-frame time against the plain forest's, one
+    /// thread, interleaved runs): 1000: 79.7 / 88.7 % within 5 cm / 5°, 1.15×; 1500: 79.8 /
+    /// 88.9 %, 1.22–1.23×; 2048: 80.6 / 89.4 %, 1.33–1.38×; 4096: 80.5 / 90.3 %, 1.44–1.50×
+    /// (without refinement 1.00×): 1500 is the most within 1.3× of the plain forest's time.
     fn default() -> Self {
         TemporalConfig {
             hypotheses: HypothesesConfig::default(),
             track: true,
-            refine_pixels: 4096,
+            refine_pixels: 1500,
             observation_weight: 20.0,
             skip_cost: 4.0,
             max_gap: 50,
