@@ -277,30 +277,7 @@ fn an_h264_mp4_gives_the_poses_of_its_decoded_frames() {
 fn forest_predicts_rgbd_frames_and_scores_as_forest_eval() {
     let dir = tempfile::tempdir().unwrap();
     let data = common::tiny_room(dir.path(), 7);
-    let model = dir.path().join("room.forest");
-    let out = vidloc(&[
-        "forest",
-        "train",
-        "--data",
-        s(&data),
-        "--out",
-        s(&model),
-        "--trees",
-        "2",
-        "--depth",
-        "10",
-        "--frames-per-tree",
-        "60",
-        "--pixels-per-frame",
-        "300",
-        "--features-per-node",
-        "16",
-        "--min-samples-leaf",
-        "2",
-        "--seed",
-        "1",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    let model = common::tiny_forest(dir.path(), &data);
     let dataset = vidloc_data::Dataset::open(&data).unwrap();
     let seq = dataset.sequences(vidloc_data::Split::Test).next().unwrap();
     assert_eq!(dataset.sequences(vidloc_data::Split::Test).count(), 1);

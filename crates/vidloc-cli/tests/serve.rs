@@ -4,8 +4,8 @@
 //! exits within `--shutdown-timeout`.
 
 mod common;
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::{SocketAddr, TcpStream};
+use std::io::{BufReader, Read, Write};
+use std::net::TcpStream;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -78,14 +78,7 @@ fn sigterm_exits_within_the_deadline_with_a_partial_request_open() {
         .spawn()
         .unwrap();
     let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
-    let addr: SocketAddr = line
-        .trim()
-        .rsplit_once("http://")
-        .and_then(|(_, a)| a.parse().ok())
-        .unwrap_or_else(|| panic!("first line: {line:?}"));
-    assert!(line.starts_with("serving "), "{line}");
+    let addr = common::serving_addr(&mut stderr);
     // Listening and loaded: a session and a frame work at once.
     let mut health = TcpStream::connect(addr).unwrap();
     health

@@ -4,7 +4,7 @@
 //! a colour image sent as depth a 400, and the server keeps serving.
 
 mod common;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -74,30 +74,7 @@ fn multipart(parts: &[(&str, &Path)]) -> Vec<u8> {
 fn a_temporal_forest_serves_rgbd_frames_with_the_poses_predict_streams() {
     let dir = tempfile::tempdir().unwrap();
     let data = common::tiny_room(dir.path(), 7);
-    let model = dir.path().join("room.forest");
-    let out = vidloc(&[
-        "forest",
-        "train",
-        "--data",
-        s(&data),
-        "--output",
-        s(&model),
-        "--trees",
-        "2",
-        "--depth",
-        "10",
-        "--frames-per-tree",
-        "60",
-        "--pixels-per-frame",
-        "300",
-        "--features-per-node",
-        "16",
-        "--min-samples-leaf",
-        "2",
-        "--seed",
-        "1",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    let model = common::tiny_forest(dir.path(), &data);
     let dataset = vidloc_data::Dataset::open(&data).unwrap();
     let seq = dataset.sequences(vidloc_data::Split::Test).next().unwrap();
     let frames: Vec<_> = seq.frames.iter().take(30).collect();
@@ -152,13 +129,7 @@ fn a_temporal_forest_serves_rgbd_frames_with_the_poses_predict_streams() {
         .unwrap();
     let mut stderr = BufReader::new(child.stderr.take().unwrap());
     let _server = Server(child);
-    let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
-    let addr: SocketAddr = line
-        .trim()
-        .rsplit_once("http://")
-        .and_then(|(_, a)| a.parse().ok())
-        .unwrap_or_else(|| panic!("first line: {line:?}"));
+    let addr = common::serving_addr(&mut stderr);
 
     let (status, created) = request(addr, "POST", "/v1/sessions", "application/json", b"");
     assert_eq!(status, 201, "{created}");

@@ -76,3 +76,45 @@ pub fn tiny_vidloc(dir: &Path) -> (PathBuf, PathBuf) {
     assert!(out.status.success(), "{}", text(&out.stderr));
     (run, data)
 }
+
+/// A small forest (2 trees of depth 10, 60 frames per tree) on the dataset at `data`, written to
+/// `dir/room.forest`: weak on 40×30 frames, so some frames pass the inlier test and some do not.
+pub fn tiny_forest(dir: &Path, data: &Path) -> PathBuf {
+    let model = dir.join("room.forest");
+    let out = vidloc(&[
+        "forest",
+        "train",
+        "--data",
+        s(data),
+        "--output",
+        s(&model),
+        "--trees",
+        "2",
+        "--depth",
+        "10",
+        "--frames-per-tree",
+        "60",
+        "--pixels-per-frame",
+        "300",
+        "--features-per-node",
+        "16",
+        "--min-samples-leaf",
+        "2",
+        "--seed",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    model
+}
+
+/// The address a `vidloc serve` child listens on, from the first line of its standard error
+/// ("serving … on http://ADDR", printed once it listens with the model loaded).
+pub fn serving_addr(stderr: &mut impl std::io::BufRead) -> std::net::SocketAddr {
+    let mut line = String::new();
+    stderr.read_line(&mut line).unwrap();
+    assert!(line.starts_with("serving "), "{line}");
+    line.trim()
+        .rsplit_once("http://")
+        .and_then(|(_, a)| a.parse().ok())
+        .unwrap_or_else(|| panic!("first line: {line:?}"))
+}
