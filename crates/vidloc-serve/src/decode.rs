@@ -28,7 +28,7 @@ use vidloc_data::lens::CameraLens;
 
 use crate::errors::ApiError;
 use crate::limits::{MemoryBudget, Reservation};
-use crate::worker::ModelInfo;
+use crate::model::ModelInfo;
 
 /// Media types a frame may be sent as (a missing `Content-Type` is accepted too).
 const MEDIA_TYPES: [&str; 4] = ["image/png", "image/jpeg", "application/octet-stream", MULTIPART];

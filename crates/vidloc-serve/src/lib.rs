@@ -38,7 +38,8 @@
 //! one worker thread ([`worker`]); decoding on a bounded pool beside it ([`decode`]).
 //!
 //! Modules: [`config`] settings and their checks, [`limits`] the memory budget and body
-//! reading, [`decode`] the decoding pool, [`sessions`] the streams, [`worker`] inference,
+//! reading, [`decode`] the decoding pool, [`model`] what is served (network or forest) and a
+//! session's localizer, [`sessions`] the streams, [`worker`] inference,
 //! [`routes`] the API (its shared [`state`]), [`server`] connections and timeouts, [`errors`] and
 //! [`middleware`] the JSON errors.
 
@@ -52,6 +53,7 @@ mod errors;
 mod limits;
 mod metrics;
 mod middleware;
+mod model;
 mod routes;
 mod server;
 mod sessions;
@@ -70,8 +72,9 @@ use vidloc_nn::inference::InferenceError;
 pub use auth::tokens_equal;
 pub use config::{Limits, ServeConfig, Timeouts};
 pub use metrics::{LATENCY_BUCKETS_S, Metrics};
-pub use worker::ServedModel;
-use worker::{Job, ModelInfo, WorkerConfig};
+use model::ModelInfo;
+pub use model::ServedModel;
+use worker::{Job, WorkerConfig};
 
 /// Why the service could not run.
 #[derive(Debug, thiserror::Error)]

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use vidloc_nn::inference::StreamOptions;
 
-use crate::worker::{SessionStream, Shared};
+use crate::model::{SessionStream, Shared};
 
 /// Opaque session id (32 hex digits).
 pub type SessionId = String;
