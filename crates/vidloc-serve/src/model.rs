@@ -53,15 +53,15 @@ pub(crate) enum SessionStream {
 }
 
 impl SessionStream {
-    /// The outcome that became due with `frame`.
-    pub(crate) fn push(&mut self, frame: &InputFrame, index: usize) -> Result<Option<Outcome>, String> {
+    /// The outcome that became due with `frame`, the session's frame `index`.
+    pub(crate) fn push(&mut self, frame: InputFrame, index: usize) -> Result<Option<Outcome>, String> {
         match self {
             SessionStream::Network(r) => r
-                .push(frame)
+                .push(&frame)
                 .map(|e| e.as_ref().map(Outcome::of))
                 .map_err(|e| e.to_string()),
             SessionStream::Forest(f) => f
-                .push(frame.clone(), &format!("frame {index}"))
+                .push(frame, &format!("frame {index}"))
                 .map_err(|e| e.to_string()),
         }
     }

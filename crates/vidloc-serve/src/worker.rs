@@ -134,7 +134,7 @@ fn handle(job: Job, sessions: &mut Sessions, metrics: &Metrics) {
                     depth,
                     timestamp,
                 };
-                let estimate = s.stream.push(&frame, index).map_err(JobError::Unusable)?;
+                let estimate = s.stream.push(frame, index).map_err(JobError::Unusable)?;
                 s.accepted(timestamp);
                 Ok(FrameReply {
                     frame_index: index,
