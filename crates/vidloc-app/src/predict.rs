@@ -105,13 +105,12 @@ pub fn run_predict(
             ref localize,
             ref temporal,
         } => {
-            let forest =
-                Arc::new(
-                    vidloc_forest::model_io::load(path).map_err(|source| AppError::Forest {
-                        step: "loading",
-                        source,
-                    })?,
-                );
+            let forest = vidloc_forest::model_io::load(path)
+                .map(Arc::new)
+                .map_err(|source| AppError::Forest {
+                    step: "loading",
+                    source,
+                })?;
             let temporal = match temporal {
                 None if request.stream.lag != 0 || request.offline => {
                     return Err(AppError::Invalid(

@@ -20,20 +20,8 @@ pub fn kabsch(src: &[Vec3], dst: &[Vec3]) -> Option<Pose> {
     if n < 3 || dst.len() != n {
         return None;
     }
-    let centroid = |pts: &[Vec3]| {
-        let mut c = Vector3::zeros();
-        for p in pts {
-            c += Vector3::from(*p);
-        }
-        c / n as f64
-    };
-    let ca = centroid(src);
-    let cb = centroid(dst);
-    let mut h = Matrix3::<f64>::zeros();
-    for (a, b) in src.iter().zip(dst) {
-        h += (Vector3::from(*a) - ca) * (Vector3::from(*b) - cb).transpose();
-    }
-    solve(h, ca, cb)
+    // Weights of 1 change no bit: `x · 1.0` is `x`, and the weights' sum is `n` exactly.
+    fit(src, dst, |_| 1.0, n as f64)
 }
 
 /// [`kabsch`] minimising `Σ w_i ‖R·a_i + t − b_i‖²` (weights ≥ 0; pairs of weight 0 take no
@@ -46,19 +34,23 @@ pub fn kabsch_weighted(src: &[Vec3], dst: &[Vec3], weights: &[f64]) -> Option<Po
     if weights.iter().filter(|w| **w > 0.0).count() < 3 || weights.iter().any(|w| w.is_nan() || *w < 0.0) {
         return None;
     }
-    let total: f64 = weights.iter().sum();
+    fit(src, dst, |i| weights[i], weights.iter().sum())
+}
+
+/// The weighted fit of `src` onto `dst`, `weight(i)` the weight of pair `i` and `total` their sum.
+fn fit(src: &[Vec3], dst: &[Vec3], weight: impl Fn(usize) -> f64, total: f64) -> Option<Pose> {
     let centroid = |pts: &[Vec3]| {
         let mut c = Vector3::zeros();
-        for (p, w) in pts.iter().zip(weights) {
-            c += Vector3::from(*p) * *w;
+        for (i, p) in pts.iter().enumerate() {
+            c += Vector3::from(*p) * weight(i);
         }
         c / total
     };
     let ca = centroid(src);
     let cb = centroid(dst);
     let mut h = Matrix3::<f64>::zeros();
-    for ((a, b), w) in src.iter().zip(dst).zip(weights) {
-        h += (Vector3::from(*a) - ca) * ((Vector3::from(*b) - cb) * *w).transpose();
+    for (i, (a, b)) in src.iter().zip(dst).enumerate() {
+        h += (Vector3::from(*a) - ca) * ((Vector3::from(*b) - cb) * weight(i)).transpose();
     }
     solve(h, ca, cb)
 }

@@ -271,10 +271,9 @@ fn refine_robust(obs: &Observations, mut pose: Pose, threshold_sq: &[f64], itera
             let p = rigid.apply(obs.cam[i]);
             if let Some(c) = obs.best_match(i, p, t2) {
                 let w = obs.world[c];
-                let r2 = (w[0] - p[0]).powi(2) + (w[1] - p[1]).powi(2) + (w[2] - p[2]).powi(2);
                 cam.push(obs.cam[i]);
                 world.push(w);
-                weights.push((1.0 - r2 / t2).powi(2));
+                weights.push((1.0 - dist_sq(w, p) / t2).powi(2));
             }
         }
         match kabsch_weighted(&cam, &world, &weights) {
@@ -430,7 +429,7 @@ fn nearest_within(points: &[Vec3], p: Vec3, threshold_sq: f64) -> Option<usize> 
     let mut best = None;
     let mut best_d = threshold_sq;
     for (k, w) in points.iter().enumerate() {
-        let d = (w[0] - p[0]).powi(2) + (w[1] - p[1]).powi(2) + (w[2] - p[2]).powi(2);
+        let d = dist_sq(*w, p);
         if d < best_d {
             best_d = d;
             best = Some(k);
@@ -545,7 +544,12 @@ impl Rigid {
 }
 
 fn dist(a: Vec3, b: Vec3) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    dist_sq(a, b).sqrt()
+}
+
+#[inline]
+fn dist_sq(a: Vec3, b: Vec3) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
 #[cfg(test)]

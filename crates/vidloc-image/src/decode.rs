@@ -234,22 +234,32 @@ pub fn load_depth_m(path: &Path) -> Result<DepthImage, ImageError> {
 /// Decodes a 16-bit single-channel depth PNG whose samples are `units_per_metre` per metre
 /// (1000 for 7-Scenes, 5000 for TUM RGB-D) into metres; 0 and 65535 become 0 (no reading).
 pub fn load_depth_scaled(path: &Path, units_per_metre: f64) -> Result<DepthImage, ImageError> {
-    let img = match decode(path)? {
-        DynamicImage::ImageLuma16(img) => img,
+    luma16_metres(decode(path)?, units_per_metre).map_err(|what| {
+        ImageError::image(
+            path,
+            format!("depth image is {what}, expected 16-bit single-channel depth"),
+        )
+    })
+}
+
+/// The metres of a decoded 16-bit single-channel image of `units_per_metre` per metre
+/// ([`depth_from_units`]), or what the image is instead ("8-bit with 3 channel(s)"): the one
+/// depth check of files and of bytes in memory.
+fn luma16_metres(img: DynamicImage, units_per_metre: f64) -> Result<DepthImage, String> {
+    match img {
+        DynamicImage::ImageLuma16(img) => {
+            let (width, height) = img.dimensions();
+            Ok(depth_from_units(width, height, img.into_raw(), units_per_metre))
+        }
         other => {
             let c = other.color();
-            return Err(ImageError::image(
-                path,
-                format!(
-                    "depth image is {}-bit with {} channel(s), expected 16-bit single-channel depth",
-                    c.bits_per_pixel() / c.channel_count() as u16,
-                    c.channel_count()
-                ),
-            ));
+            Err(format!(
+                "{}-bit with {} channel(s)",
+                c.bits_per_pixel() / c.channel_count() as u16,
+                c.channel_count()
+            ))
         }
-    };
-    let (width, height) = img.dimensions();
-    Ok(depth_from_units(width, height, img.into_raw(), units_per_metre))
+    }
 }
 
 /// A depth map in metres from 16-bit samples of `units_per_metre` per metre, row-major; 0 and
@@ -307,10 +317,7 @@ pub fn rgb_from_bytes(bytes: &[u8]) -> Result<RgbImage, DecodeError> {
 /// [`rgb_from_bytes`] within `limits`: an image larger than `limits.max_pixels` is refused from
 /// its header, before its pixels are decoded.
 pub fn rgb_from_bytes_limited(bytes: &[u8], limits: DecodeLimits) -> Result<RgbImage, DecodeError> {
-    if let Some(reason) = incomplete(bytes) {
-        return Err(DecodeError::Incomplete(reason));
-    }
-    let format = ::image::guess_format(bytes).map_err(|_| DecodeError::NotPngOrJpeg)?;
+    let format = complete_format(bytes)?;
     if !matches!(format, ::image::ImageFormat::Png | ::image::ImageFormat::Jpeg) {
         return Err(DecodeError::OtherFormat(format));
     }
@@ -333,30 +340,23 @@ pub fn depth_from_bytes_limited(
     units_per_metre: f64,
     limits: DecodeLimits,
 ) -> Result<DepthImage, DecodeError> {
-    if let Some(reason) = incomplete(bytes) {
-        return Err(DecodeError::Incomplete(reason));
-    }
-    let format = ::image::guess_format(bytes).map_err(|_| DecodeError::NotPngOrJpeg)?;
+    let format = complete_format(bytes)?;
     if format != ::image::ImageFormat::Png {
         return Err(DecodeError::NotDepth(format!("a {format:?} image")));
     }
-    match decode_limited(
+    let img = decode_limited(
         ImageReader::with_format(std::io::Cursor::new(bytes), format),
         limits,
-    )? {
-        DynamicImage::ImageLuma16(img) => {
-            let (width, height) = img.dimensions();
-            Ok(depth_from_units(width, height, img.into_raw(), units_per_metre))
-        }
-        other => {
-            let c = other.color();
-            Err(DecodeError::NotDepth(format!(
-                "{}-bit with {} channel(s)",
-                c.bits_per_pixel() / c.channel_count() as u16,
-                c.channel_count()
-            )))
-        }
+    )?;
+    luma16_metres(img, units_per_metre).map_err(DecodeError::NotDepth)
+}
+
+/// The format of encoded bytes held in memory, once they are known to be whole ([`incomplete`]).
+fn complete_format(bytes: &[u8]) -> Result<::image::ImageFormat, DecodeError> {
+    if let Some(reason) = incomplete(bytes) {
+        return Err(DecodeError::Incomplete(reason));
     }
+    ::image::guess_format(bytes).map_err(|_| DecodeError::NotPngOrJpeg)
 }
 
 #[cfg(test)]

@@ -85,7 +85,8 @@ pub fn predict_forest(
 /// Frame `i` of the stream draws with [`frame_seed`]`(seed, 0, i)`.
 pub struct ForestStream {
     localizer: Box<dyn Localizer>,
-    temporal: bool,
+    /// The method's name in tables and metrics.
+    method: &'static str,
 }
 
 impl ForestStream {
@@ -100,37 +101,36 @@ impl ForestStream {
         options: &ForestPredictOptions,
         seed: SeedOf,
     ) -> Result<ForestStream, PredictError> {
-        let localizer: Box<dyn Localizer> = match &options.temporal {
-            None => Box::new(ForestLocalizer {
-                forest,
-                localize: options.localize.clone(),
-                seed,
-                frames: 0,
-            }),
+        let (localizer, method): (Box<dyn Localizer>, _) = match &options.temporal {
+            None => (
+                Box::new(ForestLocalizer {
+                    forest,
+                    localize: options.localize.clone(),
+                    seed,
+                    frames: 0,
+                }),
+                SCORE_FOREST,
+            ),
             Some((config, prior)) => {
                 config.validate()?;
-                Box::new(temporal::TemporalLocalizer::new(
-                    forest,
-                    options.localize.clone(),
-                    config.clone(),
-                    *prior,
-                    seed,
-                ))
+                (
+                    Box::new(temporal::TemporalLocalizer::new(
+                        forest,
+                        options.localize.clone(),
+                        config.clone(),
+                        *prior,
+                        seed,
+                    )),
+                    SCORE_FOREST_TEMPORAL,
+                )
             }
         };
-        Ok(ForestStream {
-            localizer,
-            temporal: options.temporal.is_some(),
-        })
+        Ok(ForestStream { localizer, method })
     }
 
     /// The method's name in tables and metrics.
     pub fn method(&self) -> &'static str {
-        if self.temporal {
-            SCORE_FOREST_TEMPORAL
-        } else {
-            SCORE_FOREST
-        }
+        self.method
     }
 
     /// The outcome that became due with `frame` (RGB-D; `name` names it in errors): the
