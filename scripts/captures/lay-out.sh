@@ -89,6 +89,9 @@ python3 "$HERE/captures.py" sevenscenes_phone "$tsdf/data" "$OUT/redkitchen-tall
 python3 "$HERE/captures.py" sevenscenes_phone "$tsdf/data" "$OUT/redkitchen-lens" redkitchen 0 750 60 3 \
   --lens -0.28,0.08,0.0008,-0.0006
 
+echo "== redkitchen-short (the 250 later 7-Scenes frames, 750..999, none used above: chunks of 15, shorter than a clip)"
+python3 "$HERE/captures.py" sevenscenes_phone "$tsdf/data" "$OUT/redkitchen-short" redkitchen 750 250 15 3
+
 echo "== kitti_seq2 (COLMAP text, KITTI odometry excerpt)"
 python3 "$HERE/captures.py" kitti "$cv/VisualOdometry/KITTI_sequence_2" "$OUT/kitti_seq2" kitti_seq2 15 3
 
@@ -96,7 +99,7 @@ echo "== kitti00 (COLMAP text, KITTI odometry sequence 00 frames 0..90 with the 
 python3 "$HERE/captures.py" kitti_odometry "$kw/ODOMETRY/image_00" "$kw/ODOMETRY/00.txt" \
   "$kw/ODOMETRY/calib.txt" "$OUT/kitti00" kitti00 23 3
 
-captures="fr1_rpy rooftop rooftop-portrait rooftop-tall 7scenes_redkitchen redkitchen-tall redkitchen-lens kitti_seq2 kitti00"
+captures="fr1_rpy rooftop rooftop-portrait rooftop-tall 7scenes_redkitchen redkitchen-tall redkitchen-lens redkitchen-short kitti_seq2 kitti00"
 mkdir -p "$OUT/_manifests"
 for c in $captures; do
   (cd "$OUT" && find "$c" -type f -not -path '*/.vidloc-cache/*' | LC_ALL=C sort | xargs sha256sum) \
